@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(libreach VERSION 0.1.0 LANGUAGES CXX
+project(libreach VERSION 0.2.0 LANGUAGES CXX
         DESCRIPTION "Stochastic reachability of discrete-time stochastic hybrid systems")
 
 option(REACH_BUILD_TESTS "Build the Catch2 test suite" ON)
@@ -21,8 +21,10 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
 # Warnings and sanitizers travel through one interface target so every in-tree target gets the same.
 add_library(reach_build_flags INTERFACE)
+# Types are registered with designated initializers that leave defaulted members out; GCC 12
+# warns about that under -Wextra (GCC bug 96868, fixed in GCC 13), so that one warning is off.
 target_compile_options(reach_build_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow
-                       $<$<BOOL:${REACH_WERROR}>:-Werror>)
+                       -Wno-missing-field-initializers $<$<BOOL:${REACH_WERROR}>:-Werror>)
 if(REACH_SANITIZE)
   # GCC 12 reports false -Wmaybe-uninitialized under the sanitizers (in std::regex, used by
   # Catch2); the warning stays on in the ordinary build.
@@ -38,6 +40,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 if(REACH_BUILD_CLI)
   find_package(CLI11 2.0 REQUIRED)
 endif()
+# Plugin modules built here land in one directory, which the loader searches last.
+set(REACH_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/plugins)
 add_subdirectory(libreach)
 add_subdirectory(surveillance)
 if(REACH_BUILD_CLI)

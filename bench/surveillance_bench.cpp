@@ -11,7 +11,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "reach/io/problem_spec.h"
+#include "reach/build/builtin_types.h"
+#include "reach/build/pipeline.h"
 #include "reach/sets/grid_covering.h"
 #include "reach/solve/backward_recursion.h"
 #include "reach/surveillance/plugin.h"
@@ -30,29 +31,27 @@ nlohmann::json task_json(int task, Index samples) {
   return j;
 }
 
-const Registry& registry() {
-  static const Registry r = [] {
-    Registry reg;
+Registry& registry() {
+  static Registry r = [] {
+    Registry reg = builtin_registry();
     surveillance::register_plugin(reg);
     return reg;
   }();
   return r;
 }
 
-ProblemSpec load(const nlohmann::json& j, bool build) {
-  LoadOptions o;
-  o.registry = &registry();
-  o.build = build;
+LoadedProblem load(const nlohmann::json& j, bool build) {
+  BuildOptions o;
+  o.build_kernel = build;
   o.memory_limit_bytes = 1e12;
-  JsonDocument doc = JsonDocument::parse(j.dump(), "bench");
-  return parse_problem_spec(doc.root(), o);
+  return load_problem(JsonDocument::parse(j.dump(), "bench"), registry(), nullptr, o);
 }
 
 void BM_Marginals(benchmark::State& state) {
   auto j = task_json(static_cast<int>(state.range(0)), state.range(1));
   for (auto _ : state) {
     auto spec = load(j, false);  // parsing + marginals; no kernel, no covering functions
-    benchmark::DoNotOptimize(spec.grid_model);
+    benchmark::DoNotOptimize(spec.built.model->grid_model());
   }
   state.SetLabel(kTasks[state.range(0)]);
 }
@@ -60,8 +59,8 @@ void BM_Marginals(benchmark::State& state) {
 void BM_Covering(benchmark::State& state) {
   auto spec = load(task_json(static_cast<int>(state.range(0)), 100000), false);
   for (auto _ : state) {
-    auto t = covering_on_grid(*spec.target_set, *spec.grid_model, spec.horizon);
-    auto s = covering_on_grid(*spec.safe_set, *spec.grid_model, spec.horizon);
+    auto t = covering_on_grid(*spec.built.target_set, *spec.built.model->grid_model(), spec.built.horizon);
+    auto s = covering_on_grid(*spec.built.safe_set, *spec.built.model->grid_model(), spec.built.horizon);
     benchmark::DoNotOptimize(t);
     benchmark::DoNotOptimize(s);
   }
@@ -71,13 +70,13 @@ void BM_Covering(benchmark::State& state) {
 void BM_Kernel(benchmark::State& state) {
   auto spec = load(task_json(0, 1000), false);
   for (auto _ : state)
-    benchmark::DoNotOptimize(build_grid_kernel(*spec.grid_model));
+    benchmark::DoNotOptimize(build_grid_kernel(*spec.built.model->grid_model()));
 }
 
 void BM_DynamicProgramming(benchmark::State& state) {
   auto spec = load(task_json(static_cast<int>(state.range(0)), 100000), true);
   for (auto _ : state)
-    benchmark::DoNotOptimize(solve(*spec.problem, spec.solver));
+    benchmark::DoNotOptimize(solve(*spec.built.problem, spec.spec.settings));
   state.SetLabel(kTasks[state.range(0)]);
 }
 
@@ -85,7 +84,7 @@ void BM_WholeSolve(benchmark::State& state) {
   auto j = task_json(static_cast<int>(state.range(0)), state.range(1));
   for (auto _ : state) {
     auto spec = load(j, true);
-    benchmark::DoNotOptimize(solve(*spec.problem, spec.solver));
+    benchmark::DoNotOptimize(solve(*spec.built.problem, spec.spec.settings));
   }
   state.SetLabel(kTasks[state.range(0)]);
 }

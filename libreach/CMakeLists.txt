@@ -1,6 +1,7 @@
 find_package(OpenMP COMPONENTS CXX)
 find_package(muparser 2.3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 
 add_library(reach
   src/core/error.cpp
@@ -29,11 +30,22 @@ add_library(reach
   src/sim/continuous_simulation.cpp
   src/io/npy.cpp
   src/io/atomic_directory.cpp
-  src/io/json_reader.cpp
-  src/io/problem_spec.cpp
-  src/io/grid_spec.cpp
+  src/json/json_node.cpp
+  src/json/read_helpers.cpp
+  src/plugin/parameter.cpp
   src/plugin/registry.cpp
+  src/plugin/loader.cpp
+  src/plugin/model_definition.cpp
+  src/io/spec_reader.cpp
+  src/io/spec_schema.cpp
   src/io/result_writer.cpp
+  src/build/builtin_models.cpp
+  src/build/builtin_dynamics_noise.cpp
+  src/build/builtin_sets.cpp
+  src/build/builtin_solvers.cpp
+  src/build/memory_estimate.cpp
+  src/build/problem_builder.cpp
+  src/build/pipeline.cpp
 )
 add_library(reach::reach ALIAS reach)
 set_target_properties(reach PROPERTIES OUTPUT_NAME reach VERSION ${PROJECT_VERSION}
@@ -43,7 +55,11 @@ target_include_directories(reach PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(reach PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-                      PRIVATE muparser::muparser Boost::headers $<BUILD_INTERFACE:reach_build_flags>)
+                      PRIVATE muparser::muparser Boost::headers OpenSSL::Crypto ${CMAKE_DL_LIBS}
+                              $<BUILD_INTERFACE:reach_build_flags>)
+# The build tree's plugin directory is the last place the loader looks (plugin/host.h).
+target_compile_definitions(reach PRIVATE REACH_VERSION="${PROJECT_VERSION}"
+                           REACH_BUILD_PLUGIN_DIR="${REACH_PLUGIN_OUTPUT_DIR}")
 if(OpenMP_CXX_FOUND)
   target_link_libraries(reach PRIVATE OpenMP::OpenMP_CXX)
   target_compile_definitions(reach PRIVATE REACH_HAVE_OPENMP=1)

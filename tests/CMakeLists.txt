@@ -17,9 +17,32 @@ add_executable(reach_tests
   surveillance/test_geometry.cpp
   surveillance/test_evader.cpp
   surveillance/test_tasks.cpp
+  io/test_example_pins.cpp
+  io/test_schema.cpp
+  build/test_memory_estimate.cpp
+  plugin/test_loader.cpp
 )
 target_link_libraries(reach_tests PRIVATE reach::reach reach::surveillance Catch2::Catch2 reach_build_flags)
-target_compile_definitions(reach_tests PRIVATE REACH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(reach_tests PRIVATE REACH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           REACH_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/plugins")
+
+# Plugin modules for the loader tests: the example plugin built from its out-of-tree source, and
+# one module per way a plugin can be refused.
+set(test_plugin_dir ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+function(reach_test_plugin target file_name)
+  add_library(${target} MODULE ${ARGN})
+  target_link_libraries(${target} PRIVATE reach::reach reach_build_flags)
+  set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${file_name}
+                        LIBRARY_OUTPUT_DIRECTORY ${test_plugin_dir})
+  add_dependencies(reach_tests ${target})
+endfunction()
+reach_test_plugin(test_plugin_example reach-plugin-example ${PROJECT_SOURCE_DIR}/plugins/example/triangular_noise.cpp)
+foreach(bad no-entry abi duplicate throws)
+  string(TOUPPER ${bad} upper)
+  string(REPLACE "-" "_" upper ${upper})
+  reach_test_plugin(test_plugin_bad_${upper} reach-plugin-bad-${bad} plugin/bad_plugins.cpp)
+  target_compile_definitions(test_plugin_bad_${upper} PRIVATE REACH_BAD_${upper})
+endforeach()
 catch_discover_tests(reach_tests)
 # Large examples (a 10^8-nonzero kernel): run in the release pass, not under the sanitizers.
 add_test(NAME heavy_examples COMMAND reach_tests "[.heavy]")
@@ -46,7 +69,7 @@ if(TARGET reach_cli)
     PASS_REGULAR_EXPRESSION "on the continuous model.*\\(T = 20\\) in mode off: V_0 = 0\\.443659")
   add_test(NAME cli.check_grid COMMAND reach_cli check ${PROJECT_SOURCE_DIR}/examples/arch/bas4d_sigma_variance.json)
   set_tests_properties(cli.check_grid PROPERTIES
-    PASS_REGULAR_EXPRESSION "3600 states, about [0-9.e+]+ kernel nonzeros.*memory estimate")
+    PASS_REGULAR_EXPRESSION "3600 states, 8 actions, 28800 rows, about [0-9.e+]+ kernel nonzeros.*memory estimate")
   # A bad spec exits with code 3 and names file and pointer on stderr.
   add_test(NAME cli.spec_error_exit_code
     COMMAND ${CMAKE_COMMAND} -DREACH=$<TARGET_FILE:reach_cli>

@@ -1,21 +1,24 @@
-// The `reach` command: load a problem spec, solve, simulate, write results.
-// Thin by design: all work is in libreach; this file maps errors to exit codes (docs/cli.md).
+// The `reach` command: read, build, solve and write a problem spec; simulate; print the JSON
+// Schema and the type docs from the registry. Plugins are loaded at run time (plugin/host.h):
+// the spec's "plugin" names, or --plugin FILE. Thin by design: all work is in libreach; this
+// file maps error types to exit codes (docs/cli.md).
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "reach/build/builtin_types.h"
+#include "reach/build/pipeline.h"
 #include "reach/core/error.h"
-#include "reach/io/problem_spec.h"
-#include "reach/io/result_writer.h"
+#include "reach/io/spec_schema.h"
+#include "reach/plugin/host.h"
 #include "reach/sim/continuous_simulation.h"
 #include "reach/sim/monte_carlo.h"
-#include "reach/solve/backward_recursion.h"
-#include "reach/surveillance/plugin.h"
 
 namespace {
 
@@ -27,26 +30,27 @@ enum ExitCode : int {
   kModel = 4,
   kUnsupported = 5,
   kIo = 6,
+  kPlugin = 7,
+  kDevice = 8,
 };
 
 bool show_progress(bool quiet) {
   return !quiet && ::isatty(STDERR_FILENO);
 }
 
-// Plugins built into the command (out-of-tree ones are loaded by the SDK's loader).
-const reach::Registry& plugins() {
-  static const reach::Registry registry = [] {
-    reach::Registry r;
-    reach::surveillance::register_plugin(r);
-    return r;
-  }();
-  return registry;
-}
+// The registry of this run: the built-in types, then the plugins named with --plugin.
+struct Host {
+  reach::Registry registry = reach::builtin_registry();
+  reach::PluginLoader loader{registry};
+  explicit Host(const std::vector<std::string>& plugin_files) {
+    for (const auto& f : plugin_files)
+      loader.load_file(f);
+  }
+};
 
-reach::LoadOptions load_options(bool quiet, bool build = true) {
-  reach::LoadOptions o;
-  o.build = build;
-  o.registry = &plugins();
+reach::BuildOptions build_options(bool quiet, bool build_kernel = true) {
+  reach::BuildOptions o;
+  o.build_kernel = build_kernel;
   if (show_progress(quiet))
     o.progress = [](const std::string& stage, double f) {
       std::fprintf(stderr, "\r%s: %3.0f%%", stage.c_str(), 100 * f);
@@ -55,124 +59,123 @@ reach::LoadOptions load_options(bool quiet, bool build = true) {
   return o;
 }
 
-void print_header(const reach::ProblemSpec& spec) {
-  std::printf("%s: %s, optimize %s, horizon N = %lld\n", spec.name.c_str(),
-              reach::to_string(spec.objective).c_str(),
-              std::string(reach::to_string(spec.direction)).c_str(),
-              static_cast<long long>(spec.horizon));
-  if (spec.grid_model) {
-    const auto& g = *spec.grid_model;
+void print_header(const reach::LoadedProblem& p) {
+  const auto& b = p.built;
+  std::printf("%s: %s, optimize %s, horizon N = %lld\n", p.spec.name.c_str(),
+              std::string(reach::to_string(b.objective)).c_str(),
+              std::string(reach::to_string(b.direction)).c_str(),
+              static_cast<long long>(b.horizon));
+  if (const reach::GridModel* g = b.model->grid_model()) {
     std::printf("grid:");
-    for (const auto& ax : g.grid.axes())
+    for (const auto& ax : g->grid.axes())
       std::printf(" %s %lld", ax.name().c_str(), static_cast<long long>(ax.size()));
     std::printf(" cells");
-    if (g.num_modes() > 1) std::printf(", %lld modes", static_cast<long long>(g.num_modes()));
-    std::printf(", %lld actions\n", static_cast<long long>(g.actions.size()));
+    if (g->num_modes() > 1) std::printf(", %lld modes", static_cast<long long>(g->num_modes()));
+    std::printf(", %lld actions\n", static_cast<long long>(g->actions.size()));
   }
 }
 
-void print_kernel(const reach::ProblemSpec& spec) {
-  const auto& k = spec.problem->kernel();
+void print_kernel(const reach::LoadedProblem& p) {
+  const auto& b = p.built;
+  const auto& k = b.problem->kernel();
   std::printf("model: %s, %lld states, %lld actions, %lld rows, %lld nonzeros (%.1f MiB)\n",
-              spec.model_type.c_str(), static_cast<long long>(k.num_states()),
+              b.model->type().c_str(), static_cast<long long>(k.num_states()),
               static_cast<long long>(k.num_actions()), static_cast<long long>(k.num_rows()),
               static_cast<long long>(k.num_nonzeros()),
               static_cast<double>(k.memory_bytes()) / (1024.0 * 1024.0));
-  if (spec.grid_model) {
-    const auto& r = spec.kernel_report;
+  if (b.model->grid_model()) {
+    const auto& r = b.kernel_report;
     std::printf(
         "truncation %.3g: dropped at most %.3g per row (%.3g in all); absorbed at most "
         "%.3g per row; both count as failure\n",
         r.truncation, r.max_row_dropped, r.total_dropped, r.max_row_absorbed);
-    std::printf("built kernel in %.3f s, covering functions in %.3f s\n", r.seconds,
-                spec.covering_seconds);
+    std::printf("built kernel in %.3f s, covering functions in %.3f s\n", b.timings.kernel_seconds,
+                b.timings.covering_seconds);
   } else if (k.deficit().rows_with_deficit > 0) {
     std::printf("lost mass: %lld rows lose probability (at most %.3g), counted as failure\n",
                 static_cast<long long>(k.deficit().rows_with_deficit), k.deficit().max_row_deficit);
   }
 }
 
-reach::SolveResult run_solver(const reach::ProblemSpec& spec, bool quiet) {
-  reach::ProgressObserver observer;
-  if (show_progress(quiet))
-    observer = [](const reach::StageProgress& p) {
-      std::fprintf(stderr, "\rdynamic programming: stage %lld of %lld",
-                   static_cast<long long>(p.horizon - p.stage), static_cast<long long>(p.horizon));
-      if (p.stage == 0) std::fprintf(stderr, "\n");
-      return true;
-    };
-  return reach::BackwardRecursion{}.solve(*spec.problem, spec.solver, observer);
+reach::ProgressObserver observer(bool quiet) {
+  if (!show_progress(quiet)) return {};
+  return [](const reach::StageProgress& p) {
+    std::fprintf(stderr, "\rdynamic programming: stage %lld of %lld",
+                 static_cast<long long>(p.horizon - p.stage), static_cast<long long>(p.horizon));
+    if (p.stage == 0) std::fprintf(stderr, "\n");
+    return true;
+  };
 }
 
-void print_values(const reach::ProblemSpec& spec, const reach::SolveResult& result) {
+void print_values(const reach::LoadedProblem& p, const reach::SolveResult& result) {
   auto v0 = result.value.stage(0);
-  for (const auto& s : spec.initial_states) {
+  const auto& d = p.built.description;
+  for (const auto& s : d.initial_states) {
     std::printf("V_0(%s) = %.10f", s.label.c_str(), v0[static_cast<std::size_t>(s.state)]);
-    if (spec.horizon > 0 && !result.policy.data().empty() && spec.actions)
-      std::printf("   mu_0 = %s", spec.actions->label(result.policy(0, s.state)).c_str());
+    if (p.built.horizon > 0 && !result.policy.data().empty())
+      std::printf("   mu_0 = %s", d.action_labels[result.policy(0, s.state)].c_str());
     std::printf("\n");
   }
   std::printf("solved in %.3f ms; peak memory %.0f MiB\n", result.timings.total_seconds * 1e3,
               reach::peak_memory_mib());
 }
 
-int cmd_check(const std::string& file) {
-  auto spec = reach::load_problem_spec(file, load_options(true, false));
-  print_header(spec);
-  double nnz = spec.problem ? static_cast<double>(spec.problem->kernel().num_nonzeros())
-                            : spec.estimated_nonzeros;
-  if (spec.problem) print_kernel(spec);
-  const double n = spec.problem ? static_cast<double>(spec.problem->num_states())
-                                : static_cast<double>(spec.grid_model->num_states());
-  const double N = static_cast<double>(spec.horizon);
-  const double values = n * (spec.solver.store_all_values ? N + 1 : 3) * 8;
-  const double policy = spec.solver.store_policy ? n * N * 4 : 0;
-  const double kernel = spec.problem ? static_cast<double>(spec.problem->kernel().memory_bytes())
-                                     : spec.estimated_bytes - values - policy;
-  std::printf("%.0f states, %s%.3g kernel nonzeros\n", n, spec.problem ? "" : "about ", nnz);
-  std::printf("memory estimate: %.1f MiB (kernel %.1f MiB, values %.1f MiB, policy %.1f MiB)\n",
-              (kernel + values + policy) / 1048576.0, kernel / 1048576.0, values / 1048576.0,
-              policy / 1048576.0);
+int cmd_check(Host& host, const std::string& file) {
+  auto p = reach::load_problem(file, host.registry, &host.loader, build_options(true, false));
+  print_header(p);
+  const auto& m = p.built.memory;
+  std::printf("%lld states, %lld actions, %.0f rows, %s%.3g kernel nonzeros\n",
+              static_cast<long long>(p.built.model->num_states()),
+              static_cast<long long>(p.built.model->actions().size()), m.nonzeros.rows,
+              m.nonzeros.exact ? "" : "about ", m.nonzeros.nonzeros);
+  std::printf(
+      "memory estimate: %.1f MiB (kernel %.1f MiB, values %.1f MiB, policy %.1f MiB, covering "
+      "functions %.1f MiB)\n",
+      m.total_bytes() / 1048576.0, m.kernel_bytes / 1048576.0, m.value_bytes / 1048576.0,
+      m.policy_bytes / 1048576.0, m.covering_bytes / 1048576.0);
   std::printf("spec is valid\n");
   return kOk;
 }
 
-int cmd_solve(const std::string& file, std::string out_dir, bool quiet) {
-  auto spec = reach::load_problem_spec(file, load_options(quiet));
+int cmd_solve(Host& host, const std::string& file, std::string out_dir, bool quiet) {
+  auto p = reach::load_problem(file, host.registry, &host.loader, build_options(quiet));
   if (!quiet) {
-    print_header(spec);
-    print_kernel(spec);
+    print_header(p);
+    print_kernel(p);
   }
-  auto result = run_solver(spec, quiet);
-  if (!quiet) print_values(spec, result);
-  if (out_dir.empty()) out_dir = spec.output_directory;
+  auto result = reach::solve(p, observer(quiet));
+  if (!quiet) print_values(p, result);
+  if (out_dir.empty()) out_dir = p.spec.output_directory;
   if (!out_dir.empty()) {
-    reach::write_result(out_dir, spec, result);
+    reach::write_result(out_dir, p, result, host.registry);
     if (!quiet) std::printf("results written to %s\n", out_dir.c_str());
   }
   return kOk;
 }
 
-int cmd_simulate(const std::string& file, reach::Index episodes, std::uint64_t seed, bool finite) {
-  auto spec = reach::load_problem_spec(file, load_options(true));
-  spec.solver.store_policy = true;
-  auto result = run_solver(spec, true);
-  if (spec.initial_states.empty())
-    throw reach::SpecError(spec.file, "/report/initial_states",
+int cmd_simulate(Host& host, const std::string& file, reach::Index episodes, std::uint64_t seed,
+                 bool finite) {
+  auto p = reach::load_problem(file, host.registry, &host.loader, build_options(true));
+  const auto& b = p.built;
+  if (b.description.initial_states.empty())
+    throw reach::SpecError(p.spec.file, "/report/initial_states",
                            "simulate needs at least one initial state");
-  const bool continuous = spec.grid_model && !finite;
-  std::printf("%s: %lld episodes per initial state, seed %llu, on the %s\n", spec.name.c_str(),
+  reach::SolverSettings settings = p.spec.settings;
+  settings.store_policy = true;
+  auto result = reach::solve(p, settings);
+  const reach::GridModel* grid = b.model->grid_model();
+  const bool continuous = grid != nullptr && !finite;
+  std::printf("%s: %lld episodes per initial state, seed %llu, on the %s\n", p.spec.name.c_str(),
               static_cast<long long>(episodes), static_cast<unsigned long long>(seed),
               continuous ? "continuous model" : "finite model");
-  for (const auto& s : spec.initial_states) {
+  for (const auto& s : b.description.initial_states) {
     reach::SimulationResult sim;
     if (continuous) {
-      reach::ContinuousSimulationInput in{*spec.grid_model, *spec.target_set,
-                                          *spec.safe_set,   spec.problem->objective(),
-                                          spec.horizon,     result.policy};
+      reach::ContinuousSimulationInput in{*grid,       *b.target_set, *b.safe_set,
+                                          b.problem->objective(), b.horizon, result.policy};
       sim = reach::simulate_continuous(in, s.point, s.mode, {episodes, seed});
     } else {
-      sim = reach::simulate(*spec.problem, result.policy, s.state, {episodes, seed});
+      sim = reach::simulate(*b.problem, result.policy, s.state, {episodes, seed});
     }
     double v0 = result.value.stage(0)[static_cast<std::size_t>(s.state)];
     std::printf("%s: V_0 = %.6f   simulated %.6f +- %.6f (%lld/%lld)   difference %+.1f s.e.\n",
@@ -183,17 +186,62 @@ int cmd_simulate(const std::string& file, reach::Index episodes, std::uint64_t s
   return kOk;
 }
 
+void load_all_plugins(Host& host) {
+  for (const auto& path : host.loader.available()) {
+    const std::string stem = path.stem().string().substr(std::string("reach-plugin-").size());
+    if (host.registry.plugin(stem) == nullptr) host.loader.load_file(path);
+  }
+}
+
+int cmd_schema(Host& host, bool all_plugins) {
+  if (all_plugins) load_all_plugins(host);
+  std::printf("%s\n", reach::spec_json_schema(host.registry).dump(1).c_str());
+  return kOk;
+}
+
+int cmd_describe(Host& host, bool all_plugins, bool markdown, const std::string& kind,
+                 const std::string& name) {
+  if (all_plugins) load_all_plugins(host);
+  if (markdown) {
+    std::printf("%s", reach::types_markdown(host.registry).c_str());
+    return kOk;
+  }
+  std::optional<reach::TypeKind> k;
+  if (!kind.empty()) {
+    k = reach::type_kind_from_string(kind);
+    if (!k) {
+      std::string known;
+      for (const auto& [n, v] : reach::kTypeKindNames)
+        known += (known.empty() ? "" : ", ") + std::string(n);
+      std::fprintf(stderr, "reach: unknown kind '%s' (known: %s)\n", kind.c_str(), known.c_str());
+      return kUsage;
+    }
+  }
+  try {
+    std::printf("%s", reach::describe_types(host.registry, k, name).c_str());
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "reach: %s\n", e.what());
+    return kUsage;
+  }
+  return kOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"reach: stochastic reachability of discrete-time stochastic hybrid systems"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("reach 0.1.0"));
+  app.set_version_flag("--version", "reach " + reach::library_version());
 
-  std::string spec_file, out_dir;
-  bool quiet = false, finite = false;
+  std::string spec_file, out_dir, kind, type_name;
+  std::vector<std::string> plugin_files;
+  bool quiet = false, finite = false, all_plugins = false, markdown = false;
   reach::Index episodes = 100000;
   std::uint64_t seed = 1;
+  app.add_option("--plugin", plugin_files,
+                 "load this plugin library (repeatable); specs' \"plugin\" names are found on "
+                 "REACH_PLUGIN_PATH, <libdir>/reach/plugins and the build tree")
+      ->type_name("FILE");
 
   auto* solve = app.add_subcommand("solve", "Solve a problem spec and optionally write results");
   solve->add_option("spec", spec_file, "problem spec (JSON)")->required();
@@ -214,6 +262,16 @@ int main(int argc, char** argv) {
   simulate->add_flag("--finite", finite,
                      "sample the finite (gridded) model instead of the continuous one");
 
+  auto* schema = app.add_subcommand(
+      "schema", "Print the JSON Schema of specs, generated from the registered types");
+  schema->add_flag("--all-plugins", all_plugins, "load every plugin on the search path first");
+
+  auto* describe = app.add_subcommand("describe", "Document the spec types: kinds, types, parameters");
+  describe->add_option("kind", kind, "model, dynamics, noise, set, solver or section");
+  describe->add_option("name", type_name, "a type of that kind");
+  describe->add_flag("--all-plugins", all_plugins, "load every plugin on the search path first");
+  describe->add_flag("--markdown", markdown, "print the reference page of every type (docs/types.md)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -222,9 +280,12 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*solve) return cmd_solve(spec_file, out_dir, quiet);
-    if (*check) return cmd_check(spec_file);
-    if (*simulate) return cmd_simulate(spec_file, episodes, seed, finite);
+    Host host(plugin_files);
+    if (*solve) return cmd_solve(host, spec_file, out_dir, quiet);
+    if (*check) return cmd_check(host, spec_file);
+    if (*simulate) return cmd_simulate(host, spec_file, episodes, seed, finite);
+    if (*schema) return cmd_schema(host, all_plugins);
+    if (*describe) return cmd_describe(host, all_plugins, markdown, kind, type_name);
   } catch (const reach::SpecError& e) {
     std::cerr << "reach: spec error: " << e.what() << "\n";
     return kSpec;
@@ -237,6 +298,12 @@ int main(int argc, char** argv) {
   } catch (const reach::IoError& e) {
     std::cerr << "reach: " << e.what() << "\n";
     return kIo;
+  } catch (const reach::PluginError& e) {
+    std::cerr << "reach: plugin error: " << e.what() << "\n";
+    return kPlugin;
+  } catch (const reach::DeviceError& e) {
+    std::cerr << "reach: device error: " << e.what() << "\n";
+    return kDevice;
   } catch (const std::exception& e) {
     std::cerr << "reach: internal error: " << e.what() << "\n";
     return kInternal;

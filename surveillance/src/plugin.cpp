@@ -11,12 +11,6 @@ namespace reach::surveillance {
 
 namespace {
 
-double read_positive(const JsonNode& n, const std::string& what) {
-  const double v = n.as_real();
-  if (!(v > 0)) n.fail_expected(what + " > 0");
-  return v;
-}
-
 Eigen::VectorXd read_fixed(const JsonNode& n, Index size, const std::string& what) {
   if (!n.is_array() || static_cast<Index>(n.array_size()) != size)
     n.fail_expected(what + " (an array of " + std::to_string(size) + " numbers)");
@@ -29,8 +23,8 @@ Eigen::VectorXd read_fixed(const JsonNode& n, Index size, const std::string& wha
 // Camera states that see one evader: a random set (the evader's position is random).
 class VisibleSet final : public StateSet {
  public:
-  VisibleSet(const SurveillanceExtension& ext, Index evader, Index leaf)
-      : ext_(ext), evader_(evader), leaf_(leaf) {}
+  VisibleSet(std::shared_ptr<const SurveillanceExtension> ext, Index evader, Index leaf)
+      : owner_(std::move(ext)), ext_(*owner_), evader_(evader), leaf_(leaf) {}
 
   Real covering(const Real* x, Index, Index k) const override {
     const auto& m = ext_.marginals(evader_);
@@ -77,6 +71,7 @@ class VisibleSet final : public StateSet {
   }
 
  private:
+  std::shared_ptr<const SurveillanceExtension> owner_;
   const SurveillanceExtension& ext_;
   Index evader_;
   Index leaf_;
@@ -86,8 +81,6 @@ class VisibleSet final : public StateSet {
 
 void SurveillanceExtension::configure(const JsonNode& section, const GridModel& model,
                                       Index horizon) {
-  section.require_fields({"evaders"}, {"camera", "axes", "arena", "evader_model", "marginals",
-                                       "simulation", "description"});
   horizon_ = horizon;
   SurveillanceConfig& c = config_;
   if (auto cam = section.find("camera")) {
@@ -161,7 +154,7 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
     if (auto v = mg->find("seed")) c.seed = static_cast<std::uint64_t>(v->as_integer(0));
   }
   if (auto v = section.find("simulation"))
-    c.simulation = v->as_choice({"trajectories", "marginals"}) == 0 ? "trajectories" : "marginals";
+    c.simulation = v->as_string();  // one of the choices (checked by the reader)
   JsonNode evaders = section.at("evaders");
   if (!evaders.is_object() || evaders.raw().empty())
     evaders.fail_expected("an object {name: [x, y, heading]}");
@@ -215,9 +208,13 @@ Footprint SurveillanceExtension::footprint_at(const Real* x) const {
   return footprint(config_.camera, x[config_.pan_axis], x[config_.tilt_axis], zoom);
 }
 
-StateSetPtr SurveillanceExtension::make_set(const std::string&, const JsonNode& node,
-                                            Index leaf_id) {
-  node.require_fields({"type", "evader"});
+nlohmann::json SurveillanceExtension::summary() const {
+  return {{"marginal_seconds", marginal_seconds_},
+          {"marginal_samples", config_.samples},
+          {"evaders", config_.evader_names}};
+}
+
+StateSetPtr SurveillanceExtension::make_visible(const JsonNode& node, BuildContext& ctx) const {
   JsonNode e = node.at("evader");
   const Index i = evader_index(e.as_string());
   if (i < 0) {
@@ -227,14 +224,122 @@ StateSetPtr SurveillanceExtension::make_set(const std::string&, const JsonNode& 
     e.fail("unknown evader '" + e.as_string() + "' (defined in /surveillance/evaders: " + known +
            ")");
   }
-  return std::make_shared<VisibleSet>(*this, i, leaf_id);
+  const Index leaf = ctx.random_source("surveillance/evader/" + e.as_string());
+  return std::make_shared<VisibleSet>(shared_from_this(), i, leaf);
 }
+
+namespace {
+
+Parameter number(std::string name, std::string doc, std::string unit = "", bool positive = false) {
+  Parameter p{.name = std::move(name), .type = ParamType::Number, .doc = std::move(doc), .unit = std::move(unit)};
+  if (positive) {
+    p.minimum = 0;
+    p.exclusive_minimum = true;
+  }
+  return p;
+}
+Parameter numbers(std::string name, std::size_t n, std::string doc, std::string unit = "") {
+  return {.name = std::move(name),
+          .type = ParamType::NumberArray,
+          .doc = std::move(doc),
+          .unit = std::move(unit),
+          .length = n};
+}
+Parameter axis_name(std::string name, std::string doc) {
+  return {.name = std::move(name), .type = ParamType::String, .doc = std::move(doc)};
+}
+
+}  // namespace
 
 void register_plugin(Registry& registry) {
   registry.add_plugin({"surveillance",
                        "PTZ camera surveillance: visibility of unicycle evaders (Kariotoglou et "
                        "al.)",
-                       [] { return std::make_shared<SurveillanceExtension>(); }});
+                       "0.2.0", ""});
+  registry.add(
+      {.kind = TypeKind::Section,
+       .name = "surveillance",
+       .summary = "the camera, the evaders and how their marginals are sampled "
+                  "(docs/surveillance.md)",
+       .parameters =
+           {{.name = "description", .type = ParamType::String, .doc = "free text"},
+            {.name = "camera",
+             .type = ParamType::Object,
+             .doc = "geometry (paper Table I)",
+             .fields = {number("height", "mount height H", "m", true),
+                        number("pan_arm", "pan arm D", "m"),
+                        numbers("offset", 3, "sensor offset [x, y, z] in the tilt frame", "m"),
+                        number("focal_length", "focal length lambda_1 at zoom 1", "m", true),
+                        numbers("sensor", 2, "image [width, height]", "m"),
+                        numbers("position", 2, "the pan axis' ground point [x, y]", "m"),
+                        number("max_range", "rays beyond this are clipped", "m", true)}},
+            {.name = "axes",
+             .type = ParamType::Object,
+             .doc = "which grid axes are pan, tilt, zoom (default: axes of those names)",
+             .fields = {axis_name("pan", "the pan axis (rad)"),
+                        axis_name("tilt", "the tilt axis (rad, positive looks down)"),
+                        axis_name("zoom", "the zoom axis (optional)")}},
+            {.name = "arena",
+             .type = ParamType::Object,
+             .doc = "the ground region and its histogram grid",
+             .fields = {numbers("x", 2, "[lo, hi]", "m"), numbers("y", 2, "[lo, hi]", "m"),
+                        number("cell", "histogram cell size", "m", true)}},
+            {.name = "evader_model",
+             .type = ParamType::Object,
+             .doc = "unicycle evaders with random turn rates (paper eq. (10))",
+             .fields = {number("speed", "forward speed", "m/s"),
+                        number("dt", "sampling time", "s", true),
+                        number("turn_rate_variance", "variance of the turn rate", "rad^2/s^2"),
+                        number("turn_rate_bound", "turn rates are truncated to |Omega| <= this",
+                               "rad/s", true),
+                        number("radius", "the evader's radius", "m")}},
+            {.name = "marginals",
+             .type = ParamType::Object,
+             .doc = "how the per-step evader marginals are sampled",
+             .fields = {{.name = "samples",
+                         .type = ParamType::Integer,
+                         .doc = "trajectories",
+                         .default_value = 100000,
+                         .minimum = 1,
+                         .maximum = 100'000'000},
+                        {.name = "seed", .type = ParamType::Integer, .doc = "seed", .default_value = 1, .minimum = 0}}},
+            {.name = "evaders",
+             .type = ParamType::Object,
+             .required = true,
+             .doc = "{name: [x, y, heading]} at k = 0 (m, m, rad)",
+             .json_schema = {{"type", "object"},
+                             {"minProperties", 1},
+                             {"additionalProperties",
+                              {{"type", "array"},
+                               {"items", {{"type", "number"}}},
+                               {"minItems", 3},
+                               {"maxItems", 3}}}}},
+            {.name = "simulation",
+             .type = ParamType::String,
+             .doc = "how `reach simulate` moves evaders: the true system, or independent draws "
+                    "from the marginals (the DP's model)",
+             .default_value = "trajectories",
+             .choices = {"trajectories", "marginals"}}},
+       .factory = SectionFactory(
+           [](const JsonNode& node, BuildContext& ctx) -> std::shared_ptr<SectionInstance> {
+             const GridModel* grid = ctx.model().grid_model();
+             if (grid == nullptr) node.fail("the surveillance plugin needs a grid model");
+             auto ext = std::make_shared<SurveillanceExtension>();
+             ext->configure(node, *grid, ctx.horizon());
+             return ext;
+           })});
+  registry.add({.kind = TypeKind::Set,
+                .name = "visible",
+                .summary = "camera states that see the evader (a random set: covering "
+                           "p_{e,k}(x), paper eq. (11))",
+                .parameters = {{.name = "evader",
+                                .type = ParamType::String,
+                                .required = true,
+                                .doc = "a key of /surveillance/evaders"}},
+                .factory = SetFactory([](const JsonNode& node, BuildContext& ctx) {
+                  auto& ext = dynamic_cast<SurveillanceExtension&>(ctx.section("surveillance", node));
+                  return ext.make_visible(node, ctx);
+                })});
 }
 
 }  // namespace reach::surveillance

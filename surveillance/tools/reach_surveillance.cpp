@@ -21,7 +21,8 @@
 
 #include "reach/core/error.h"
 #include "reach/io/npy.h"
-#include "reach/io/problem_spec.h"
+#include "reach/build/builtin_types.h"
+#include "reach/build/pipeline.h"
 #include "reach/io/result_writer.h"
 #include "reach/sim/continuous_simulation.h"
 #include "reach/solve/backward_recursion.h"
@@ -56,9 +57,9 @@ const std::vector<Sensor> kSensors = {{"1/6\"", 0.0024, 0.0018},     {"1/5\"", 0
                                       {"1/3.2\"", 0.00454, 0.00342}, {"1/3\"", 0.0048, 0.0036},
                                       {"1/2.5\"", 0.00576, 0.00429}, {"1/2\"", 0.0064, 0.0048}};
 
-const Registry& registry() {
-  static const Registry r = [] {
-    Registry reg;
+Registry& registry() {
+  static Registry r = [] {
+    Registry reg = builtin_registry();
     register_plugin(reg);
     return reg;
   }();
@@ -71,30 +72,29 @@ nlohmann::json read_json(const fs::path& p) {
   return nlohmann::json::parse(in);
 }
 
-ProblemSpec load(const nlohmann::json& j, const std::string& name, bool build) {
+LoadedProblem load(const nlohmann::json& j, const std::string& name, bool build) {
   JsonDocument doc = JsonDocument::parse(j.dump(), name);
-  LoadOptions o;
-  o.registry = &registry();
-  o.build = build;
-  return parse_problem_spec(doc.root(), o);
+  BuildOptions o;
+  o.build_kernel = build;
+  return load_problem(doc, registry(), nullptr, o);
 }
 
-const SurveillanceExtension& extension(const ProblemSpec& s) {
-  return dynamic_cast<const SurveillanceExtension&>(*s.extensions.at("surveillance"));
+const SurveillanceExtension& extension(const LoadedProblem& s) {
+  return s.built.section<SurveillanceExtension>("surveillance");
 }
 
 // The paper's tracking tasks minimise the probability of losing an evader: success is 1 - V.
-bool complemented(const ProblemSpec& s) {
-  return s.direction == Direction::Inf;
+bool complemented(const LoadedProblem& s) {
+  return s.built.direction == Direction::Inf;
 }
-double success(const ProblemSpec& s, double v) {
+double success(const LoadedProblem& s, double v) {
   return complemented(s) ? 1 - v : v;
 }
 
-void write_scene(const fs::path& dir, const ProblemSpec& spec, const SolveResult& r) {
+void write_scene(const fs::path& dir, const LoadedProblem& spec, const SolveResult& r) {
   const auto& ext = extension(spec);
   const auto& cfg = ext.config();
-  const GridModel& g = *spec.grid_model;
+  const GridModel& g = *spec.built.model->grid_model();
   const GroundGrid& arena = cfg.arena;
   const std::vector<Index> steps = {0, 3, 6, 9};
   nlohmann::json scene;
@@ -134,9 +134,9 @@ void write_scene(const fs::path& dir, const ProblemSpec& spec, const SolveResult
   }
   // The most likely camera path under the policy from the report state.
   nlohmann::json path = nlohmann::json::array();
-  Index s = spec.initial_states.at(0).state;
-  const TransitionKernel& k = spec.problem->kernel();
-  for (Index step = 0; step <= spec.horizon; ++step) {
+  Index s = spec.built.description.initial_states.at(0).state;
+  const TransitionKernel& k = spec.built.problem->kernel();
+  for (Index step = 0; step <= spec.built.horizon; ++step) {
     const auto x = g.grid.center(g.cell_of_state(s));
     Footprint f = ext.footprint_at(x.data());
     nlohmann::json fp = nlohmann::json::array();
@@ -146,7 +146,7 @@ void write_scene(const fs::path& dir, const ProblemSpec& spec, const SolveResult
                     {"pan", x[static_cast<std::size_t>(cfg.pan_axis)]},
                     {"tilt", x[static_cast<std::size_t>(cfg.tilt_axis)]},
                     {"footprint", fp}});
-    if (step == spec.horizon) break;
+    if (step == spec.built.horizon) break;
     const Index row = k.find_row(s, r.policy(step, s));
     double best = -1;
     for (Index e = k.row_begin(row); e < k.row_end(row); ++e)
@@ -161,7 +161,7 @@ void write_scene(const fs::path& dir, const ProblemSpec& spec, const SolveResult
   scene["value_grid"] = {{"axes", {"pan", "tilt", "zoom"}},
                          {"pan", {pan.center(0), pan.step(), pan.size()}},
                          {"tilt", {tilt.center(0), tilt.step(), tilt.size()}}};
-  scene["x0"] = spec.initial_states.at(0).point;
+  scene["x0"] = spec.built.description.initial_states.at(0).point;
   scene["complemented"] = complemented(spec);
   std::ofstream(dir / "scene.json") << scene.dump(1) << "\n";
 }
@@ -185,19 +185,19 @@ int table(const fs::path& examples, Index episodes, std::uint64_t seed, const fs
   for (const auto& task : kTasks) {
     nlohmann::json j = read_json(examples / (task + ".json"));
     j["surveillance"]["simulation"] = "marginals";
-    ProblemSpec a = load(j, task, true);
+    LoadedProblem a = load(j, task, true);
     j["surveillance"]["simulation"] = "trajectories";
-    ProblemSpec b = load(j, task, false);
-    SolveResult r = solve(*a.problem, a.solver);
-    const InitialState& x0 = a.initial_states.at(0);
-    const GridModel& g = *a.grid_model;
+    LoadedProblem b = load(j, task, false);
+    SolveResult r = solve(*a.built.problem, a.spec.settings);
+    const InitialState& x0 = a.built.description.initial_states.at(0);
+    const GridModel& g = *a.built.model->grid_model();
     const double v_node = r.value(0, x0.state);
     const double v_interp = g.grid.interpolate(r.value.stage(0), x0.point);
-    ContinuousSimulationInput in_a{g,         *a.target_set, *a.safe_set, a.problem->objective(),
-                                   a.horizon, r.policy};
-    auto mc_a = simulate_abstraction(in_a, a.problem->kernel(), x0.state, {episodes, seed});
-    ContinuousSimulationInput in_b{*b.grid_model,          *b.target_set, *b.safe_set,
-                                   a.problem->objective(), a.horizon,     r.policy};
+    ContinuousSimulationInput in_a{g,         *a.built.target_set, *a.built.safe_set, a.built.problem->objective(),
+                                   a.built.horizon, r.policy};
+    auto mc_a = simulate_abstraction(in_a, a.built.problem->kernel(), x0.state, {episodes, seed});
+    ContinuousSimulationInput in_b{*b.built.model->grid_model(),          *b.built.target_set, *b.built.safe_set,
+                                   a.built.problem->objective(), a.built.horizon,     r.policy};
     auto mc_b = simulate_continuous(in_b, x0.point, x0.mode, {episodes, seed + 1});
     const PaperRow paper = kPaper.at(task);
     // (a) samples the DP's own model: it must agree with V_0 within 4 standard errors (with the
@@ -210,10 +210,10 @@ int table(const fs::path& examples, Index episodes, std::uint64_t seed, const fs
                 success(a, mc_b.frequency), mc_b.standard_error);
     all_agree = all_agree && agrees;
     const fs::path dir = out / task;
-    write_result(dir, a, r);
+    write_result(dir, a, r, registry());
     write_scene(dir, a, r);
-    timings.push_back({task, extension(a).marginal_seconds(), a.covering_seconds,
-                       a.kernel_report.seconds, r.timings.total_seconds});
+    timings.push_back({task, extension(a).marginal_seconds(), a.built.timings.covering_seconds,
+                       a.built.kernel_report.seconds, r.timings.total_seconds});
   }
   std::printf("(a) within 4 standard errors of V_0: %s\n",
               all_agree ? "yes, for every task" : "NO (marked (!))");
@@ -236,9 +236,9 @@ int table(const fs::path& examples, Index episodes, std::uint64_t seed, const fs
       for (const auto& task : kTasks) {
         nlohmann::json j = read_json(examples / (task + ".json"));
         j["surveillance"]["camera"]["sensor"] = {s.width, s.height};
-        ProblemSpec a = load(j, task, true);
-        SolveResult r = solve(*a.problem, a.solver);
-        std::printf(" %18.4f", success(a, r.value(0, a.initial_states.at(0).state)));
+        LoadedProblem a = load(j, task, true);
+        SolveResult r = solve(*a.built.problem, a.spec.settings);
+        std::printf(" %18.4f", success(a, r.value(0, a.built.description.initial_states.at(0).state)));
       }
       std::printf("\n");
     }
@@ -266,25 +266,25 @@ int accuracy(const fs::path& examples) {
       nlohmann::json j = read_json(examples / (task + ".json"));
       j["surveillance"]["marginals"]["samples"] = samples;
       j["surveillance"]["marginals"]["seed"] = 1000 + samples;  // independent of the reference
-      ProblemSpec a = load(j, task, true);
-      ms = 1e3 * (extension(a).marginal_seconds() + a.covering_seconds);
+      LoadedProblem a = load(j, task, true);
+      ms = 1e3 * (extension(a).marginal_seconds() + a.built.timings.covering_seconds);
       return a;
     };
     double ref_ms = 0;
-    ProblemSpec ref = solve_with(reference, ref_ms);
-    const double v_ref = solve(*ref.problem, ref.solver).value(0, ref.initial_states[0].state);
+    LoadedProblem ref = solve_with(reference, ref_ms);
+    const double v_ref = solve(*ref.built.problem, ref.spec.settings).value(0, ref.built.description.initial_states[0].state);
     for (Index samples : {5000, 20000, 100000}) {
       double ms = 0;
-      ProblemSpec a = solve_with(samples, ms);
+      LoadedProblem a = solve_with(samples, ms);
       double worst = 0;
-      for (Index k = 0; k <= a.horizon; ++k)
-        for (Index x = 0; x < a.problem->num_states(); ++x) {
+      for (Index k = 0; k <= a.built.horizon; ++k)
+        for (Index x = 0; x < a.built.problem->num_states(); ++x) {
           worst = std::max(worst,
-                           std::abs(a.problem->target().at(k)[x] - ref.problem->target().at(k)[x]));
+                           std::abs(a.built.problem->target().at(k)[x] - ref.built.problem->target().at(k)[x]));
           worst =
-              std::max(worst, std::abs(a.problem->safe().at(k)[x] - ref.problem->safe().at(k)[x]));
+              std::max(worst, std::abs(a.built.problem->safe().at(k)[x] - ref.built.problem->safe().at(k)[x]));
         }
-      const double v = solve(*a.problem, a.solver).value(0, a.initial_states[0].state);
+      const double v = solve(*a.built.problem, a.spec.settings).value(0, a.built.description.initial_states[0].state);
       std::printf("%-19s %9lld %14.5f %14.5f %12.1f\n", task.c_str(),
                   static_cast<long long>(samples), worst, std::abs(v - v_ref), ms);
     }

@@ -13,7 +13,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "reach/io/problem_spec.h"
+#include "../support/load.h"
 #include "reach/sim/continuous_simulation.h"
 #include "reach/solve/backward_recursion.h"
 
@@ -27,9 +27,8 @@ nlohmann::json read_example(const std::string& path) {
   return nlohmann::json::parse(in);
 }
 
-ProblemSpec load(const nlohmann::json& j, const std::string& name) {
-  JsonDocument doc = JsonDocument::parse(j.dump(), name);
-  return parse_problem_spec(doc.root());
+LoadedProblem load(const nlohmann::json& j, const std::string& name) {
+  return test::load_json(j, name);
 }
 
 // Multiplies every axis's cell count by `factor`.
@@ -39,18 +38,18 @@ nlohmann::json refined(nlohmann::json j, int factor) {
   return j;
 }
 
-SimulationResult continuous(const ProblemSpec& spec, const SolveResult& r, const InitialState& s,
+SimulationResult continuous(const LoadedProblem& spec, const SolveResult& r, const InitialState& s,
                             Index episodes, std::uint64_t seed) {
-  ContinuousSimulationInput in{*spec.grid_model,          *spec.target_set, *spec.safe_set,
-                               spec.problem->objective(), spec.horizon,     r.policy};
+  ContinuousSimulationInput in{*spec.built.model->grid_model(),          *spec.built.target_set, *spec.built.safe_set,
+                               spec.built.problem->objective(), spec.built.horizon,     r.policy};
   return simulate_continuous(in, s.point, s.mode, {episodes, seed});
 }
 
-void check_finite_monte_carlo(const ProblemSpec& spec, const SolveResult& r, Index episodes) {
-  for (const auto& s : spec.initial_states) {
-    auto sim = simulate(*spec.problem, r.policy, s.state, {episodes, 17});
+void check_finite_monte_carlo(const LoadedProblem& spec, const SolveResult& r, Index episodes) {
+  for (const auto& s : spec.built.description.initial_states) {
+    auto sim = simulate(*spec.built.problem, r.policy, s.state, {episodes, 17});
     const Real v0 = r.value(0, s.state);
-    INFO(spec.name << " " << s.label << ": V_0 = " << v0 << ", finite-model Monte Carlo "
+    INFO(spec.spec.name << " " << s.label << ": V_0 = " << v0 << ", finite-model Monte Carlo "
                    << sim.frequency << " +- " << sim.standard_error);
     CHECK(std::abs(sim.frequency - v0) <= 4 * sim.standard_error + 1e-9);
   }
@@ -59,11 +58,11 @@ void check_finite_monte_carlo(const ProblemSpec& spec, const SolveResult& r, Ind
 void check_against_finer_grid(const nlohmann::json& j, const std::string& name, Index episodes) {
   auto coarse = load(j, name);
   auto fine = load(refined(j, 2), name + " (x2)");
-  auto rc = solve(*coarse.problem, coarse.solver);
-  auto rf = solve(*fine.problem, fine.solver);
-  for (std::size_t i = 0; i < fine.initial_states.size(); ++i) {
-    const auto& s = fine.initial_states[i];
-    const Real vc = rc.value(0, coarse.initial_states[i].state), vf = rf.value(0, s.state);
+  auto rc = solve(coarse);
+  auto rf = solve(fine);
+  for (std::size_t i = 0; i < fine.built.description.initial_states.size(); ++i) {
+    const auto& s = fine.built.description.initial_states[i];
+    const Real vc = rc.value(0, coarse.built.description.initial_states[i].state), vf = rf.value(0, s.state);
     auto sim = continuous(fine, rf, s, episodes, 23);
     const Real gridding = 2 * std::abs(vc - vf);
     INFO(name << " " << s.label << ": V_h = " << vc << ", V_h/2 = " << vf
@@ -77,7 +76,7 @@ void check_against_finer_grid(const nlohmann::json& j, const std::string& name, 
 TEST_CASE("examples/grid/double_integrator.json", "[io][grid-examples]") {
   auto j = read_example("grid/double_integrator.json");
   auto spec = load(j, "double_integrator");
-  auto r = solve(*spec.problem, spec.solver);
+  auto r = solve(spec);
   check_finite_monte_carlo(spec, r, 20000);
   check_against_finer_grid(j, "double_integrator", 20000);
 }
@@ -85,7 +84,7 @@ TEST_CASE("examples/grid/double_integrator.json", "[io][grid-examples]") {
 TEST_CASE("examples/grid/thermostat.json", "[io][grid-examples][hybrid]") {
   auto j = read_example("grid/thermostat.json");
   auto spec = load(j, "thermostat");
-  auto r = solve(*spec.problem, spec.solver);
+  auto r = solve(spec);
   check_finite_monte_carlo(spec, r, 20000);
   check_against_finer_grid(j, "thermostat", 20000);
 }
@@ -93,7 +92,7 @@ TEST_CASE("examples/grid/thermostat.json", "[io][grid-examples][hybrid]") {
 TEST_CASE("examples/grid/moving_obstacle.json", "[io][grid-examples][random-sets]") {
   auto j = read_example("grid/moving_obstacle.json");
   auto spec = load(j, "moving_obstacle");
-  auto r = solve(*spec.problem, spec.solver);
+  auto r = solve(spec);
   check_finite_monte_carlo(spec, r, 20000);
   check_against_finer_grid(j, "moving_obstacle", 20000);
 }
@@ -104,8 +103,8 @@ TEST_CASE("ARCH-COMP integrator chains reach the published bound", "[io][grid-ex
   // must not fall below 0.9999 by more than 4 standard errors either.
   for (std::string name : {"integrator_chain_2", "integrator_chain_3"}) {
     auto spec = load(read_example("arch/" + name + ".json"), name);
-    auto r = solve(*spec.problem, spec.solver);
-    const auto& s = spec.initial_states.at(0);
+    auto r = solve(spec);
+    const auto& s = spec.built.description.initial_states.at(0);
     const Real v0 = r.value(0, s.state);
     auto sim = continuous(spec, r, s, 20000, 3);
     INFO(name << ": V_0 = " << v0 << ", continuous Monte Carlo " << sim.frequency);
@@ -119,8 +118,8 @@ TEST_CASE("ARCH-COMP building automation system, both variants", "[.heavy][arch]
   // 0.99, AMYTISS 0.99). Variant 2 (Sigma as variances) is checked for consistency only: its
   // noise is 3.6 times wider and no published value applies (docs/examples.md).
   auto std_spec = load(read_example("arch/bas4d_sigma_std.json"), "bas4d_sigma_std");
-  auto r = solve(*std_spec.problem, std_spec.solver);
-  const auto& s = std_spec.initial_states.at(0);
+  auto r = solve(std_spec);
+  const auto& s = std_spec.built.description.initial_states.at(0);
   CHECK(r.value(0, s.state) == Approx(0.99).margin(0.01));
   check_finite_monte_carlo(std_spec, r, 20000);
   auto sim = continuous(std_spec, r, s, 20000, 5);
@@ -128,6 +127,6 @@ TEST_CASE("ARCH-COMP building automation system, both variants", "[.heavy][arch]
   CHECK(sim.frequency == Approx(0.99).margin(0.01));
 
   auto var_spec = load(read_example("arch/bas4d_sigma_variance.json"), "bas4d_sigma_variance");
-  auto rv = solve(*var_spec.problem, var_spec.solver);
+  auto rv = solve(var_spec);
   check_finite_monte_carlo(var_spec, rv, 20000);
 }

@@ -6,7 +6,7 @@
 #include "reach/core/error.h"
 #include "reach/io/atomic_directory.h"
 #include "reach/io/npy.h"
-#include "reach/io/problem_spec.h"
+#include "../support/load.h"
 #include "reach/io/result_writer.h"
 #include "reach/solve/backward_recursion.h"
 
@@ -74,10 +74,10 @@ TEST_CASE("AtomicDirectory leaves nothing behind unless committed", "[io][atomic
 }
 
 TEST_CASE("write_result writes summary, values and policy with documented shapes", "[io]") {
-  auto spec = load_problem_spec(fs::path(REACH_SOURCE_DIR) / "examples/explicit/gamble.json");
-  auto r = solve(*spec.problem, spec.solver);
+  auto spec = test::load_file(fs::path(REACH_SOURCE_DIR) / "examples/explicit/gamble.json");
+  auto r = solve(spec);
   fs::path dest = scratch("result");
-  write_result(dest, spec, r);
+  write_result(dest, spec, r, test::registry());
   auto values = read_npy_double(dest / "values.npy");
   CHECK(values.shape == std::vector<Index>{3, 3});  // (N + 1, #states)
   CHECK(values.data[0] == Approx(0.95));            // V_0(start)

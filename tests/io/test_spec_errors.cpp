@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "reach/core/error.h"
-#include "reach/io/problem_spec.h"
+#include "../support/load.h"
 
 namespace fs = std::filesystem;
 using namespace reach;
@@ -24,7 +24,7 @@ TEST_CASE("Each malformed spec is rejected with its expected message", "[io][spe
     std::getline(in, expected);
     INFO(entry.path().filename().string());
     try {
-      load_problem_spec(entry.path());
+      test::load_file(entry.path());
       FAIL("accepted a malformed spec: " << entry.path());
     } catch (const SpecError& e) {
       CHECK_THAT(e.what(), Catch::Matchers::Contains(expected));
@@ -36,6 +36,6 @@ TEST_CASE("Each malformed spec is rejected with its expected message", "[io][spe
 }
 
 TEST_CASE("A missing file is an IoError naming the file", "[io][spec][errors]") {
-  CHECK_THROWS_WITH(load_problem_spec("/nonexistent/spec.json"),
+  CHECK_THROWS_WITH(test::load_file("/nonexistent/spec.json"),
                     Catch::Matchers::Contains("cannot read /nonexistent/spec.json"));
 }

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <functional>
+#include <random>
 #include <sstream>
 
 #include "reach/core/error.h"
@@ -335,7 +337,7 @@ GridKernel build_grid_kernel(const GridModel& model, const std::function<void(do
   const Index q = model.num_modes();
   const Index m = model.actions.size();
   KernelBuilder builder(model.num_states(), model.actions);
-  const Real nnz_estimate = estimate_nonzeros(model);
+  const Real nnz_estimate = estimate_nonzeros(model).nonzeros;
   builder.reserve(model.num_states() * m, static_cast<Index>(std::min(nnz_estimate, 4e9)));
 
   KernelBuildReport report;
@@ -400,32 +402,142 @@ GridKernel build_grid_kernel(const GridModel& model, const std::function<void(do
   return out;
 }
 
-Real estimate_nonzeros(const GridModel& model) {
-  // Cells per axis within the region where a Gaussian density exceeds the truncation.
-  const Real t = std::max(model.truncation, 1e-300);
-  const Real z = std::sqrt(2.0 * std::log(1.0 / t));
-  Real worst = 0;
-  for (const auto& mode : model.modes) {
-    Real per_row = 1;
-    for (Index j = 0; j < model.grid.dimension(); ++j) {
-      const Axis& ax = model.grid.axis(j);
-      Real width = 0;
-      if (const auto* g = std::get_if<GaussianNoise>(&mode.noise))
-        width = 2 * std::min(z, 9.0) * g->sigma(j);
-      else if (const auto* c = std::get_if<CorrelatedGaussianNoise>(&mode.noise))
-        width = 2 * std::min(z, 9.0) * std::sqrt(c->covariance(j, j));
-      else if (const auto* u = std::get_if<UniformNoise>(&mode.noise))
-        width = u->hi(j) - u->lo(j);
-      Real cells = std::min<Real>(static_cast<Real>(ax.size()), std::ceil(width / ax.step()) + 1);
-      per_row *= cells;
-    }
-    if (const auto* dn = std::get_if<DiscreteNoise>(&mode.noise))
-      per_row = static_cast<Real>(dn->points.rows());
-    worst = std::max(worst, per_row);
+namespace {
+
+// The number of entries the builder keeps for one row with separable noise: tuples of per-axis
+// probabilities whose product p has p >= t and w p >= t for the switching weight w. The last
+// axis is counted by binary search in its sorted list, so a row costs far less than building it.
+class SeparableRowCounter {
+ public:
+  explicit SeparableRowCounter(const GridModel& model) : model_(model) {
+    per_axis_.resize(static_cast<std::size_t>(model.grid.dimension()));
   }
-  Real switching_factor = model.switches.empty() ? 1.0 : static_cast<Real>(model.num_modes());
-  return worst * switching_factor * static_cast<Real>(model.num_states()) *
-         static_cast<Real>(model.actions.size());
+  // Prepares the row at `m`; returns the work it and its count take (in list elements, a CDF
+  // evaluation weighing as 20).
+  double prepare(const Noise& noise, const Real* m) {
+    const auto d = per_axis_.size();
+    double work = 0, product = 1;
+    std::vector<Entry> list;
+    for (std::size_t j = 0; j < d; ++j) {
+      axis_distribution(model_.grid.axis(static_cast<Index>(j)), model_.boundaries[j], noise,
+                        static_cast<Index>(j), m[j], list);
+      auto& v = per_axis_[j];
+      v.clear();
+      for (const auto& e : list)
+        v.push_back(e.second);
+      std::sort(v.begin(), v.end(), std::greater<>());
+      work += 20.0 * static_cast<double>(list.size());
+      if (j + 1 < d) product *= static_cast<double>(v.size());
+    }
+    work += product * std::log2(2.0 + static_cast<double>(per_axis_.back().size()));
+    max_suffix_.assign(d + 1, 1.0);
+    for (std::size_t j = d; j-- > 0;)
+      max_suffix_[j] = (per_axis_[j].empty() ? 0.0 : per_axis_[j].front()) * max_suffix_[j + 1];
+    return work;
+  }
+  double count(Real threshold) const { return recurse(0, 1.0, threshold); }
+
+ private:
+  double recurse(std::size_t j, Real partial, Real threshold) const {
+    const std::size_t d = per_axis_.size();
+    if (partial * max_suffix_[j] < threshold) return 0;
+    const auto& v = per_axis_[j];
+    if (j + 1 == d) {
+      // Entries p_j with partial * p_j >= threshold (v is sorted descending).
+      auto it = std::partition_point(v.begin(), v.end(),
+                                     [&](Real p) { return partial * p >= threshold; });
+      return static_cast<double>(it - v.begin());
+    }
+    double n = 0;
+    for (Real p : v) {
+      if (partial * p * max_suffix_[j + 1] < threshold) break;  // the rest are smaller
+      n += recurse(j + 1, partial * p, threshold);
+    }
+    return n;
+  }
+  const GridModel& model_;
+  std::vector<std::vector<Real>> per_axis_;
+  std::vector<Real> max_suffix_;
+};
+
+}  // namespace
+
+NonzeroEstimate estimate_nonzeros(const GridModel& model) {
+  // The kernel's rows are counted exactly as the builder would keep their entries, for a seeded
+  // uniform sample of (state, action) pairs (all of them for small models), and the mean is
+  // scaled up. Separable noise is counted without computing the entries (SeparableRowCounter);
+  // discrete noise by building the row; correlated Gaussian rows would need the costly box
+  // integrals, so they count the cells the builder visits (an upper bound).
+  model.validate();
+  const Index d = model.grid.dimension();
+  const Index q = model.num_modes();
+  const Index m = model.actions.size();
+  const double rows = static_cast<double>(model.num_states()) * static_cast<double>(m);
+  constexpr Index kSample = 4096;
+  constexpr double kWorkBudget = 5e7;  // list elements visited in all, then sampling stops
+  NonzeroEstimate est;
+  est.rows = rows;
+  std::mt19937_64 rng(20261213);
+  std::uniform_int_distribution<Index> pick(0, model.num_states() * m - 1);
+  SpatialDistribution spatial(model);
+  SeparableRowCounter counter(model);
+  std::vector<Entry> space;
+  std::vector<Real> x(static_cast<std::size_t>(d)), mean(static_cast<std::size_t>(d));
+  std::vector<Real> switching(static_cast<std::size_t>(q));
+  const bool all_rows = rows <= kSample;
+  double counted = 0, work = 0;
+  Index sampled = 0;
+  for (Index i = 0; i < (all_rows ? static_cast<Index>(rows) : kSample); ++i) {
+    if (!all_rows && sampled >= 64 && work > kWorkBudget) break;
+    const Index row = all_rows ? i : pick(rng);
+    const Index s = row / m;
+    const auto a = static_cast<ActionId>(row % m);
+    const Index mode = model.mode_of(s);
+    const ModeModel& mm = model.modes[static_cast<std::size_t>(mode)];
+    model.grid.center(model.cell_of_state(s), x);
+    const Eigen::VectorXd u = model.actions.input(a);
+    mm.dynamics->apply(x.data(), u.data(), mean.data());
+    ++sampled;
+    bool finite = true;
+    for (Real v : mean)
+      finite = finite && std::isfinite(v);
+    if (!finite) continue;  // the builder reports it
+    model.switching_probabilities(mode, x.data(), u.data(), switching.data());
+    if (noise_is_separable(mm.noise)) {
+      work += counter.prepare(mm.noise, mean.data());
+      for (Real w : switching)
+        if (w > 0) counted += counter.count(std::max(model.truncation, model.truncation / w));
+    } else if (const auto* g = std::get_if<CorrelatedGaussianNoise>(&mm.noise)) {
+      double cells = 1;
+      for (Index j = 0; j < d; ++j) {
+        const Axis& ax = model.grid.axis(j);
+        const Real R = 9.0 * std::sqrt(g->covariance(j, j));
+        const auto lo = std::clamp<Real>(std::floor((mean[j] - R - ax.domain_lo()) / ax.step()), 0,
+                                         static_cast<Real>(ax.size() - 1));
+        const auto hi = std::clamp<Real>(std::floor((mean[j] + R - ax.domain_lo()) / ax.step()), 0,
+                                         static_cast<Real>(ax.size() - 1));
+        cells *= hi - lo + 1;
+      }
+      for (Real w : switching)
+        counted += w > 0 ? cells : 0;
+      est.upper_bound_only = true;
+    } else {
+      Real dropped = 0;
+      Index dropped_entries = 0;
+      spatial.compute(mm.noise, mean.data(), model.truncation, space, dropped, dropped_entries);
+      work += static_cast<double>(space.size());
+      for (Real w : switching) {
+        if (w == 0) continue;
+        for (const auto& e : space)
+          counted += (w * e.second >= model.truncation && w * e.second > 0);
+      }
+    }
+  }
+  est.exact = all_rows;
+  est.nonzeros = counted / static_cast<double>(std::max<Index>(sampled, 1)) * rows;
+  // A sample's mean is within a few percent of the whole; the margin keeps the estimate above.
+  if (!est.exact) est.nonzeros *= 1.1;
+  return est;
 }
 
 }  // namespace reach

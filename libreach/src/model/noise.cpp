@@ -73,7 +73,10 @@ Index noise_dimension(const Noise& noise) {
           [](const GaussianNoise& n) { return static_cast<Index>(n.sigma.size()); },
           [](const CorrelatedGaussianNoise& n) { return static_cast<Index>(n.covariance.rows()); },
           [](const UniformNoise& n) { return static_cast<Index>(n.lo.size()); },
-          [](const DiscreteNoise& n) { return static_cast<Index>(n.points.cols()); }},
+          [](const DiscreteNoise& n) { return static_cast<Index>(n.points.cols()); },
+          [](const std::shared_ptr<const ProductNoise>& n) {
+            return n ? n->dimension() : Index{0};
+          }},
       noise);
 }
 
@@ -120,6 +123,15 @@ void validate_noise(const Noise& noise, Index dimension) {
             }
             REACH_THROW_UNLESS(std::abs(sum - 1) <= 1e-9, ModelError,
                                "discrete noise: probabilities sum to " << sum << ", expected 1");
+          },
+          [](const std::shared_ptr<const ProductNoise>& n) {
+            REACH_THROW_UNLESS(n != nullptr, ModelError, "product noise: no distribution");
+            for (Index i = 0; i < n->dimension(); ++i) {
+              const Real r = n->support(i);
+              REACH_THROW_UNLESS(std::isfinite(r) && r >= 0, ModelError,
+                                 "product noise: support of axis " << i << " is " << r
+                                                                   << ", expected finite >= 0");
+            }
           }},
       noise);
 }
@@ -154,13 +166,18 @@ void sample_noise(const Noise& noise, std::mt19937_64& rng, Real* out) {
                           }
                           for (Eigen::Index i = 0; i < n.points.cols(); ++i)
                             out[i] = n.points(j, i);
+                        },
+                        [&](const std::shared_ptr<const ProductNoise>& n) {
+                          for (Index i = 0; i < n->dimension(); ++i)
+                            out[i] = n->sample(i, rng);
                         }},
              noise);
 }
 
 bool noise_is_separable(const Noise& noise) {
   return std::holds_alternative<GaussianNoise>(noise) ||
-         std::holds_alternative<UniformNoise>(noise);
+         std::holds_alternative<UniformNoise>(noise) ||
+         std::holds_alternative<std::shared_ptr<const ProductNoise>>(noise);
 }
 
 Real separable_interval_probability(const Noise& noise, Index axis, Real m, Real lo, Real hi) {
@@ -169,6 +186,8 @@ Real separable_interval_probability(const Noise& noise, Index axis, Real m, Real
     if (s == 0) return (m >= lo && m < hi) ? 1.0 : 0.0;
     return normal_interval((lo - m) / s, (hi - m) / s);
   }
+  if (const auto* p = std::get_if<std::shared_ptr<const ProductNoise>>(&noise))
+    return (*p)->interval_probability(axis, m, lo, hi);
   const auto& u = std::get<UniformNoise>(noise);
   const Real a = m + u.lo(axis), b = m + u.hi(axis);
   if (a == b) return (a >= lo && a < hi) ? 1.0 : 0.0;
@@ -178,6 +197,8 @@ Real separable_interval_probability(const Noise& noise, Index axis, Real m, Real
 
 Real separable_support(const Noise& noise, Index axis) {
   if (const auto* g = std::get_if<GaussianNoise>(&noise)) return 9.0 * g->sigma(axis);
+  if (const auto* p = std::get_if<std::shared_ptr<const ProductNoise>>(&noise))
+    return (*p)->support(axis);
   const auto& u = std::get<UniformNoise>(noise);
   return std::max(std::abs(u.lo(axis)), std::abs(u.hi(axis)));
 }

@@ -93,8 +93,16 @@ struct GridKernel {
 GridKernel build_grid_kernel(const GridModel& model,
                              const std::function<void(double)>& progress = {});
 
-/// An estimate of the kernel's nonzeros before building it (for `reach check` and the memory
-/// guard): per axis, the cells within the noise's support above the truncation.
-Real estimate_nonzeros(const GridModel& model);
+/// The kernel's size before building it (for `reach check` and the memory guard).
+struct NonzeroEstimate {
+  double nonzeros = 0;     ///< estimated entries of the whole kernel
+  double rows = 0;         ///< #states x #actions
+  bool exact = false;      ///< every row was counted (small models)
+  bool upper_bound_only = false;  ///< some rows counted as the cells visited (correlated noise)
+};
+/// Counts the entries of a seeded sample of 4096 rows computed as the builder computes them
+/// (every row when there are fewer) and scales the mean up, with a 10% margin; see
+/// tests/build/test_memory_estimate.cpp for how close it comes.
+NonzeroEstimate estimate_nonzeros(const GridModel& model);
 
 }  // namespace reach

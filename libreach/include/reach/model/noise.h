@@ -4,10 +4,13 @@
 //   CorrelatedGaussianNoise  N(0, Sigma), Sigma symmetric positive definite
 //   UniformNoise             uniform on the box [lo, hi] (lo_i = hi_i: no noise on i)
 //   DiscreteNoise            w = points[j] with probability probabilities[j]
+//   ProductNoise             any distribution independent across axes, given by its per-axis
+//                            interval probabilities (how plugins add noise types)
 //
 // Shapes: vectors have one entry per state axis; DiscreteNoise::points is #points x #axes.
 #pragma once
 
+#include <memory>
 #include <random>
 #include <variant>
 
@@ -37,7 +40,23 @@ struct DiscreteNoise {
   Eigen::VectorXd probabilities;
 };
 
-using Noise = std::variant<GaussianNoise, CorrelatedGaussianNoise, UniformNoise, DiscreteNoise>;
+/// A noise independent across axes, w_i ~ F_i, defined by its interval probabilities. Plugins
+/// derive from it to add distributions; the kernel builder integrates it exactly over cells.
+class ProductNoise {
+ public:
+  virtual ~ProductNoise() = default;
+  /// Number of axes.
+  virtual Index dimension() const = 0;
+  /// P(lo <= m + w_axis < hi); must be a probability, monotone in the interval.
+  virtual Real interval_probability(Index axis, Real m, Real lo, Real hi) const = 0;
+  /// Half-width around the mean beyond which w_axis has no mass that matters (< 1e-15).
+  virtual Real support(Index axis) const = 0;
+  /// Draws w_axis.
+  virtual Real sample(Index axis, std::mt19937_64& rng) const = 0;
+};
+
+using Noise = std::variant<GaussianNoise, CorrelatedGaussianNoise, UniformNoise, DiscreteNoise,
+                           std::shared_ptr<const ProductNoise>>;
 
 /// Number of axes the noise acts on.
 Index noise_dimension(const Noise& noise);
@@ -46,7 +65,7 @@ Index noise_dimension(const Noise& noise);
 void validate_noise(const Noise& noise, Index dimension);
 /// Draws one w into `out` (size = dimension).
 void sample_noise(const Noise& noise, std::mt19937_64& rng, Real* out);
-/// True if the noise is independent across axes (Gaussian diagonal or uniform box).
+/// True if the noise is independent across axes (Gaussian diagonal, uniform box, ProductNoise).
 bool noise_is_separable(const Noise& noise);
 
 /// P(lo <= m + w_i < hi) for a separable noise on axis i.

@@ -1,11 +1,12 @@
 // The surveillance plugin: PTZ camera visibility sets for grid specs.
 //
 // A spec selects it with "plugin": "surveillance" and configures it in "surveillance": {...}
-// (docs/surveillance.md): camera geometry, which grid axes are pan, tilt (and zoom), the arena
+// (docs/surveillance.md), a section type of the registry: camera geometry, which grid axes are pan, tilt (and zoom), the arena
 // and its ground grid, the evader model, the evaders' initial states, and how many trajectories
 // the marginals are sampled from. It adds the set type
 //   {"type": "visible", "evader": "e1"}     camera states that see evader e1 (a random set)
-// whose covering function is p_{e1,k}(x) (visibility.h). The paper's tasks combine these with
+// whose covering function is p_{e1,k}(x) (visibility.h); its random source is the evader
+// ("surveillance/evader/e1"), so using one evader twice in one expression is refused. The paper's tasks combine these with
 // libreach's set algebra: all visible = intersection, some not visible = complement of it.
 #pragma once
 
@@ -14,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "reach/plugin/registry.h"
+#include "reach/plugin/author.h"
 #include "reach/surveillance/camera_geometry.h"
 #include "reach/surveillance/evader.h"
 
@@ -35,11 +36,14 @@ struct SurveillanceConfig {
   std::string simulation = "trajectories";
 };
 
-class SurveillanceExtension final : public SpecExtension {
+class SurveillanceExtension final : public SectionInstance,
+                                    public std::enable_shared_from_this<SurveillanceExtension> {
  public:
-  void configure(const JsonNode& section, const GridModel& model, Index horizon) override;
-  std::vector<std::string> set_types() const override { return {"visible"}; }
-  StateSetPtr make_set(const std::string& type, const JsonNode& node, Index leaf_id) override;
+  /// Reads the section (already checked against its parameters) and samples the marginals.
+  void configure(const JsonNode& section, const GridModel& model, Index horizon);
+  /// The set {"type": "visible", "evader": NAME}; `leaf_id` is the evader's random source.
+  StateSetPtr make_visible(const JsonNode& node, BuildContext& ctx) const;
+  nlohmann::json summary() const override;
 
   const SurveillanceConfig& config() const { return config_; }
   /// Marginals of evader i for k = 0..N.
@@ -63,7 +67,9 @@ class SurveillanceExtension final : public SpecExtension {
   double marginal_seconds_ = 0;
 };
 
-/// Registers the plugin under the name "surveillance".
+/// Registers the plugin "surveillance": its section type and the set type "visible". The
+/// module reach-plugin-surveillance.so calls it from its entry point; programs that link the
+/// library (reach-surveillance, the tests) call it directly.
 void register_plugin(Registry& registry);
 
 }  // namespace reach::surveillance

@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -21,8 +22,12 @@ namespace reach {
 
 class JsonNode {
  public:
+  /// A null node of no file (placeholder before a spec is read).
+  JsonNode();
+  /// `document` keeps the parsed text alive while any node of it is held (specs are read in
+  /// one stage and built in the next).
   JsonNode(const nlohmann::json& value, std::shared_ptr<const std::string> file,
-           std::string pointer);
+           std::string pointer, std::shared_ptr<const nlohmann::json> document = nullptr);
 
   const nlohmann::json& raw() const { return *value_; }
   const std::string& pointer() const { return pointer_; }
@@ -57,13 +62,26 @@ class JsonNode {
   /// Integer in [lo, hi].
   Index as_integer(Index lo = std::numeric_limits<Index>::min(),
                    Index hi = std::numeric_limits<Index>::max()) const;
-  /// One of `choices`; returns its position.
-  std::size_t as_choice(std::initializer_list<std::string_view> choices) const;
+  /// The enumerator named by this string, from a table of {name, value} pairs (so every
+  /// choice is an enum class and a missing case is a compiler warning at the switch).
+  template <class Enum, std::size_t N>
+  Enum as_enum(const std::pair<std::string_view, Enum> (&table)[N]) const {
+    if (is_string()) {
+      const auto s = value_->get<std::string>();
+      for (const auto& [name, value] : table)
+        if (name == s) return value;
+    }
+    std::string expected = "one of ";
+    for (std::size_t i = 0; i < N; ++i)
+      expected += (i ? ", \"" : "\"") + std::string(table[i].first) + "\"";
+    fail_expected(expected);
+  }
 
  private:
   const nlohmann::json* value_;
   std::shared_ptr<const std::string> file_;
   std::string pointer_;
+  std::shared_ptr<const nlohmann::json> document_;
 };
 
 /// A parsed document that owns its JSON value; root() is valid while it lives.
@@ -75,11 +93,14 @@ class JsonDocument {
   /// Parses text (for tests and embedded specs), `name` standing for the file in messages.
   static JsonDocument parse(std::string_view text, std::string name);
 
-  JsonNode root() const { return JsonNode(*value_, file_, ""); }
+  JsonNode root() const { return JsonNode(*value_, file_, "", value_); }
+  /// The whole text, for provenance hashes.
+  const std::string& text() const { return *text_; }
 
  private:
   std::shared_ptr<const nlohmann::json> value_;
   std::shared_ptr<const std::string> file_;
+  std::shared_ptr<const std::string> text_;
 };
 
 }  // namespace reach

@@ -1,4 +1,4 @@
-#include "reach/io/json_reader.h"
+#include "reach/json/json_node.h"
 
 #include <cmath>
 #include <fstream>
@@ -52,11 +52,22 @@ std::string join(std::initializer_list<std::string_view> a,
   return out;
 }
 
+const nlohmann::json& null_value() {
+  static const nlohmann::json null;
+  return null;
+}
+
 }  // namespace
 
+JsonNode::JsonNode()
+    : value_(&null_value()), file_(std::make_shared<const std::string>()), pointer_() {}
+
 JsonNode::JsonNode(const nlohmann::json& value, std::shared_ptr<const std::string> file,
-                   std::string pointer)
-    : value_(&value), file_(std::move(file)), pointer_(std::move(pointer)) {}
+                   std::string pointer, std::shared_ptr<const nlohmann::json> document)
+    : value_(&value),
+      file_(std::move(file)),
+      pointer_(std::move(pointer)),
+      document_(std::move(document)) {}
 
 void JsonNode::fail(const std::string& message) const {
   throw SpecError(*file_, pointer_, message);
@@ -79,7 +90,7 @@ void JsonNode::require_fields(std::initializer_list<std::string_view> required,
       for (auto k : list)
         known = known || k == key;
     if (!known)
-      JsonNode(v, file_, pointer_ + "/" + escape_pointer_token(key))
+      JsonNode(v, file_, pointer_ + "/" + escape_pointer_token(key), document_)
           .fail("unknown field '" + key + "' (allowed here: " + join(required, optional) + ")");
   }
 }
@@ -88,14 +99,14 @@ JsonNode JsonNode::at(std::string_view key) const {
   if (!is_object()) fail_expected("an object");
   auto it = value_->find(key);
   if (it == value_->end()) fail("missing required field '" + std::string(key) + "'");
-  return JsonNode(*it, file_, pointer_ + "/" + escape_pointer_token(key));
+  return JsonNode(*it, file_, pointer_ + "/" + escape_pointer_token(key), document_);
 }
 
 std::optional<JsonNode> JsonNode::find(std::string_view key) const {
   if (!is_object()) fail_expected("an object");
   auto it = value_->find(key);
   if (it == value_->end()) return std::nullopt;
-  return JsonNode(*it, file_, pointer_ + "/" + escape_pointer_token(key));
+  return JsonNode(*it, file_, pointer_ + "/" + escape_pointer_token(key), document_);
 }
 
 bool JsonNode::contains(std::string_view key) const {
@@ -107,7 +118,7 @@ JsonNode JsonNode::at(std::size_t i) const {
   if (i >= value_->size())
     fail("index " + std::to_string(i) + " out of range (size " + std::to_string(value_->size()) +
          ")");
-  return JsonNode((*value_)[i], file_, pointer_ + "/" + std::to_string(i));
+  return JsonNode((*value_)[i], file_, pointer_ + "/" + std::to_string(i), document_);
 }
 
 std::size_t JsonNode::array_size() const {
@@ -166,26 +177,10 @@ Index JsonNode::as_integer(Index lo, Index hi) const {
   return v;
 }
 
-std::size_t JsonNode::as_choice(std::initializer_list<std::string_view> choices) const {
-  std::string expected = "one of ";
-  bool first = true;
-  for (auto c : choices) {
-    expected += (first ? "\"" : ", \"") + std::string(c) + "\"";
-    first = false;
-  }
-  if (!is_string()) fail_expected(expected);
-  auto s = value_->get<std::string>();
-  std::size_t i = 0;
-  for (auto c : choices) {
-    if (c == s) return i;
-    ++i;
-  }
-  fail_expected(expected);
-}
-
 JsonDocument JsonDocument::parse(std::string_view text, std::string name) {
   JsonDocument doc;
   doc.file_ = std::make_shared<const std::string>(std::move(name));
+  doc.text_ = std::make_shared<const std::string>(text);
   try {
     doc.value_ = std::make_shared<const nlohmann::json>(nlohmann::json::parse(text));
   } catch (const nlohmann::json::parse_error& e) {

@@ -1,0 +1,144 @@
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <set>
+#include <sstream>
+
+#include "reach/core/error.h"
+#include "reach/plugin/author.h"
+#include "reach/plugin/host.h"
+
+namespace fs = std::filesystem;
+
+namespace reach {
+
+namespace {
+
+using EntryPoint = int (*)(Registry*, int);
+
+fs::path own_library_directory() {
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&own_library_directory), &info) == 0 ||
+      info.dli_fname == nullptr)
+    return {};
+  std::error_code ec;
+  fs::path p = fs::canonical(info.dli_fname, ec);
+  return ec ? fs::path() : p.parent_path();
+}
+
+}  // namespace
+
+PluginLoader::PluginLoader(Registry& registry, std::vector<fs::path> search_path)
+    : registry_(registry), search_path_(std::move(search_path)) {}
+
+std::vector<fs::path> PluginLoader::default_search_path() {
+  std::vector<fs::path> out;
+  if (const char* env = std::getenv("REACH_PLUGIN_PATH")) {
+    std::stringstream s(env);
+    std::string dir;
+    while (std::getline(s, dir, ':'))
+      if (!dir.empty()) out.emplace_back(dir);
+  }
+  if (fs::path lib = own_library_directory(); !lib.empty()) out.push_back(lib / "reach" / "plugins");
+#ifdef REACH_BUILD_PLUGIN_DIR
+  out.emplace_back(REACH_BUILD_PLUGIN_DIR);
+#endif
+  return out;
+}
+
+std::string PluginLoader::file_name(const std::string& name) {
+  return "reach-plugin-" + name + ".so";
+}
+
+const PluginInfo& PluginLoader::load_file(const fs::path& path) {
+  const std::string file = path.string();
+  std::error_code ec;
+  REACH_THROW_UNLESS(fs::is_regular_file(path, ec), PluginError,
+                     "cannot load plugin " << file << ": no such file");
+  // RTLD_LOCAL keeps one plugin's symbols from resolving another's.
+  void* handle = ::dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (handle == nullptr) {
+    const char* why = ::dlerror();
+    REACH_THROW(PluginError,
+                "cannot load plugin " << file << ": " << (why ? why : "dlopen failed"));
+  }
+  ::dlerror();
+  auto entry = reinterpret_cast<EntryPoint>(::dlsym(handle, REACH_PLUGIN_ENTRY_NAME));
+  if (entry == nullptr) {
+    ::dlclose(handle);
+    REACH_THROW(PluginError, "plugin " << file << " has no entry point '"
+                                       << REACH_PLUGIN_ENTRY_NAME
+                                       << "' (define it with REACH_PLUGIN_ENTRY, see "
+                                          "plugins/README.md)");
+  }
+  Registry staging;
+  int plugin_abi = 0;
+  try {
+    plugin_abi = entry(&staging, kPluginAbiVersion);
+  } catch (const std::exception& e) {
+    REACH_THROW(PluginError, "plugin " << file << " failed while registering: " << e.what());
+  } catch (...) {
+    REACH_THROW(PluginError, "plugin " << file << " failed while registering (unknown exception)");
+  }
+  REACH_THROW_UNLESS(plugin_abi == kPluginAbiVersion, PluginError,
+                     "plugin " << file << " was built for plugin ABI version " << plugin_abi
+                               << ", this reach has version " << kPluginAbiVersion
+                               << " (rebuild the plugin against this libreach)");
+  auto plugins = staging.plugins();
+  REACH_THROW_UNLESS(plugins.size() == 1, PluginError,
+                     "plugin " << file << " must declare itself once with add_plugin(), it did "
+                               << plugins.size() << " times");
+  PluginInfo info = *plugins.front();
+  info.path = file;
+  Registry named;
+  named.add_plugin(info);
+  for (const TypeEntry* e : staging.all()) named.add(*e);
+  try {
+    registry_.merge(std::move(named));
+  } catch (const PluginError& e) {
+    REACH_THROW(PluginError, "plugin " << file << " refused: " << e.what());
+  }
+  // The handle stays open: the registry now holds the plugin's factories.
+  return *registry_.plugin(info.name);
+}
+
+const PluginInfo& PluginLoader::require(const std::string& name) {
+  if (const PluginInfo* p = registry_.plugin(name)) return *p;
+  for (const auto& dir : search_path_) {
+    const fs::path candidate = dir / file_name(name);
+    std::error_code ec;
+    if (!fs::is_regular_file(candidate, ec)) continue;
+    const PluginInfo& info = load_file(candidate);
+    REACH_THROW_UNLESS(info.name == name, PluginError,
+                       "plugin file " << candidate.string() << " declares plugin '" << info.name
+                                      << "', expected '" << name << "'");
+    return info;
+  }
+  std::string dirs;
+  for (const auto& d : search_path_)
+    dirs += (dirs.empty() ? "" : ", ") + d.string();
+  REACH_THROW(PluginError, "plugin '" << name << "' not found: no " << file_name(name) << " in "
+                                      << (dirs.empty() ? "(empty search path)" : dirs)
+                                      << " (set REACH_PLUGIN_PATH or use --plugin FILE)");
+}
+
+std::vector<fs::path> PluginLoader::available() const {
+  std::vector<fs::path> out;
+  std::set<std::string> seen;
+  for (const auto& dir : search_path_) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) continue;
+    std::vector<fs::path> here;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string f = e.path().filename().string();
+      if (f.rfind("reach-plugin-", 0) == 0 && e.path().extension() == ".so") here.push_back(e.path());
+    }
+    std::sort(here.begin(), here.end());
+    for (const auto& p : here)
+      if (seen.insert(p.filename().string()).second) out.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace reach
