@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Install dependencies, build with warnings as errors, and run the whole test suite; then the
 # same tests under AddressSanitizer + UndefinedBehaviorSanitizer; then build a consumer project
-# against the installed package. Set REACH_SKIP_SANITIZE=1 to skip the sanitizer pass.
+# against the installed package, and the example plugin built out of tree against it and run by
+# the installed reach. Set REACH_SKIP_SANITIZE=1 to skip the sanitizer pass.
 # (The sanitizer pass leaves out the tests labelled heavy: a 10^8-nonzero kernel.)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -37,6 +38,26 @@ cmake --install build --prefix "$prefix" >/dev/null
 cmake -S tests/consumer -B build-consumer -DCMAKE_PREFIX_PATH="$prefix" -DREACH_WERROR=ON
 cmake --build build-consumer -j"$jobs"
 ./build-consumer/consumer
+passed=$((passed + 1))
+
+echo "== out-of-tree plugin against the installed package =="
+rm -rf build-example-plugin
+cmake -S plugins/example -B build-example-plugin -DCMAKE_PREFIX_PATH="$prefix" \
+      -DCMAKE_CXX_FLAGS="-Werror"
+cmake --build build-example-plugin -j"$jobs"
+# The installed reach finds the plugin through REACH_PLUGIN_PATH; the values are by hand
+# (plugins/example/example.json: 1.5 / 6.25 and 2.25 / 6.25).
+out=$(REACH_PLUGIN_PATH="$PWD/build-example-plugin" "$prefix/bin/reach" solve plugins/example/example.json)
+echo "$out"
+grep -q "V_0((x = 0.5)) = 0.2400000000   mu_0 = right" <<< "$out"
+grep -q "V_0((x = 1.5)) = 0.3600000000" <<< "$out"
+# The installed surveillance plugin is found in <prefix>/lib/reach/plugins with no path set
+# (summary.json records which file was loaded).
+env -u REACH_PLUGIN_PATH "$prefix/bin/reach" solve examples/surveillance/acquire_1.json -q \
+    -o "$prefix/acquire_1"
+grep -q "\"path\": \"$prefix/lib/reach/plugins/reach-plugin-surveillance.so\"" \
+    "$prefix/acquire_1/summary.json"
+echo "installed reach: example plugin 0.24 / 0.36, surveillance plugin from $prefix/lib/reach/plugins"
 passed=$((passed + 1))
 rm -rf "$prefix" "$log"
 echo "total: $passed passed, 0 failed"

@@ -70,6 +70,38 @@ if(TARGET reach_cli)
   add_test(NAME cli.check_grid COMMAND reach_cli check ${PROJECT_SOURCE_DIR}/examples/arch/bas4d_sigma_variance.json)
   set_tests_properties(cli.check_grid PROPERTIES
     PASS_REGULAR_EXPRESSION "3600 states, 8 actions, 28800 rows, about [0-9.e+]+ kernel nonzeros.*memory estimate")
+  # Plugins: reach loads them at run time and never links them.
+  set(run ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  set(surveillance_module $<TARGET_FILE:reach_surveillance_plugin>)
+  add_test(NAME cli.reach_does_not_link_plugins
+           COMMAND ${CMAKE_COMMAND} -DREACH=$<TARGET_FILE:reach_cli> -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/no_plugin_linked.cmake)
+  # The surveillance spec names its plugin; reach finds it in the build tree (last on the path).
+  add_test(NAME cli.solve_loads_surveillance_plugin
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;${PROJECT_SOURCE_DIR}/examples/surveillance/track_1.json"
+            "-DENV=REACH_PLUGIN_PATH=" -DEXPECT_CODE=0 "-DEXPECT_STDOUT=V_0\\(\\(pan = -0.907571, tilt = 0.698132, zoom = 1\\)\\) = 0\\.0128620839" -P ${run})
+  # The example plugin, found through REACH_PLUGIN_PATH; 0.24 and 0.36 by hand (example.json).
+  add_test(NAME cli.solve_example_plugin
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;${PROJECT_SOURCE_DIR}/plugins/example/example.json"
+            "-DENV=REACH_PLUGIN_PATH=${CMAKE_CURRENT_BINARY_DIR}/plugins" -DEXPECT_CODE=0
+            "-DEXPECT_STDOUT=V_0\\(\\(x = 0.5\\)\\) = 0\\.2400000000   mu_0 = right\n.*V_0\\(\\(x = 1.5\\)\\) = 0\\.3600000000" -P ${run})
+  # Plugin errors exit with code 7 and say which file and why.
+  add_test(NAME cli.plugin_not_found_exit_code
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;check;${PROJECT_SOURCE_DIR}/plugins/example/example.json"
+            "-DENV=REACH_PLUGIN_PATH=/nonexistent" -DEXPECT_CODE=7
+            "-DEXPECT_STDERR=reach: plugin error: plugin 'example' not found: no reach-plugin-example.so in /nonexistent" -P ${run})
+  add_test(NAME cli.plugin_bad_abi_exit_code
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;--plugin;${CMAKE_CURRENT_BINARY_DIR}/plugins/reach-plugin-bad-abi.so;describe"
+            -DEXPECT_CODE=7 "-DEXPECT_STDERR=was built for plugin ABI version 999" -P ${run})
+  # The JSON Schema and the type reference are generated from the registry; stale copies fail.
+  add_test(NAME schema.up_to_date
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;--plugin;${surveillance_module};schema"
+            -DEXPECT_CODE=0 -DCOMPARE_FILE=${PROJECT_SOURCE_DIR}/docs/schema/reach-spec.schema.json -P ${run})
+  add_test(NAME docs.types_up_to_date
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;--plugin;${surveillance_module};describe;--markdown"
+            -DEXPECT_CODE=0 -DCOMPARE_FILE=${PROJECT_SOURCE_DIR}/docs/types.md -P ${run})
+  add_test(NAME cli.describe_set_box
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;describe;set;box" -DEXPECT_CODE=0
+            "-DEXPECT_STDOUT=set \"box\" \\(builtin\\).*bounds: an object, required" -P ${run})
   # A bad spec exits with code 3 and names file and pointer on stderr.
   add_test(NAME cli.spec_error_exit_code
     COMMAND ${CMAKE_COMMAND} -DREACH=$<TARGET_FILE:reach_cli>
@@ -95,6 +127,8 @@ endif()
 # Debian's python3 carries python3-jsonschema (scripts/install-deps.sh installs it).
 find_program(REACH_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(REACH_SYSTEM_PYTHON)
+  add_test(NAME layering.no_cycles COMMAND ${REACH_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.py)
+  set_tests_properties(layering.no_cycles PROPERTIES PASS_REGULAR_EXPRESSION " 0 failed")
   add_test(NAME schema.validate COMMAND ${REACH_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/schema/validate.py)
   set_tests_properties(schema.validate PROPERTIES PASS_REGULAR_EXPRESSION " 0 failed")
 endif()
