@@ -6,7 +6,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 reach=./build/libreach/cli/reach
 [ -x "$reach" ] || { echo "build first: bash scripts/main.sh" >&2; exit 1; }
-for spec in examples/explicit/*.json examples/grid/*.json examples/arch/*.json; do
+export REACH_PLUGIN_PATH=${REACH_PLUGIN_PATH:-$PWD/build/tests/plugins}  # the example plugin
+for spec in examples/explicit/*.json examples/grid/*.json examples/arch/*.json \
+            examples/surveillance/*.json plugins/example/example.json; do
   name=$(basename "$spec" .json)
   out="out/examples/$(basename "$(dirname "$spec")")-$name"
   "$reach" solve "$spec" -o "$out" -q

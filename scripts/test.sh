@@ -26,7 +26,7 @@ run_ctest --test-dir build -j"$jobs" --output-on-failure
 
 if [ "${REACH_SKIP_SANITIZE:-0}" != 1 ]; then
   echo "== ASan + UBSan build =="
-  cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREACH_WERROR=ON -DREACH_SANITIZE=ON
+  cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREACH_WERROR=ON -DREACH_SANITIZE=ON -DREACH_BUILD_BENCH=OFF
   cmake --build build-sanitize -j"$jobs"
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
     run_ctest --test-dir build-sanitize -j"$jobs" --output-on-failure -LE heavy

@@ -21,6 +21,7 @@ add_executable(reach_tests
   io/test_schema.cpp
   build/test_memory_estimate.cpp
   plugin/test_loader.cpp
+  io/test_regressions.cpp
 )
 target_link_libraries(reach_tests PRIVATE reach::reach reach::surveillance Catch2::Catch2 reach_build_flags)
 target_compile_definitions(reach_tests PRIVATE REACH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

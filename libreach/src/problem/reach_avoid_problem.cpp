@@ -1,5 +1,6 @@
 #include "reach/problem/reach_avoid_problem.h"
 
+#include <iomanip>
 #include <set>
 #include <utility>
 
@@ -64,10 +65,13 @@ void ReachAvoidProblem::validate() const {
     if (!checked.insert(key).second) continue;
     const auto& K = target_.at(k);
     const auto& Ks = safe_.at(k);
-    Index x = K.first_violation_of_subset(Ks);
+    // A few ulps of slack: covering functions computed in different ways (a union's
+    // 1 - (1 - p) against p itself) may differ in the last bits.
+    Index x = K.first_violation_of_subset(Ks, kSubsetTolerance);
     REACH_THROW_UNLESS(x < 0, ModelError,
                        "problem: target is not inside the safe set at step "
-                           << k << ", state " << x << ": p_K = " << K[x] << " > p_K' = " << Ks[x]);
+                           << k << ", state " << x << ": p_K = " << std::setprecision(17) << K[x]
+                           << " > p_K' = " << Ks[x]);
   }
 }
 

@@ -21,5 +21,8 @@ inline constexpr Index kMaxStates = static_cast<Index>(std::numeric_limits<State
 
 /// Tolerance on row sums: a row may sum to at most 1 + kRowSumTolerance.
 inline constexpr Real kRowSumTolerance = 1e-9;
+/// Slack of the check p_K <= p_K' (a few ulps of 1): covering functions computed two ways, such
+/// as a union's 1 - (1 - p) and p, differ in the last bits.
+inline constexpr Real kSubsetTolerance = 4 * 2.220446049250313e-16;
 
 }  // namespace reach
