@@ -45,5 +45,5 @@ TEST_CASE("K inside K' allows rounding of the union's covering function", "[regr
   nlohmann::json smaller = {{"type", "covering"}, {"values", {{"a", 0.09999999}, {"b", 1}}}};
   CHECK_THROWS_WITH(test::load_json(two_state_spec(small, smaller), "bad.json"),
                     Contains("at /objective: problem: target is not inside the safe set at step "
-                             "0, state 0: p_K = 0.10000000000000001 > p_K' = 0.099999989999999997"));
+                             "0, state 0: p_K = 0.1 > p_K' = 0.09999999"));
 }

@@ -1,10 +1,10 @@
 #include "reach/problem/reach_avoid_problem.h"
 
-#include <iomanip>
 #include <set>
 #include <utility>
 
 #include "reach/core/error.h"
+#include "reach/core/format.h"
 
 namespace reach {
 
@@ -70,8 +70,8 @@ void ReachAvoidProblem::validate() const {
     Index x = K.first_violation_of_subset(Ks, kSubsetTolerance);
     REACH_THROW_UNLESS(x < 0, ModelError,
                        "problem: target is not inside the safe set at step "
-                           << k << ", state " << x << ": p_K = " << std::setprecision(17) << K[x]
-                           << " > p_K' = " << Ks[x]);
+                           << k << ", state " << x << ": p_K = " << round_trip(K[x])
+                           << " > p_K' = " << round_trip(Ks[x]));
   }
 }
 
