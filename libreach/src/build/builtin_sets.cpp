@@ -265,7 +265,8 @@ void register_builtin_sets(Registry& r) {
            vars.push_back("k");
            try {
              return make_predicate(std::make_shared<const Expression>(e.as_string(), vars),
-                                   static_cast<Index>(ctx.set_space().axis_names.size()));
+                                   static_cast<Index>(ctx.set_space().axis_names.size()),
+                                   "at " + node.file() + " " + node.pointer());
            } catch (const ExpressionError& err) {
              e.fail(err.what());
            }

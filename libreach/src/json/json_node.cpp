@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <set>
+#include <vector>
 #include <sstream>
 #include <utility>
 
@@ -177,12 +180,80 @@ Index JsonNode::as_integer(Index lo, Index hi) const {
   return v;
 }
 
+namespace {
+
+// Tracks where the parser is (for JSON pointers in messages) and refuses duplicate keys, which
+// nlohmann::json would otherwise accept silently, keeping the last.
+class PointerTracker {
+ public:
+  explicit PointerTracker(const std::string& file) : file_(file) {}
+
+  bool operator()(int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    using E = nlohmann::json::parse_event_t;
+    switch (event) {
+      case E::object_start:
+      case E::array_start:
+        element_begins();
+        frames_.push_back({event == E::array_start, {}, {}, 0});
+        break;
+      case E::key: {
+        Frame& top = frames_.back();
+        top.key = parsed.get<std::string>();
+        top.has_key = true;
+        if (!top.keys.insert(top.key).second)
+          throw SpecError(file_, pointer(), "duplicate key '" + top.key +
+                                                "' (a key may appear once in an object)");
+        break;
+      }
+      case E::value:
+        element_begins();
+        break;
+      case E::object_end:
+      case E::array_end:
+        frames_.pop_back();
+        break;
+    }
+    return true;
+  }
+
+  /// The pointer of the value being parsed.
+  std::string pointer() const {
+    std::string out;
+    for (const Frame& f : frames_) {
+      if (f.is_array) {
+        if (f.index > 0) out += "/" + std::to_string(f.index - 1);
+      } else if (f.has_key) {
+        out += "/" + escape_pointer_token(f.key);
+      }
+    }
+    return out;
+  }
+
+ private:
+  struct Frame {
+    bool is_array = false;
+    std::set<std::string> keys;
+    std::string key;
+    std::size_t index = 0;  ///< arrays: elements begun so far
+    bool has_key = false;
+  };
+  void element_begins() {
+    if (!frames_.empty() && frames_.back().is_array) ++frames_.back().index;
+  }
+  const std::string& file_;
+  std::vector<Frame> frames_;
+};
+
+}  // namespace
+
 JsonDocument JsonDocument::parse(std::string_view text, std::string name) {
   JsonDocument doc;
   doc.file_ = std::make_shared<const std::string>(std::move(name));
   doc.text_ = std::make_shared<const std::string>(text);
+  PointerTracker tracker(*doc.file_);
   try {
-    doc.value_ = std::make_shared<const nlohmann::json>(nlohmann::json::parse(text));
+    doc.value_ = std::make_shared<const nlohmann::json>(
+        nlohmann::json::parse(text, std::ref(tracker)));
   } catch (const nlohmann::json::parse_error& e) {
     // Turn the byte offset into line:column, which editors understand.
     std::size_t line = 1, column = 1;
@@ -199,6 +270,13 @@ JsonDocument JsonDocument::parse(std::string_view text, std::string name) {
     throw SpecError(*doc.file_, "",
                     "invalid JSON at line " + std::to_string(line) + ", column " +
                         std::to_string(column) + ": " +
+                        (pos == std::string::npos ? what : what.substr(pos)));
+  } catch (const nlohmann::json::out_of_range& e) {
+    // A number beyond the range of a double (1e400).
+    std::string what = e.what();
+    auto pos = what.find("number overflow");
+    throw SpecError(*doc.file_, tracker.pointer(),
+                    "expected a number within the range of a double (about 1.8e308): " +
                         (pos == std::string::npos ? what : what.substr(pos)));
   }
   return doc;

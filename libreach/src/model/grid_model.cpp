@@ -51,8 +51,20 @@ void axis_distribution(const Axis& ax, Boundary b, const Noise& noise, Index axi
   const Real h = ax.step(), lo = ax.domain_lo();
   const Index n = ax.size();
   const Real R = separable_support(noise, axis);
-  auto virtual_cell = [&](Real x) { return static_cast<Index>(std::floor((x - lo) / h)); };
+  // A periodic axis sees the mean modulo its period (so a huge mean stays near the grid).
+  if (b == Boundary::Periodic) {
+    const Real L = ax.domain_hi() - lo;
+    m = lo + std::fmod(std::fmod(m - lo, L) + L, L);
+  }
+  // Cell indices of points far off the grid are clamped before the conversion to an integer
+  // (a double beyond the integer range would be undefined behaviour); such cells hold no mass.
+  auto virtual_cell = [&](Real x) {
+    const Real c = std::floor((x - lo) / h);
+    return static_cast<Index>(std::clamp<Real>(c, -1.0 - static_cast<Real>(n), 2.0 * static_cast<Real>(n)));
+  };
   Index i0 = virtual_cell(m - R), i1 = virtual_cell(m + R);
+  // The upper edge itself belongs to the last cell (see the absorbing case below).
+  if (i0 == n && m - R <= lo + static_cast<Real>(n) * h) i0 = n - 1;
   auto cell_prob = [&](Index i, bool open_below, bool open_above) {
     Real a = open_below ? -INFINITY : lo + static_cast<Real>(i) * h;
     Real c = open_above ? INFINITY : lo + static_cast<Real>(i + 1) * h;
@@ -62,6 +74,12 @@ void axis_distribution(const Axis& ax, Boundary b, const Noise& noise, Index axi
     case Boundary::Absorb:
       for (Index i = std::max<Index>(i0, 0); i <= std::min<Index>(i1, n - 1); ++i) {
         Real p = cell_prob(i, false, false);
+        // The grid's upper edge belongs to the last cell, as in Axis::cell_of (which simulation
+        // uses): a point mass exactly on it stays in the grid.
+        if (i == n - 1) {
+          const Real top = lo + static_cast<Real>(n) * h;
+          p += separable_interval_probability(noise, axis, m, top, std::nextafter(top, INFINITY));
+        }
         if (p > 0) out.emplace_back(i, p);
       }
       return;
@@ -156,8 +174,11 @@ class SpatialDistribution {
     for (Index j = 0; j < d; ++j) {
       const Axis& ax = grid.axis(j);
       const Real R = 9.0 * std::sqrt(g.covariance(j, j));
-      Index i0 = static_cast<Index>(std::floor((m[j] - R - ax.domain_lo()) / ax.step()));
-      Index i1 = static_cast<Index>(std::floor((m[j] + R - ax.domain_lo()) / ax.step()));
+      const Real far = 2.0 * static_cast<Real>(ax.size());  // clamped before the cast
+      Index i0 = static_cast<Index>(
+          std::clamp<Real>(std::floor((m[j] - R - ax.domain_lo()) / ax.step()), -far, far));
+      Index i1 = static_cast<Index>(
+          std::clamp<Real>(std::floor((m[j] + R - ax.domain_lo()) / ax.step()), -far, far));
       first[static_cast<std::size_t>(j)] = std::clamp<Index>(i0, 0, ax.size() - 1);
       last[static_cast<std::size_t>(j)] = std::clamp<Index>(i1, 0, ax.size() - 1);
       if (model_.boundaries[static_cast<std::size_t>(j)] == Boundary::Absorb &&

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <utility>
 
 #include <boost/math/distributions/non_central_chi_squared.hpp>
 
 #include "reach/core/error.h"
+#include "reach/core/format.h"
 
 namespace reach {
 
@@ -76,13 +78,23 @@ class Polytope final : public StateSet {
 
 class Predicate final : public StateSet {
  public:
-  Predicate(std::shared_ptr<const Expression> e, Index dimension)
-      : e_(std::move(e)), vars_(static_cast<std::size_t>(dimension) + 1) {}
+  Predicate(std::shared_ptr<const Expression> e, Index dimension, std::string label)
+      : e_(std::move(e)), vars_(static_cast<std::size_t>(dimension) + 1), label_(std::move(label)) {}
   bool inside(const Real* x, Index k) const {
     for (std::size_t i = 0; i + 1 < vars_.size(); ++i)
       vars_[i] = x[i];
     vars_.back() = static_cast<Real>(k);
-    return e_->evaluate(vars_) != 0;
+    const Real v = e_->evaluate(vars_);
+    // NaN is neither true nor false: a membership decided by accident is an error.
+    if (std::isnan(v)) {
+      std::ostringstream point;
+      for (std::size_t i = 0; i + 1 < vars_.size(); ++i)
+        point << (i ? ", " : "") << e_->variables()[i] << " = " << round_trip(x[i]);
+      REACH_THROW(ModelError, "set " << label_ << ": the expression '" << e_->text()
+                                     << "' is NaN at (" << point.str() << ") at step " << k
+                                     << "; it must be 0 (outside) or nonzero (inside) everywhere");
+    }
+    return v != 0;
   }
   Real covering(const Real* x, Index, Index k) const override { return inside(x, k) ? 1.0 : 0.0; }
   bool contains(const Real* x, Index, Index k, const SetDraw&) const override {
@@ -93,6 +105,7 @@ class Predicate final : public StateSet {
  private:
   std::shared_ptr<const Expression> e_;
   mutable std::vector<Real> vars_;
+  std::string label_;
 };
 
 class Constant final : public StateSet {
@@ -334,8 +347,9 @@ StateSetPtr make_polytope(std::vector<Index> axes, Eigen::MatrixXd A, Eigen::Vec
                      ModelError, "polytope: A must be #constraints x #axes and b #constraints");
   return std::make_shared<Polytope>(std::move(axes), std::move(A), std::move(b));
 }
-StateSetPtr make_predicate(std::shared_ptr<const Expression> predicate, Index dimension) {
-  return std::make_shared<Predicate>(std::move(predicate), dimension);
+StateSetPtr make_predicate(std::shared_ptr<const Expression> predicate, Index dimension,
+                           std::string label) {
+  return std::make_shared<Predicate>(std::move(predicate), dimension, std::move(label));
 }
 StateSetPtr make_everything() {
   return std::make_shared<Constant>(true);

@@ -53,8 +53,10 @@ StateSetPtr make_box(std::vector<Index> axes, std::vector<Real> lo, std::vector<
 StateSetPtr make_ball(std::vector<Index> axes, std::vector<Real> center, Real radius);
 /// Polytope A x_axes <= b.
 StateSetPtr make_polytope(std::vector<Index> axes, Eigen::MatrixXd A, Eigen::VectorXd b);
-/// Points where `predicate` (over the axis names, then "k") is nonzero.
-StateSetPtr make_predicate(std::shared_ptr<const Expression> predicate, Index dimension);
+/// Points where `predicate` (over the axis names, then "k") is nonzero. A NaN value is a
+/// ModelError naming `label` (e.g. the set's JSON pointer), the expression and the point.
+StateSetPtr make_predicate(std::shared_ptr<const Expression> predicate, Index dimension,
+                           std::string label = "expression");
 StateSetPtr make_everything();
 StateSetPtr make_nothing();
 /// States whose discrete mode is one of `modes`.
