@@ -16,6 +16,17 @@ void UnicycleModel::validate() const {
   REACH_THROW_UNLESS(turn_rate_bound > 0, ModelError,
                      "evader: turn-rate bound must be > 0, got " << turn_rate_bound);
   REACH_THROW_UNLESS(radius >= 0, ModelError, "evader: radius must be >= 0, got " << radius);
+  // The truncated normal is sampled by rejection: each draw is accepted with probability
+  // P(|w| <= bound) = erf(bound / (sigma sqrt 2)). Below 1% a sample would take over 100 draws
+  // on average, and a tiny bound would never end.
+  if (turn_rate_variance > 0) {
+    const double accept = std::erf(turn_rate_bound / std::sqrt(2 * turn_rate_variance));
+    REACH_THROW_UNLESS(accept >= 0.01, ModelError,
+                       "evader: turn-rate bound " << turn_rate_bound << " is "
+                           << turn_rate_bound / std::sqrt(turn_rate_variance)
+                           << " standard deviations; the sampler needs it to keep at least 1% of "
+                              "the turn rates (a bound of at least 0.0126 standard deviations)");
+  }
 }
 
 EvaderState step(const UnicycleModel& m, const EvaderState& s, double omega) {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "reach/core/error.h"
+#include "reach/core/format.h"
 #include "reach/surveillance/visibility.h"
 
 namespace reach::surveillance {
@@ -133,6 +134,12 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
       c.arena.y_hi = r(1);
     }
     if (auto v = arena->find("cell")) c.arena.cell = read_positive(*v, "a cell size");
+    // The marginals keep a counter per arena cell and step: bound the grid before allocating.
+    const double cells = std::ceil((c.arena.x_hi - c.arena.x_lo) / c.arena.cell) *
+                         std::ceil((c.arena.y_hi - c.arena.y_lo) / c.arena.cell);
+    if (!(cells <= 1e8))
+      arena->fail("the arena grid would have " + round_trip(cells) +
+                  " cells (at most 1e8); use a larger \"cell\"");
   }
   if (auto em = section.find("evader_model")) {
     em->require_fields({}, {"speed", "dt", "turn_rate_variance", "turn_rate_bound", "radius"});

@@ -358,6 +358,15 @@ struct ExplicitModel {
 };
 
 ExplicitModel parse_explicit_model(const JsonNode& model) {
+  // Every state needs a transition: a count beyond the transitions listed is refused before
+  // any name is made (a count of 4e9 would otherwise build 4e9 names).
+  if (JsonNode n = model.at("states"); n.is_number() && model.at("transitions").is_array()) {
+    const auto listed = static_cast<Index>(model.at("transitions").array_size());
+    if (n.as_integer(1, kMaxStates) > listed)
+      n.fail("expected at most " + std::to_string(listed) +
+             " states (one per transition listed: every state needs at least one), got " +
+             std::to_string(n.as_integer(1, kMaxStates)));
+  }
   StateTable states(model.at("states"));
   JsonNode actions_node = model.at("actions");
   std::vector<std::string> labels;
