@@ -52,25 +52,37 @@ set_tests_properties(heavy_examples PROPERTIES LABELS heavy)
 # The command line, as a user runs it: exit codes and the key lines of output.
 if(TARGET reach_cli)
   set(ex ${PROJECT_SOURCE_DIR}/examples/explicit)
-  add_test(NAME cli.solve_corridor COMMAND reach_cli solve ${ex}/corridor.json)
-  set_tests_properties(cli.solve_corridor PROPERTIES
-    PASS_REGULAR_EXPRESSION "V_0\\(hall1\\) = 0\\.4900000000   mu_0 = go")
-  add_test(NAME cli.check_gamble COMMAND reach_cli check ${ex}/gamble.json)
-  set_tests_properties(cli.check_gamble PROPERTIES PASS_REGULAR_EXPRESSION "3 states, 2 actions, 4 rows")
-  add_test(NAME cli.simulate_gamble COMMAND reach_cli simulate ${ex}/gamble.json --episodes 20000 --seed 3)
-  set_tests_properties(cli.simulate_gamble PROPERTIES PASS_REGULAR_EXPRESSION "start: V_0 = 0\\.950000")
+  add_test(NAME cli.solve_corridor
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;${ex}/corridor.json" -DEXPECT_CODE=0
+            "-DEXPECT_STDOUT=V_0.hall1. = 0\\.4900000000   mu_0 = go\nV_0.hall2. = 0\\.7000000000   mu_0 = go"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.check_gamble
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;check;${ex}/gamble.json" -DEXPECT_CODE=0
+            "-DEXPECT_STDOUT=3 states, 2 actions, 4 rows, 6 kernel nonzeros.*spec is valid"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  # Simulation: exit code 0, V_0 by hand (0.95), and the simulated frequency within 4 standard
+  # errors of it (the line's "difference" in units of the standard error).
+  set(within_4se "difference [+-][0-3]\\.[0-9] s\\.e\\.")
+  add_test(NAME cli.simulate_gamble
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;simulate;${ex}/gamble.json;--episodes;20000;--seed;3"
+            -DEXPECT_CODE=0 "-DEXPECT_STDOUT=start: V_0 = 0\\.950000   simulated 0\\.9[0-9]+ \\+- 0\\.00[0-9]+ \\([0-9]+/20000\\)   ${within_4se}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
   add_test(NAME cli.solve_grid_writes_results
     COMMAND ${CMAKE_COMMAND} -DREACH=$<TARGET_FILE:reach_cli>
             -DSPEC=${PROJECT_SOURCE_DIR}/examples/grid/thermostat.json
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/thermostat-out
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_results.cmake)
-  add_test(NAME cli.simulate_continuous COMMAND reach_cli simulate
-           ${PROJECT_SOURCE_DIR}/examples/grid/thermostat.json --episodes 2000 --seed 4)
-  set_tests_properties(cli.simulate_continuous PROPERTIES
-    PASS_REGULAR_EXPRESSION "on the continuous model.*\\(T = 20\\) in mode off: V_0 = 0\\.443659")
-  add_test(NAME cli.check_grid COMMAND reach_cli check ${PROJECT_SOURCE_DIR}/examples/arch/bas4d_sigma_variance.json)
-  set_tests_properties(cli.check_grid PROPERTIES
-    PASS_REGULAR_EXPRESSION "3600 states, 8 actions, 28800 rows, about [0-9.e+]+ kernel nonzeros.*memory estimate")
+  # The continuous system against the grid's V_0: the gridding error of this example is well
+  # below one standard error at 2000 episodes (test_grid_examples.cpp bounds it with a grid twice
+  # as fine), so each report state must agree within 4 standard errors.
+  add_test(NAME cli.simulate_continuous
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;simulate;${PROJECT_SOURCE_DIR}/examples/grid/thermostat.json;--episodes;2000;--seed;4"
+            -DEXPECT_CODE=0 "-DEXPECT_STDOUT=on the continuous model\n.T = 20. in mode off: V_0 = 0\\.443659 .* ${within_4se}\n.T = 20. in mode on: V_0 = 0\\.470311 .* ${within_4se}\n.T = 21. in mode off: V_0 = 0\\.460192 .* ${within_4se}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.check_grid
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;check;${PROJECT_SOURCE_DIR}/examples/arch/bas4d_sigma_variance.json"
+            -DEXPECT_CODE=0 "-DEXPECT_STDOUT=3600 states, 8 actions, 28800 rows, about [0-9.e+]+ kernel nonzeros.*memory estimate"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
   # Plugins: reach loads them at run time and never links them.
   set(run ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
   set(surveillance_module $<TARGET_FILE:reach_surveillance_plugin>)
