@@ -1,6 +1,8 @@
 // Properties that must hold on every model, checked on seeded random models.
 #include <catch2/catch.hpp>
 
+#include <Eigen/Dense>
+
 #include <functional>
 
 #include "../support/random_models.h"
@@ -26,6 +28,43 @@ Case random_case(std::uint64_t seed, bool stochastic = true, Index max_horizon =
   auto [t, s] = random_pair(g, k->num_states());
   Index N = std::uniform_int_distribution<Index>(0, max_horizon)(g);
   return {k, CoveringSequence::constant(std::move(t)), CoveringSequence::constant(std::move(s)), N};
+}
+
+}  // namespace
+
+namespace {
+
+// An evaluation of a Markov policy written from the paper's formulas with dense matrices,
+// sharing no code with the solver: P_mu[k](x, y) = Q(y | x, mu_k(x)), then
+//   reach-avoid  V_N = p_K[N],  V_k = p_K[k] + (p_K'[k] - p_K[k]) .* (P_mu[k] V_{k+1})   (eq. (4))
+//   safety       V_N = p_S[N],  V_k = p_S[k] .* (P_mu[k] V_{k+1})
+// Returns V_0..V_N as the columns of a matrix.
+Eigen::MatrixXd dense_policy_values(const ReachAvoidProblem& p, const Policy& mu) {
+  const Index n = p.num_states(), N = p.horizon();
+  const TransitionKernel& q = p.kernel();
+  auto vec = [&](const CoveringSequence& s, Index k) {
+    Eigen::VectorXd v(n);
+    for (Index x = 0; x < n; ++x)
+      v(x) = s.at(k)[x];
+    return v;
+  };
+  const bool safety = p.objective() == Objective::Safety;
+  Eigen::MatrixXd V(n, N + 1);
+  V.col(N) = safety ? vec(p.safe(), N) : vec(p.target(), N);
+  for (Index k = N - 1; k >= 0; --k) {
+    Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n);
+    for (Index x = 0; x < n; ++x)
+      for (Index r = q.group_begin(x); r < q.group_end(x); ++r)
+        if (q.row_action(r) == mu(k, x))
+          for (Index e = q.row_begin(r); e < q.row_end(r); ++e)
+            P(x, q.columns()[static_cast<std::size_t>(e)]) += q.values()[static_cast<std::size_t>(e)];
+    const Eigen::VectorXd next = P * V.col(k + 1);
+    if (safety)
+      V.col(k) = vec(p.safe(), k).cwiseProduct(next);
+    else
+      V.col(k) = vec(p.target(), k) + (vec(p.safe(), k) - vec(p.target(), k)).cwiseProduct(next);
+  }
+  return V;
 }
 
 }  // namespace
@@ -72,10 +111,13 @@ TEST_CASE("Evaluating the returned policy reproduces V (Lemma 3)", "[solve][prop
                         : ReachAvoidProblem(c.kernel, c.target, c.safe, c.horizon, dir);
         auto r = solve(p);
         auto v = evaluate_policy(p, r.policy);
+        // and independently of the library's sweep, with dense matrices
+        const Eigen::MatrixXd dense = dense_policy_values(p, r.policy);
         for (Index k = 0; k <= c.horizon; ++k)
           for (Index x = 0; x < p.num_states(); ++x) {
             INFO("seed " << seed << " k " << k << " x " << x);
             REQUIRE(v(k, x) == Approx(r.value(k, x)).margin(1e-15));
+            REQUIRE(dense(x, k) == Approx(r.value(k, x)).margin(1e-13));
           }
       }
     }
@@ -100,8 +142,9 @@ TEST_CASE("Safety of S equals 1 - opposite-direction reach of the complement",
 }
 
 TEST_CASE("V_0 is the best value over all deterministic Markov policies", "[solve][property]") {
-  // Independent method: enumerate every Markov policy of a tiny model, evaluate each (Lemma 3)
-  // and compare the best and worst with the recursion's sup and inf (Theorem 6).
+  // Independent method: enumerate every Markov policy of a tiny model, evaluate each with dense
+  // matrices (eq. (4), dense_policy_values: no code shared with the solver) and compare the best
+  // and worst with the recursion's sup and inf (Theorem 6).
   for (std::uint64_t seed = 400; seed < 420; ++seed) {
     std::mt19937_64 g(seed);
     test::RandomModelOptions o;
@@ -123,11 +166,11 @@ TEST_CASE("V_0 is the best value over all deterministic Markov policies", "[solv
     Policy mu(n, N);
     std::function<void(Index)> enumerate = [&](Index slot) {
       if (slot == n * N) {
-        auto v = evaluate_policy(sup_p, mu);
+        const Eigen::MatrixXd v = dense_policy_values(sup_p, mu);
         for (Index x = 0; x < n; ++x) {
-          best[static_cast<std::size_t>(x)] = std::max(best[static_cast<std::size_t>(x)], v(0, x));
+          best[static_cast<std::size_t>(x)] = std::max(best[static_cast<std::size_t>(x)], v(x, 0));
           worst[static_cast<std::size_t>(x)] =
-              std::min(worst[static_cast<std::size_t>(x)], v(0, x));
+              std::min(worst[static_cast<std::size_t>(x)], v(x, 0));
         }
         return;
       }
@@ -147,10 +190,19 @@ TEST_CASE("V_0 is the best value over all deterministic Markov policies", "[solv
 }
 
 TEST_CASE("Results do not depend on the thread count", "[solve][property]") {
-  auto c = random_case(7, false);
-  ReachAvoidProblem p(c.kernel, c.target, c.safe, 8, Direction::Sup);
+  // 20000 states, so that a sweep splits into blocks on every thread.
+  std::mt19937_64 g(7);
+  test::RandomModelOptions o;
+  o.min_states = o.max_states = 20000;
+  o.stochastic = false;
+  auto k = random_kernel(g, o);
+  auto [t, s] = random_pair(g, k->num_states());
+  ReachAvoidProblem p(k, CoveringSequence::constant(t), CoveringSequence::constant(s), 8,
+                      Direction::Sup);
   SolverSettings one, two;
   two.threads = 2;
+  if (sweep_threads(2) == 1)
+    WARN("libreach was built without OpenMP: both runs use one thread, nothing is compared");
   auto a = solve(p, one), b = solve(p, two);
   for (std::size_t i = 0; i < a.value.data().size(); ++i)
     REQUIRE(a.value.data()[i] == b.value.data()[i]);

@@ -13,15 +13,19 @@
 
 namespace reach {
 
-namespace {
-
-int thread_count(int requested) {
+int sweep_threads(int requested) {
 #ifdef REACH_HAVE_OPENMP
   return requested > 0 ? requested : omp_get_max_threads();
 #else
   (void)requested;
   return 1;
 #endif
+}
+
+namespace {
+
+int thread_count(int requested) {
+  return sweep_threads(requested);
 }
 
 struct ClampStats {

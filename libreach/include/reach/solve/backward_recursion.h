@@ -28,6 +28,10 @@ class BackwardRecursion final : public Solver {
                     const ProgressObserver& observer = {}) const override;
 };
 
+/// The threads a sweep uses for SolverSettings::threads = `requested`: 1 when libreach was built
+/// without OpenMP.
+int sweep_threads(int requested);
+
 /// Solves with BackwardRecursion and default settings.
 SolveResult solve(const ReachAvoidProblem& problem, const SolverSettings& settings = {});
 
