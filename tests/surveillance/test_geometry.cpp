@@ -67,6 +67,12 @@ TEST_CASE("Table I: from pan -52 deg, tilt 40 deg the camera sees the evader sta
   // A camera turned 20 degrees away does not.
   CHECK_FALSE(
       disc_meets_footprint(footprint(c, -32 * kDeg, 40 * kDeg), Eigen::Vector2d(1.9, 2.0), 0.06));
+  // With either sign convention flipped, Table I's start would not be seen: R_z(-theta) at
+  // theta = -52 deg is the pan +52 deg, and R_y(-psi) at psi = 40 deg is the tilt -40 deg.
+  CHECK_FALSE(
+      disc_meets_footprint(footprint(c, 52 * kDeg, 40 * kDeg), Eigen::Vector2d(1.9, 2.0), 0.06));
+  CHECK_FALSE(
+      disc_meets_footprint(footprint(c, -52 * kDeg, -40 * kDeg), Eigen::Vector2d(1.9, 2.0), 0.06));
 }
 
 TEST_CASE("Rays that miss the ground are clipped at max_range", "[surveillance][geometry]") {

@@ -26,7 +26,7 @@ LoadedProblem load_task(const std::string& name, const std::string& simulation, 
 
 TEST_CASE("Track 1 and 2 end to end", "[surveillance][tasks]") {
   auto spec = load_task("track_1_and_2", "marginals");
-  REQUIRE(spec.built.model->grid_model()->num_states() == 2340);  // the paper's camera grid (60 x 39)
+  REQUIRE(spec.built.model->grid_model()->num_states() == 2340);  // 60 pan x 39 tilt nodes (the spec's ranges and spacing)
   auto r = solve(spec);
   const auto& x0 = spec.built.description.initial_states.at(0);
   const double tracking = 1 - r.value(0, x0.state);
