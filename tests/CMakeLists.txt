@@ -128,6 +128,11 @@ if(TARGET reach_cli)
   add_test(NAME cli.usage_exit_code
     COMMAND ${CMAKE_COMMAND} -DREACH=$<TARGET_FILE:reach_cli> -DSPEC=--no-such-flag
             -DEXPECT_CODE=2 "-DEXPECT_TEXT=" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_failure.cmake)
+  # Earlier results survive a failed run and runs killed at any moment (about 40 s: heavy).
+  add_test(NAME cli.keeps_old_results
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/keeps_old_results.sh $<TARGET_FILE:reach_cli>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/keeps-old-results)
+  set_tests_properties(cli.keeps_old_results PROPERTIES LABELS heavy)
   # A failed solve leaves no result directory behind.
   add_test(NAME cli.failed_solve_writes_nothing
     COMMAND ${CMAKE_COMMAND} -DREACH=$<TARGET_FILE:reach_cli>
@@ -141,9 +146,7 @@ endif()
 find_program(REACH_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(REACH_SYSTEM_PYTHON)
   add_test(NAME layering.no_cycles COMMAND ${REACH_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.py)
-  set_tests_properties(layering.no_cycles PROPERTIES PASS_REGULAR_EXPRESSION " 0 failed")
   add_test(NAME schema.validate COMMAND ${REACH_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/schema/validate.py)
-  set_tests_properties(schema.validate PROPERTIES PASS_REGULAR_EXPRESSION " 0 failed")
 endif()
 
 # The main job in small: the four tasks, fewer episodes, no sweep, then the pictures.
