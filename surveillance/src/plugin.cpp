@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
+#include "reach/build/memory_estimate.h"
 #include "reach/core/error.h"
 #include "reach/core/format.h"
 #include "reach/surveillance/visibility.h"
@@ -183,6 +186,23 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
     const double zoom = c.zoom_axis >= 0 ? center[static_cast<std::size_t>(c.zoom_axis)] : c.zoom;
     node_footprints_.push_back(footprint(c.camera, center[static_cast<std::size_t>(c.pan_axis)],
                                          center[static_cast<std::size_t>(c.tilt_axis)], zoom));
+  }
+  // Memory before sampling: dense 4-byte counters per arena cell and step while sampling, then
+  // per evader and step at most one (cell, probability, cumulative, center) entry per cell.
+  {
+    const double cells = static_cast<double>(c.arena.nx()) * static_cast<double>(c.arena.ny());
+    const double steps = static_cast<double>(horizon) + 1;
+    const double bytes = steps * cells * 4 +
+                         static_cast<double>(c.evader_starts.size()) * steps * cells * 40;
+    const double limit = 0.5 * available_memory_bytes();
+    if (bytes > limit) {
+      std::ostringstream msg;
+      msg << std::setprecision(3) << "the evader marginals need about " << bytes / (1 << 30)
+          << " GiB (" << c.evader_starts.size() << " evaders, " << steps << " steps, " << cells
+          << " arena cells), more than half the " << limit * 2 / (1 << 30)
+          << " GiB available; use a larger arena \"cell\" or a shorter horizon";
+      section.fail(msg.str());
+    }
   }
   const auto t0 = std::chrono::steady_clock::now();
   marginals_.clear();

@@ -32,7 +32,7 @@ TEST_CASE("Each malformed spec is rejected with its expected message", "[io][spe
     }
     ++cases;
   }
-  CHECK(cases >= 30);
+  CHECK(cases >= 100);
 }
 
 TEST_CASE("A missing file is an IoError naming the file", "[io][spec][errors]") {
