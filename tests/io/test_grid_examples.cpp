@@ -100,7 +100,9 @@ TEST_CASE("examples/grid/moving_obstacle.json", "[io][grid-examples][random-sets
 TEST_CASE("ARCH-COMP integrator chains reach the published bound", "[io][grid-examples][arch]") {
   // Published (SReachTools, open-loop under-approximation): >= 0.9999 at the origin, so the
   // optimal closed-loop value is at least that. The continuous-model Monte Carlo of our policy
-  // must not fall below 0.9999 by more than 4 standard errors either.
+  // must not fall below 0.9999 by more than 4 standard errors either. The published figure is a
+  // lower bound only, so no upper bound is checked here; the finite-model Monte Carlo below
+  // checks V_0 from the other side.
   for (std::string name : {"integrator_chain_2", "integrator_chain_3"}) {
     auto spec = load(read_example("arch/" + name + ".json"), name);
     auto r = solve(spec);
@@ -110,6 +112,7 @@ TEST_CASE("ARCH-COMP integrator chains reach the published bound", "[io][grid-ex
     INFO(name << ": V_0 = " << v0 << ", continuous Monte Carlo " << sim.frequency);
     CHECK(v0 >= 0.9999);
     CHECK(sim.frequency >= 0.9999 - 4 * std::sqrt(0.9999 * 0.0001 / 20000));
+    check_finite_monte_carlo(spec, r, 20000);
   }
 }
 
@@ -120,11 +123,17 @@ TEST_CASE("ARCH-COMP building automation system, both variants", "[.heavy][arch]
   auto std_spec = load(read_example("arch/bas4d_sigma_std.json"), "bas4d_sigma_std");
   auto r = solve(std_spec);
   const auto& s = std_spec.built.description.initial_states.at(0);
-  CHECK(r.value(0, s.state) == Approx(0.99).margin(0.01));
+  // "0.99" to two digits: the value lies in [0.985, 0.995] (1.0, or 0.98, would fail).
+  const Real v0 = r.value(0, s.state);
+  CHECK(v0 >= 0.985);
+  CHECK(v0 <= 0.995);
   check_finite_monte_carlo(std_spec, r, 20000);
   auto sim = continuous(std_spec, r, s, 20000, 5);
-  INFO("continuous Monte Carlo " << sim.frequency << " +- " << sim.standard_error);
-  CHECK(sim.frequency == Approx(0.99).margin(0.01));
+  INFO("V_0 = " << v0 << ", continuous Monte Carlo " << sim.frequency << " +- "
+                << sim.standard_error);
+  // The true system too rounds to the published 0.99, within 4 standard errors.
+  CHECK(sim.frequency >= 0.985 - 4 * sim.standard_error);
+  CHECK(sim.frequency <= 0.995 + 4 * sim.standard_error);
 
   auto var_spec = load(read_example("arch/bas4d_sigma_variance.json"), "bas4d_sigma_variance");
   auto rv = solve(var_spec);
