@@ -5,17 +5,12 @@
 
 #include "reach/build/builtin_types.h"
 #include "reach/core/error.h"
+#include "reach/core/format.h"
 #include "reach/json/read_helpers.h"
 
 namespace reach::detail {
 
 namespace {
-
-std::string fmt(Real v) {
-  std::ostringstream s;
-  s << std::setprecision(6) << v;
-  return s.str();
-}
 
 Parameter noise_parameter() {
   return {.name = "noise", .type = ParamType::NoiseDistribution, .required = true, .doc = "the additive noise w"};
@@ -127,7 +122,7 @@ void register_builtin_noise(Registry& r) {
              if (lo[static_cast<std::size_t>(i)] > hi[static_cast<std::size_t>(i)])
                node.at("hi")
                    .at(static_cast<std::size_t>(i))
-                   .fail_expected("a bound >= lo = " + fmt(lo[static_cast<std::size_t>(i)]));
+                   .fail_expected("a bound >= lo = " + round_trip(lo[static_cast<std::size_t>(i)]));
            return UniformNoise{Eigen::Map<Eigen::VectorXd>(lo.data(), d),
                                Eigen::Map<Eigen::VectorXd>(hi.data(), d)};
          })});
@@ -151,7 +146,7 @@ void register_builtin_noise(Registry& r) {
            Real sum = 0;
            for (Index j = 0; j < count; ++j)
              sum += n.probabilities(j) = probs.at(static_cast<std::size_t>(j)).as_probability();
-           if (std::abs(sum - 1) > 1e-9) probs.fail("probabilities sum to " + fmt(sum) + ", expected 1");
+           if (std::abs(sum - 1) > 1e-9) probs.fail("probabilities sum to " + round_trip(sum) + ", expected 1");
            return n;
          })});
   r.add({.kind = TypeKind::NoiseDistribution,

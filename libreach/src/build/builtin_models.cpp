@@ -9,6 +9,7 @@
 
 #include "reach/build/builtin_types.h"
 #include "reach/core/error.h"
+#include "reach/core/format.h"
 #include "reach/json/read_helpers.h"
 #include "reach/model/kernel_builder.h"
 #include "reach/sets/grid_covering.h"
@@ -30,12 +31,6 @@ bool is_identifier(const std::string& s) {
 const std::set<std::string>& reserved_names() {
   static const std::set<std::string> r{"k", "pi", "_e", "mode"};
   return r;
-}
-
-std::string fmt(Real v) {
-  std::ostringstream s;
-  s << std::setprecision(6) << v;
-  return s.str();
 }
 
 // Names declared so far (axes, inputs), to reject clashes.
@@ -60,7 +55,7 @@ Axis parse_axis(const JsonNode& node, std::set<std::string>& names, Boundary& bo
   // Cells need a non-empty interval; nodes may be a single point (lo == hi: a fixed variable).
   if (node.contains("step") ? !(lo <= hi) : !(lo < hi))
     hi_node.fail("expected hi " + std::string(node.contains("step") ? ">=" : ">") +
-                 " lo = " + fmt(lo) + ", got " + fmt(hi));
+                 " lo = " + round_trip(lo) + ", got " + round_trip(hi));
   boundary = Boundary::Absorb;
   if (auto b = node.find("boundary"))
     boundary = b->as_enum(kBoundaryNames);
@@ -94,7 +89,7 @@ ActionSpace parse_inputs(const JsonNode* node, std::set<std::string>& names) {
       ia.lo = a.at("lo").as_real();
       ia.hi = a.at("hi").as_real();
       if (ia.hi < ia.lo)
-        a.at("hi").fail("expected hi >= lo = " + fmt(ia.lo) + ", got " + fmt(ia.hi));
+        a.at("hi").fail("expected hi >= lo = " + round_trip(ia.lo) + ", got " + round_trip(ia.hi));
       ia.n = a.at("points").as_integer(1, 100'000);
       if (ia.n == 1 && ia.lo != ia.hi) a.at("points").fail("1 point needs lo == hi");
       list.push_back(ia);

@@ -5,17 +5,12 @@
 
 #include "reach/build/builtin_types.h"
 #include "reach/core/error.h"
+#include "reach/core/format.h"
 #include "reach/json/read_helpers.h"
 
 namespace reach::detail {
 
 namespace {
-
-std::string fmt(Real v) {
-  std::ostringstream s;
-  s << std::setprecision(6) << v;
-  return s.str();
-}
 
 Index axis_of(BuildContext& ctx, const JsonNode& where, const std::string& name) {
   auto j = ctx.set_space().axis(name);
@@ -201,7 +196,7 @@ void register_builtin_sets(Registry& r) {
              axes.push_back(axis_of(ctx, b, name));
              auto range = read_vector(b, 2, "[lo, hi]");
              if (range[0] > range[1])
-               b.fail("expected lo <= hi, got [" + fmt(range[0]) + ", " + fmt(range[1]) + "]");
+               b.fail("expected lo <= hi, got [" + round_trip(range[0]) + ", " + round_trip(range[1]) + "]");
              lo.push_back(range[0]);
              hi.push_back(range[1]);
            }
