@@ -59,8 +59,10 @@ void BM_Marginals(benchmark::State& state) {
 void BM_Covering(benchmark::State& state) {
   auto spec = load(task_json(static_cast<int>(state.range(0)), 100000), false);
   for (auto _ : state) {
-    auto t = covering_on_grid(*spec.built.target_set, *spec.built.model->grid_model(), spec.built.horizon);
-    auto s = covering_on_grid(*spec.built.safe_set, *spec.built.model->grid_model(), spec.built.horizon);
+    auto t = covering_on_grid(*spec.built.target_set, *spec.built.model->grid_model(),
+                              spec.built.horizon);
+    auto s =
+        covering_on_grid(*spec.built.safe_set, *spec.built.model->grid_model(), spec.built.horizon);
     benchmark::DoNotOptimize(t);
     benchmark::DoNotOptimize(s);
   }

@@ -171,8 +171,8 @@ int cmd_simulate(Host& host, const std::string& file, reach::Index episodes, std
   for (const auto& s : b.description.initial_states) {
     reach::SimulationResult sim;
     if (continuous) {
-      reach::ContinuousSimulationInput in{*grid,       *b.target_set, *b.safe_set,
-                                          b.problem->objective(), b.horizon, result.policy};
+      reach::ContinuousSimulationInput in{
+          *grid, *b.target_set, *b.safe_set, b.problem->objective(), b.horizon, result.policy};
       sim = reach::simulate_continuous(in, s.point, s.mode, {episodes, seed});
     } else {
       sim = reach::simulate(*b.problem, result.policy, s.state, {episodes, seed});
@@ -266,11 +266,13 @@ int main(int argc, char** argv) {
       "schema", "Print the JSON Schema of specs, generated from the registered types");
   schema->add_flag("--all-plugins", all_plugins, "load every plugin on the search path first");
 
-  auto* describe = app.add_subcommand("describe", "Document the spec types: kinds, types, parameters");
+  auto* describe =
+      app.add_subcommand("describe", "Document the spec types: kinds, types, parameters");
   describe->add_option("kind", kind, "model, dynamics, noise, set, solver or section");
   describe->add_option("name", type_name, "a type of that kind");
   describe->add_flag("--all-plugins", all_plugins, "load every plugin on the search path first");
-  describe->add_flag("--markdown", markdown, "print the reference page of every type (docs/types.md)");
+  describe->add_flag("--markdown", markdown,
+                     "print the reference page of every type (docs/types.md)");
 
   try {
     app.parse(argc, argv);

@@ -51,7 +51,8 @@ void register_example(reach::Registry& registry) {
                        .minimum = 0}},
        .factory = reach::NoiseFactory([](const reach::JsonNode& node, reach::Index dimension) {
          // The reader has checked the type and the minimum; the length needs the model.
-         std::vector<double> a = reach::read_vector(node.at("half_width"), dimension, "half widths");
+         std::vector<double> a =
+             reach::read_vector(node.at("half_width"), dimension, "half widths");
          return reach::Noise(std::make_shared<const TriangularNoise>(std::move(a)));
        })});
 }

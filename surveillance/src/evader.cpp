@@ -22,7 +22,8 @@ void UnicycleModel::validate() const {
   if (turn_rate_variance > 0) {
     const double accept = std::erf(turn_rate_bound / std::sqrt(2 * turn_rate_variance));
     REACH_THROW_UNLESS(accept >= 0.01, ModelError,
-                       "evader: turn-rate bound " << turn_rate_bound << " is "
+                       "evader: turn-rate bound "
+                           << turn_rate_bound << " is "
                            << turn_rate_bound / std::sqrt(turn_rate_variance)
                            << " standard deviations; the sampler needs it to keep at least 1% of "
                               "the turn rates (a bound of at least 0.0126 standard deviations)");

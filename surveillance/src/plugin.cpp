@@ -192,8 +192,8 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
   {
     const double cells = static_cast<double>(c.arena.nx()) * static_cast<double>(c.arena.ny());
     const double steps = static_cast<double>(horizon) + 1;
-    const double bytes = steps * cells * 4 +
-                         static_cast<double>(c.evader_starts.size()) * steps * cells * 40;
+    const double bytes =
+        steps * cells * 4 + static_cast<double>(c.evader_starts.size()) * steps * cells * 40;
     const double limit = 0.5 * available_memory_bytes();
     if (bytes > limit) {
       std::ostringstream msg;
@@ -258,7 +258,10 @@ StateSetPtr SurveillanceExtension::make_visible(const JsonNode& node, BuildConte
 namespace {
 
 Parameter number(std::string name, std::string doc, std::string unit = "", bool positive = false) {
-  Parameter p{.name = std::move(name), .type = ParamType::Number, .doc = std::move(doc), .unit = std::move(unit)};
+  Parameter p{.name = std::move(name),
+              .type = ParamType::Number,
+              .doc = std::move(doc),
+              .unit = std::move(unit)};
   if (positive) {
     p.minimum = 0;
     p.exclusive_minimum = true;
@@ -329,7 +332,11 @@ void register_plugin(Registry& registry) {
                          .default_value = 100000,
                          .minimum = 1,
                          .maximum = 100'000'000},
-                        {.name = "seed", .type = ParamType::Integer, .doc = "seed", .default_value = 1, .minimum = 0}}},
+                        {.name = "seed",
+                         .type = ParamType::Integer,
+                         .doc = "seed",
+                         .default_value = 1,
+                         .minimum = 0}}},
             {.name = "evaders",
              .type = ParamType::Object,
              .required = true,
@@ -364,7 +371,8 @@ void register_plugin(Registry& registry) {
                                 .required = true,
                                 .doc = "a key of /surveillance/evaders"}},
                 .factory = SetFactory([](const JsonNode& node, BuildContext& ctx) {
-                  auto& ext = dynamic_cast<SurveillanceExtension&>(ctx.section("surveillance", node));
+                  auto& ext =
+                      dynamic_cast<SurveillanceExtension&>(ctx.section("surveillance", node));
                   return ext.make_visible(node, ctx);
                 })});
 }

@@ -19,10 +19,10 @@
 
 #include <CLI/CLI.hpp>
 
-#include "reach/core/error.h"
-#include "reach/io/npy.h"
 #include "reach/build/builtin_types.h"
 #include "reach/build/pipeline.h"
+#include "reach/core/error.h"
+#include "reach/io/npy.h"
 #include "reach/io/result_writer.h"
 #include "reach/sim/continuous_simulation.h"
 #include "reach/solve/backward_recursion.h"
@@ -193,11 +193,16 @@ int table(const fs::path& examples, Index episodes, std::uint64_t seed, const fs
     const GridModel& g = *a.built.model->grid_model();
     const double v_node = r.value(0, x0.state);
     const double v_interp = g.grid.interpolate(r.value.stage(0), x0.point);
-    ContinuousSimulationInput in_a{g,         *a.built.target_set, *a.built.safe_set, a.built.problem->objective(),
-                                   a.built.horizon, r.policy};
+    ContinuousSimulationInput in_a{g,
+                                   *a.built.target_set,
+                                   *a.built.safe_set,
+                                   a.built.problem->objective(),
+                                   a.built.horizon,
+                                   r.policy};
     auto mc_a = simulate_abstraction(in_a, a.built.problem->kernel(), x0.state, {episodes, seed});
-    ContinuousSimulationInput in_b{*b.built.model->grid_model(),          *b.built.target_set, *b.built.safe_set,
-                                   a.built.problem->objective(), a.built.horizon,     r.policy};
+    ContinuousSimulationInput in_b{
+        *b.built.model->grid_model(), *b.built.target_set, *b.built.safe_set,
+        a.built.problem->objective(), a.built.horizon,     r.policy};
     auto mc_b = simulate_continuous(in_b, x0.point, x0.mode, {episodes, seed + 1});
     const PaperRow paper = kPaper.at(task);
     // (a) samples the DP's own model: it must agree with V_0 within 4 standard errors (with the
@@ -238,7 +243,8 @@ int table(const fs::path& examples, Index episodes, std::uint64_t seed, const fs
         j["surveillance"]["camera"]["sensor"] = {s.width, s.height};
         LoadedProblem a = load(j, task, true);
         SolveResult r = solve(*a.built.problem, a.spec.settings);
-        std::printf(" %18.4f", success(a, r.value(0, a.built.description.initial_states.at(0).state)));
+        std::printf(" %18.4f",
+                    success(a, r.value(0, a.built.description.initial_states.at(0).state)));
       }
       std::printf("\n");
     }
@@ -272,19 +278,21 @@ int accuracy(const fs::path& examples) {
     };
     double ref_ms = 0;
     LoadedProblem ref = solve_with(reference, ref_ms);
-    const double v_ref = solve(*ref.built.problem, ref.spec.settings).value(0, ref.built.description.initial_states[0].state);
+    const double v_ref = solve(*ref.built.problem, ref.spec.settings)
+                             .value(0, ref.built.description.initial_states[0].state);
     for (Index samples : {5000, 20000, 100000}) {
       double ms = 0;
       LoadedProblem a = solve_with(samples, ms);
       double worst = 0;
       for (Index k = 0; k <= a.built.horizon; ++k)
         for (Index x = 0; x < a.built.problem->num_states(); ++x) {
-          worst = std::max(worst,
-                           std::abs(a.built.problem->target().at(k)[x] - ref.built.problem->target().at(k)[x]));
-          worst =
-              std::max(worst, std::abs(a.built.problem->safe().at(k)[x] - ref.built.problem->safe().at(k)[x]));
+          worst = std::max(worst, std::abs(a.built.problem->target().at(k)[x] -
+                                           ref.built.problem->target().at(k)[x]));
+          worst = std::max(worst, std::abs(a.built.problem->safe().at(k)[x] -
+                                           ref.built.problem->safe().at(k)[x]));
         }
-      const double v = solve(*a.built.problem, a.spec.settings).value(0, a.built.description.initial_states[0].state);
+      const double v = solve(*a.built.problem, a.spec.settings)
+                           .value(0, a.built.description.initial_states[0].state);
       std::printf("%-19s %9lld %14.5f %14.5f %12.1f\n", task.c_str(),
                   static_cast<long long>(samples), worst, std::abs(v - v_ref), ms);
     }

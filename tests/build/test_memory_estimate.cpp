@@ -17,7 +17,8 @@ nlohmann::json example(const std::string& path) {
 
 // A cube of n^3 cells on [0, 1]^3 with 2^3 inputs, bilinear dynamics and Gaussian noise of
 // `sigma_cells` cells per axis: the shape of the 3-D system in the performance issue, smaller.
-nlohmann::json gaussian_cube(int n, double sigma_cells, double truncation, const std::string& boundary) {
+nlohmann::json gaussian_cube(int n, double sigma_cells, double truncation,
+                             const std::string& boundary) {
   nlohmann::json axes = nlohmann::json::array(), inputs = nlohmann::json::array();
   for (const char* name : {"x", "y", "z"})
     axes.push_back({{"name", name}, {"lo", 0}, {"hi", 1}, {"cells", n}, {"boundary", boundary}});
@@ -68,10 +69,9 @@ TEST_CASE("The nonzero estimate brackets the built kernel", "[build][memory]") {
       {"type", "uniform"}, {"lo", {-0.1, -0.05, 0}}, {"hi", {0.1, 0.05, 0.2}}};
   check_estimate(uniform, "3-D uniform");
   auto discrete = gaussian_cube(12, 1, 0, "saturate");
-  discrete["model"]["dynamics"]["noise"] = {
-      {"type", "discrete"},
-      {"points", {{0, 0, 0}, {0.1, 0, 0}, {0, -0.1, 0.05}}},
-      {"probabilities", {0.5, 0.25, 0.25}}};
+  discrete["model"]["dynamics"]["noise"] = {{"type", "discrete"},
+                                            {"points", {{0, 0, 0}, {0.1, 0, 0}, {0, -0.1, 0.05}}},
+                                            {"probabilities", {0.5, 0.25, 0.25}}};
   check_estimate(discrete, "3-D discrete");
 }
 

@@ -26,7 +26,8 @@ void check_pin(const std::string& key, const nlohmann::json& pin) {
   const auto& init = loaded.built.description.initial_states;
   REQUIRE(init.size() == pin["initial_V0"].size());
   for (std::size_t i = 0; i < init.size(); ++i)
-    CHECK(std::abs(v0[static_cast<std::size_t>(init[i].state)] - pin["initial_V0"][i].get<double>()) <= 1e-12);
+    CHECK(std::abs(v0[static_cast<std::size_t>(init[i].state)] -
+                   pin["initial_V0"][i].get<double>()) <= 1e-12);
   double sum = 0, weighted = 0, squares = 0;
   const double n = static_cast<double>(v0.size());
   for (std::size_t s = 0; s < v0.size(); ++s) {
@@ -36,7 +37,8 @@ void check_pin(const std::string& key, const nlohmann::json& pin) {
   }
   // Sums of up to 7e4 terms: 1e-12 relative to their size.
   CHECK(std::abs(sum - pin["sum_V0"].get<double>()) <= 1e-12 * std::max(1.0, sum));
-  CHECK(std::abs(weighted - pin["weighted_sum_V0"].get<double>()) <= 1e-12 * std::max(1.0, weighted));
+  CHECK(std::abs(weighted - pin["weighted_sum_V0"].get<double>()) <=
+        1e-12 * std::max(1.0, weighted));
   CHECK(std::abs(squares - pin["sum_sq_V0"].get<double>()) <= 1e-12 * std::max(1.0, squares));
 }
 

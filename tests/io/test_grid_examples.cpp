@@ -40,8 +40,9 @@ nlohmann::json refined(nlohmann::json j, int factor) {
 
 SimulationResult continuous(const LoadedProblem& spec, const SolveResult& r, const InitialState& s,
                             Index episodes, std::uint64_t seed) {
-  ContinuousSimulationInput in{*spec.built.model->grid_model(),          *spec.built.target_set, *spec.built.safe_set,
-                               spec.built.problem->objective(), spec.built.horizon,     r.policy};
+  ContinuousSimulationInput in{
+      *spec.built.model->grid_model(), *spec.built.target_set, *spec.built.safe_set,
+      spec.built.problem->objective(), spec.built.horizon,     r.policy};
   return simulate_continuous(in, s.point, s.mode, {episodes, seed});
 }
 
@@ -50,7 +51,7 @@ void check_finite_monte_carlo(const LoadedProblem& spec, const SolveResult& r, I
     auto sim = simulate(*spec.built.problem, r.policy, s.state, {episodes, 17});
     const Real v0 = r.value(0, s.state);
     INFO(spec.spec.name << " " << s.label << ": V_0 = " << v0 << ", finite-model Monte Carlo "
-                   << sim.frequency << " +- " << sim.standard_error);
+                        << sim.frequency << " +- " << sim.standard_error);
     CHECK(std::abs(sim.frequency - v0) <= 4 * sim.standard_error + 1e-9);
   }
 }
@@ -62,7 +63,8 @@ void check_against_finer_grid(const nlohmann::json& j, const std::string& name, 
   auto rf = solve(fine);
   for (std::size_t i = 0; i < fine.built.description.initial_states.size(); ++i) {
     const auto& s = fine.built.description.initial_states[i];
-    const Real vc = rc.value(0, coarse.built.description.initial_states[i].state), vf = rf.value(0, s.state);
+    const Real vc = rc.value(0, coarse.built.description.initial_states[i].state),
+               vf = rf.value(0, s.state);
     auto sim = continuous(fine, rf, s, episodes, 23);
     const Real gridding = 2 * std::abs(vc - vf);
     INFO(name << " " << s.label << ": V_h = " << vc << ", V_h/2 = " << vf

@@ -3,10 +3,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../support/load.h"
 #include "reach/core/error.h"
 #include "reach/io/atomic_directory.h"
 #include "reach/io/npy.h"
-#include "../support/load.h"
 #include "reach/io/result_writer.h"
 #include "reach/solve/backward_recursion.h"
 

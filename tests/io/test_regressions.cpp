@@ -67,18 +67,21 @@ TEST_CASE("A set nested 100000 deep is refused, not a stack overflow", "[regress
   for (int i = 0; i < depth; ++i)
     set += R"({"type": "complement", "of": )";
   set += R"({"type": "nothing"})" + std::string(depth, '}');
-  const std::string spec = R"({"model": {"type": "grid", "state": [{"name": "x", "lo": 0, "hi": 1, "cells": 2}],
+  const std::string spec =
+      R"({"model": {"type": "grid", "state": [{"name": "x", "lo": 0, "hi": 1, "cells": 2}],
     "dynamics": {"type": "affine", "A": [[1]], "noise": {"type": "none"}}},
-    "objective": {"type": "reach", "optimize": "max", "horizon": 1, "target": )" + set + "}}";
-  CHECK_THROWS_WITH(load_problem(JsonDocument::parse(spec, "deep.json"), test::registry()),
-                    Contains("deep.json: at /objective/target") &&
-                        Contains("nested more than 200 levels deep"));
+    "objective": {"type": "reach", "optimize": "max", "horizon": 1, "target": )" +
+      set + "}}";
+  CHECK_THROWS_WITH(
+      load_problem(JsonDocument::parse(spec, "deep.json"), test::registry()),
+      Contains("deep.json: at /objective/target") && Contains("nested more than 200 levels deep"));
 }
 
 namespace {
 
 nlohmann::json line_spec(nlohmann::json dynamics, nlohmann::json objective,
-                         std::string boundary = "absorb", double lo = 0, double hi = 1, int cells = 4) {
+                         std::string boundary = "absorb", double lo = 0, double hi = 1,
+                         int cells = 4) {
   return {{"model",
            {{"type", "grid"},
             {"state",
@@ -88,7 +91,10 @@ nlohmann::json line_spec(nlohmann::json dynamics, nlohmann::json objective,
 }
 
 nlohmann::json safety_everything(int horizon) {
-  return {{"type", "safety"}, {"optimize", "max"}, {"horizon", horizon}, {"safe", {{"type", "everything"}}}};
+  return {{"type", "safety"},
+          {"optimize", "max"},
+          {"horizon", horizon},
+          {"safe", {{"type", "everything"}}}};
 }
 
 }  // namespace
@@ -102,7 +108,7 @@ TEST_CASE("Means beyond the integer range leave the grid, without undefined beha
                         {"noise", {{"type", "gaussian"}, {"sigma", {0.1}}}}};
   auto absorbing = test::load_json(line_spec(dyn, safety_everything(1)), "far.json");
   CHECK(absorbing.built.problem->kernel().num_nonzeros() == 0);  // all mass leaves the grid
-  CHECK(solve(absorbing).value(0, 0) == 0.0);  // by hand: safety fails at step 1
+  CHECK(solve(absorbing).value(0, 0) == 0.0);                    // by hand: safety fails at step 1
   // A periodic axis wraps the mean into the grid: every row keeps its mass.
   auto periodic = test::load_json(line_spec(dyn, safety_everything(1), "periodic"), "wrap.json");
   CHECK(solve(periodic).value(0, 0) == Approx(1.0).margin(1e-12));
@@ -110,14 +116,16 @@ TEST_CASE("Means beyond the integer range leave the grid, without undefined beha
   CHECK(solve(saturating).value(0, 0) == Approx(1.0).margin(1e-12));
 }
 
-TEST_CASE("A predicate that is NaN is an error naming the set and the point", "[regression][sets]") {
+TEST_CASE("A predicate that is NaN is an error naming the set and the point",
+          "[regression][sets]") {
   nlohmann::json dyn = {{"type", "affine"}, {"A", {{1}}}, {"noise", {{"type", "none"}}}};
   nlohmann::json objective = {{"type", "reach"},
                               {"optimize", "max"},
                               {"horizon", 1},
                               {"target", {{"type", "expression"}, {"expression", "sqrt(x)"}}}};
   // Centers -0.75, -0.25, 0.25, 0.75: sqrt is NaN at the first two.
-  CHECK_THROWS_AS(test::load_json(line_spec(dyn, objective, "absorb", -1, 1), "nan.json"), ModelError);
+  CHECK_THROWS_AS(test::load_json(line_spec(dyn, objective, "absorb", -1, 1), "nan.json"),
+                  ModelError);
   CHECK_THROWS_WITH(test::load_json(line_spec(dyn, objective, "absorb", -1, 1), "nan.json"),
                     Contains("set at nan.json /objective/target: the expression 'sqrt(x)' is NaN "
                              "at (x = -0.75) at step 0"));
@@ -126,7 +134,8 @@ TEST_CASE("A predicate that is NaN is an error naming the set and the point", "[
 TEST_CASE("A point mass on the grid's upper edge stays in the last cell", "[regression][grid]") {
   // x' = x + 0.125 from the last center 0.875 lands on hi = 1 exactly. Axis::cell_of (used by
   // simulation) counts the edge in the last cell; the kernel used to count it as leaving.
-  nlohmann::json dyn = {{"type", "affine"}, {"A", {{1}}}, {"c", {0.125}}, {"noise", {{"type", "none"}}}};
+  nlohmann::json dyn = {
+      {"type", "affine"}, {"A", {{1}}}, {"c", {0.125}}, {"noise", {{"type", "none"}}}};
   auto loaded = test::load_json(line_spec(dyn, safety_everything(1)), "edge.json");
   const auto& k = loaded.built.problem->kernel();
   const Index row = k.find_row(3, 0);

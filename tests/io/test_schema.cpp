@@ -45,13 +45,13 @@ TEST_CASE("describe documents kinds, types and parameters", "[io][schema]") {
 
 TEST_CASE("Nodes are checked against their entry's parameters", "[io][schema][errors]") {
   auto spec = [](nlohmann::json target) {
-    return nlohmann::json{{"model",
-                           {{"type", "grid"},
-                            {"state", {{{"name", "x"}, {"lo", 0}, {"hi", 1}, {"cells", 4}}}},
-                            {"dynamics",
-                             {{"type", "affine"}, {"A", {{1}}}, {"noise", {{"type", "none"}}}}}}},
-                          {"objective",
-                           {{"type", "reach"}, {"optimize", "max"}, {"horizon", 1}, {"target", target}}}};
+    return nlohmann::json{
+        {"model",
+         {{"type", "grid"},
+          {"state", {{{"name", "x"}, {"lo", 0}, {"hi", 1}, {"cells", 4}}}},
+          {"dynamics", {{"type", "affine"}, {"A", {{1}}}, {"noise", {{"type", "none"}}}}}}},
+        {"objective",
+         {{"type", "reach"}, {"optimize", "max"}, {"horizon", 1}, {"target", target}}}};
   };
   auto fails = [&](nlohmann::json target, const std::string& text) {
     CHECK_THROWS_WITH(test::load_json(spec(target), "t.json"), Contains(text));

@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "reach/core/error.h"
 #include "../support/load.h"
+#include "reach/core/error.h"
 
 namespace fs = std::filesystem;
 using namespace reach;

@@ -14,7 +14,9 @@ namespace {
 
 #if defined(REACH_BAD_NO_ENTRY)
 // A shared library without the entry point.
-extern "C" __attribute__((visibility("default"))) int not_a_plugin() { return 0; }
+extern "C" __attribute__((visibility("default"))) int not_a_plugin() {
+  return 0;
+}
 
 #elif defined(REACH_BAD_ABI)
 // Built for another ABI version: a hand-written entry point that reports 999.

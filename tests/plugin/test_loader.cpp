@@ -24,8 +24,8 @@ fs::path module(const std::string& name) {
 TEST_CASE("The example plugin loads and its noise type solves example.json", "[plugin][loader]") {
   Registry registry = builtin_registry();
   PluginLoader loader(registry, {kModules});
-  auto loaded = load_problem(fs::path(REACH_SOURCE_DIR) / "plugins/example/example.json", registry,
-                             &loader);
+  auto loaded =
+      load_problem(fs::path(REACH_SOURCE_DIR) / "plugins/example/example.json", registry, &loader);
   REQUIRE(registry.plugin("example") != nullptr);
   CHECK(registry.plugin("example")->path == module("example").string());
   CHECK(registry.find(TypeKind::NoiseDistribution, "triangular")->provider == "example");
@@ -101,14 +101,15 @@ TEST_CASE("The loader refuses bad plugins with a clear message", "[plugin][loade
 
 TEST_CASE("Registry refuses inconsistent entries", "[plugin][registry][errors]") {
   Registry r = builtin_registry();
-  CHECK_THROWS_WITH(r.add({.kind = TypeKind::Set, .name = "box", .factory = SetFactory(
-                               [](const JsonNode&, BuildContext&) { return make_nothing(); })}),
-                    Contains("set type 'box' is registered twice"));
+  CHECK_THROWS_WITH(
+      r.add({.kind = TypeKind::Set,
+             .name = "box",
+             .factory = SetFactory([](const JsonNode&, BuildContext&) { return make_nothing(); })}),
+      Contains("set type 'box' is registered twice"));
   CHECK_THROWS_WITH(r.add({.kind = TypeKind::Set,
                            .name = "wrong_factory",
-                           .factory = NoiseFactory([](const JsonNode&, Index) -> Noise {
-                             return GaussianNoise{};
-                           })}),
+                           .factory = NoiseFactory(
+                               [](const JsonNode&, Index) -> Noise { return GaussianNoise{}; })}),
                     Contains("set type 'wrong_factory' has no factory of its kind"));
   CHECK_THROWS_WITH(
       r.add({.kind = TypeKind::Set,

@@ -57,7 +57,8 @@ Eigen::MatrixXd dense_policy_values(const ReachAvoidProblem& p, const Policy& mu
       for (Index r = q.group_begin(x); r < q.group_end(x); ++r)
         if (q.row_action(r) == mu(k, x))
           for (Index e = q.row_begin(r); e < q.row_end(r); ++e)
-            P(x, q.columns()[static_cast<std::size_t>(e)]) += q.values()[static_cast<std::size_t>(e)];
+            P(x, q.columns()[static_cast<std::size_t>(e)]) +=
+                q.values()[static_cast<std::size_t>(e)];
     const Eigen::VectorXd next = P * V.col(k + 1);
     if (safety)
       V.col(k) = vec(p.safe(), k).cwiseProduct(next);

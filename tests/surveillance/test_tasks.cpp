@@ -26,7 +26,8 @@ LoadedProblem load_task(const std::string& name, const std::string& simulation, 
 
 TEST_CASE("Track 1 and 2 end to end", "[surveillance][tasks]") {
   auto spec = load_task("track_1_and_2", "marginals");
-  REQUIRE(spec.built.model->grid_model()->num_states() == 2340);  // 60 pan x 39 tilt nodes (the spec's ranges and spacing)
+  REQUIRE(spec.built.model->grid_model()->num_states() ==
+          2340);  // 60 pan x 39 tilt nodes (the spec's ranges and spacing)
   auto r = solve(spec);
   const auto& x0 = spec.built.description.initial_states.at(0);
   const double tracking = 1 - r.value(0, x0.state);
@@ -34,8 +35,9 @@ TEST_CASE("Track 1 and 2 end to end", "[surveillance][tasks]") {
   CHECK(spec.built.problem->target().at(0)[x0.state] == 0.0);
   // Monte Carlo of the DP's own model, with evader positions drawn from the marginals and
   // visibility decided geometrically, must match V_0 within 4 standard errors.
-  ContinuousSimulationInput in{*spec.built.model->grid_model(),          *spec.built.target_set, *spec.built.safe_set,
-                               spec.built.problem->objective(), spec.built.horizon,     r.policy};
+  ContinuousSimulationInput in{
+      *spec.built.model->grid_model(), *spec.built.target_set, *spec.built.safe_set,
+      spec.built.problem->objective(), spec.built.horizon,     r.policy};
   auto mc = simulate_abstraction(in, spec.built.problem->kernel(), x0.state, {20000, 3});
   INFO("1 - V_0 = " << tracking << ", Monte Carlo " << 1 - mc.frequency << " +- "
                     << mc.standard_error);
@@ -48,9 +50,9 @@ TEST_CASE("Track 1 and 2 end to end", "[surveillance][tasks]") {
   // 0.8800 +- 0.0010 (10^5 episodes); here 2·10^4 episodes under the policy computed from the
   // smaller sample, whose V_0 differs by at most 0.001 (above).
   auto b = load_task("track_1_and_2", "trajectories", false);
-  ContinuousSimulationInput in_b{*b.built.model->grid_model(), *b.built.target_set,
-                                 *b.built.safe_set,            spec.built.problem->objective(),
-                                 spec.built.horizon,           r.policy};
+  ContinuousSimulationInput in_b{
+      *b.built.model->grid_model(),    *b.built.target_set, *b.built.safe_set,
+      spec.built.problem->objective(), spec.built.horizon,  r.policy};
   auto mc_b = simulate_continuous(in_b, x0.point, x0.mode, {20000, 4});
   INFO("true system: " << 1 - mc_b.frequency << " +- " << mc_b.standard_error);
   CHECK(std::abs((1 - mc_b.frequency) - 0.8800) <= 4 * (mc_b.standard_error + 0.0010) + 0.001);
@@ -68,16 +70,17 @@ TEST_CASE("Surveillance spec errors name the pointer", "[surveillance][tasks][er
                     Catch::Matchers::Contains("at /plugin: unknown plugin 'surveillance'"));
 }
 
-TEST_CASE("An evader used twice in one set expression is one random source", "[surveillance][errors]") {
+TEST_CASE("An evader used twice in one set expression is one random source",
+          "[surveillance][errors]") {
   // Regression: each "visible" node used to be its own random leaf, so the intersection of a set
   // and its complement got the covering p (1 - p) instead of refusing the dependent combination.
   std::ifstream in(fs::path(REACH_SOURCE_DIR) / "examples" / "surveillance" / "track_1.json");
   auto j = nlohmann::json::parse(in);
-  j["objective"]["target"] = {{"type", "intersection"},
-                              {"of",
-                               {{{"type", "visible"}, {"evader", "e1"}},
-                                {{"type", "complement"},
-                                 {"of", {{"type", "visible"}, {"evader", "e1"}}}}}}};
+  j["objective"]["target"] = {
+      {"type", "intersection"},
+      {"of",
+       {{{"type", "visible"}, {"evader", "e1"}},
+        {{"type", "complement"}, {"of", {{"type", "visible"}, {"evader", "e1"}}}}}}};
   j["surveillance"]["marginals"]["samples"] = 2000;
   CHECK_THROWS_WITH(test::load_json(j, "track_1"),
                     Catch::Matchers::Contains("at /objective/target: a random set occurs twice"));

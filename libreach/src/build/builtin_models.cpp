@@ -19,7 +19,9 @@ namespace reach::detail {
 namespace {
 
 inline constexpr std::pair<std::string_view, Boundary> kBoundaryNames[] = {
-    {"absorb", Boundary::Absorb}, {"saturate", Boundary::Saturate}, {"periodic", Boundary::Periodic}};
+    {"absorb", Boundary::Absorb},
+    {"saturate", Boundary::Saturate},
+    {"periodic", Boundary::Periodic}};
 
 bool is_identifier(const std::string& s) {
   if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
@@ -57,8 +59,7 @@ Axis parse_axis(const JsonNode& node, std::set<std::string>& names, Boundary& bo
     hi_node.fail("expected hi " + std::string(node.contains("step") ? ">=" : ">") +
                  " lo = " + round_trip(lo) + ", got " + round_trip(hi));
   boundary = Boundary::Absorb;
-  if (auto b = node.find("boundary"))
-    boundary = b->as_enum(kBoundaryNames);
+  if (auto b = node.find("boundary")) boundary = b->as_enum(kBoundaryNames);
   const bool has_cells = node.contains("cells"), has_step = node.contains("step");
   if (has_cells == has_step)
     node.fail("give exactly one of \"cells\" (a number of cells) or \"step\" (a node spacing)");
@@ -238,7 +239,6 @@ std::string describe_point(const GridModel& model, const std::vector<Real>& x, I
   return s.str();
 }
 
-
 class GridModelDefinition final : public ModelDefinition {
  public:
   explicit GridModelDefinition(GridModel model) : model_(std::move(model)) {
@@ -274,7 +274,8 @@ class GridModelDefinition final : public ModelDefinition {
     s.point = read_vector(coords, model_.grid.dimension(), "a point");
     std::vector<Real> mapped = s.point;
     if (!model_.apply_boundaries(mapped.data()) || model_.locate(mapped.data()) < 0)
-      coords.fail("the point " + describe_point(model_, s.point, s.mode) + " lies outside the grid");
+      coords.fail("the point " + describe_point(model_, s.point, s.mode) +
+                  " lies outside the grid");
     s.state = model_.state_index(s.mode, model_.locate(mapped.data()));
     s.label = describe_point(model_, s.point, s.mode);
     s.cell_center = model_.grid.center(model_.cell_of_state(s.state));
@@ -421,7 +422,6 @@ ExplicitModel parse_explicit_model(const JsonNode& model) {
   return ExplicitModel{std::move(states), std::move(actions), std::move(kernel)};
 }
 
-
 class ExplicitModelDefinition final : public ModelDefinition {
  public:
   explicit ExplicitModelDefinition(ExplicitModel m) : m_(std::move(m)) {
@@ -475,57 +475,73 @@ class ExplicitModelDefinition final : public ModelDefinition {
 }  // namespace
 
 void register_builtin_models(Registry& r) {
-  r.add({.kind = TypeKind::Model,
-         .name = "explicit",
-         .summary = "a finite Markov control process given state by state",
-         .parameters = {{.name = "description", .type = ParamType::String, .doc = "free text"},
-                        {.name = "states",
-                         .type = ParamType::Any,
-                         .required = true,
-                         .doc = "a number of states, or an array of state names",
-                         .json_schema = nlohmann::json::parse(R"json({"oneOf": [{"type": "integer", "minimum": 1}, {"type": "array", "items": {"type": "string"}, "minItems": 1}]})json")},
-                        {.name = "actions", .type = ParamType::StringArray, .required = true, .doc = "action labels"},
-                        {.name = "transitions",
-                         .type = ParamType::Array,
-                         .required = true,
-                         .doc = "[{from, action, to: {state: probability}}]; every state needs one",
-                         .json_schema = nlohmann::json::parse(R"json({"type": "array", "items": {"type": "object", "properties": {"from": {"type": ["string", "integer"]}, "action": {"type": "string"}, "to": {"type": "object", "additionalProperties": {"type": "number", "minimum": 0, "maximum": 1}}}, "additionalProperties": false, "required": ["from", "action", "to"]}})json")}},
-         .factory = ModelFactory([](const JsonNode& node, BuildContext&) -> std::shared_ptr<const ModelDefinition> {
-           return std::make_shared<ExplicitModelDefinition>(parse_explicit_model(node));
-         })});
-  r.add({.kind = TypeKind::Model,
-         .name = "grid",
-         .summary = "x' = f_q(x, u) + w_q on a grid with modes q, abstracted by integrating the "
-                    "noise over cells",
-         .parameters = {{.name = "description", .type = ParamType::String, .doc = "free text"},
-                        {.name = "state",
-                         .type = ParamType::Array,
-                         .required = true,
-                         .doc = "the state axes: {name, lo, hi, cells | step, boundary}",
-                         .json_schema = {{"type", "array"}, {"minItems", 1}, {"items", nlohmann::json::parse(R"json({"type": "object", "properties": {"name": {"type": "string", "pattern": "^[A-Za-z_][A-Za-z0-9_]*$"}, "lo": {"type": "number"}, "hi": {"type": "number"}, "cells": {"type": "integer", "minimum": 1}, "step": {"type": "number", "exclusiveMinimum": 0}, "boundary": {"enum": ["absorb", "saturate", "periodic"]}}, "additionalProperties": false, "required": ["name", "lo", "hi"], "oneOf": [{"required": ["cells"]}, {"required": ["step"]}]})json")}}},
-                        {.name = "modes", .type = ParamType::StringArray, .doc = "discrete mode names (default: one mode)"},
-                        {.name = "inputs",
-                         .type = ParamType::Object,
-                         .doc = "{axes: [{name, lo, hi, points}]} or {names, list: [{label, value}]}",
-                         .json_schema = nlohmann::json::parse(R"json({"oneOf": [{"type": "object", "properties": {"axes": {"type": "array", "minItems": 1, "items": {"type": "object", "properties": {"name": {"type": "string", "pattern": "^[A-Za-z_][A-Za-z0-9_]*$"}, "lo": {"type": "number"}, "hi": {"type": "number"}, "points": {"type": "integer", "minimum": 1}}, "additionalProperties": false, "required": ["name", "lo", "hi", "points"]}}}, "additionalProperties": false, "required": ["axes"]}, {"type": "object", "properties": {"names": {"type": "array", "items": {"type": "string", "pattern": "^[A-Za-z_][A-Za-z0-9_]*$"}}, "list": {"type": "array", "minItems": 1, "items": {"type": "object", "properties": {"label": {"type": "string"}, "value": {"type": "array", "items": {"type": "number"}}}, "additionalProperties": false, "required": ["label", "value"]}}}, "additionalProperties": false, "required": ["names", "list"]}]})json")},
-                        {.name = "dynamics",
-                         .type = ParamType::DynamicsPerMode,
-                         .required = true,
-                         .doc = "a dynamics object, or {mode: dynamics}"},
-                        {.name = "switching",
-                         .type = ParamType::Object,
-                         .doc = "{from mode: {to mode: probability or expression of x and u}}",
-                         .json_schema = nlohmann::json::parse(R"json({"type": "object", "additionalProperties": {"type": "object", "additionalProperties": {"anyOf": [{"type": "number", "minimum": 0, "maximum": 1}, {"type": "string"}]}}})json")},
-                        {.name = "truncation",
-                         .type = ParamType::Number,
-                         .doc = "kernel entries below this are dropped (counted as failure)",
-                         .default_value = 1e-12,
-                         .minimum = 0,
-                         .maximum = 1,
-                         .exclusive_maximum = true}},
-         .factory = ModelFactory([](const JsonNode& node, BuildContext& ctx) -> std::shared_ptr<const ModelDefinition> {
-           return std::make_shared<GridModelDefinition>(parse_grid_model(node, ctx));
-         })});
+  r.add(
+      {.kind = TypeKind::Model,
+       .name = "explicit",
+       .summary = "a finite Markov control process given state by state",
+       .parameters =
+           {{.name = "description", .type = ParamType::String, .doc = "free text"},
+            {.name = "states",
+             .type = ParamType::Any,
+             .required = true,
+             .doc = "a number of states, or an array of state names",
+             .json_schema = nlohmann::json::parse(
+                 R"json({"oneOf": [{"type": "integer", "minimum": 1}, {"type": "array", "items": {"type": "string"}, "minItems": 1}]})json")},
+            {.name = "actions",
+             .type = ParamType::StringArray,
+             .required = true,
+             .doc = "action labels"},
+            {.name = "transitions",
+             .type = ParamType::Array,
+             .required = true,
+             .doc = "[{from, action, to: {state: probability}}]; every state needs one",
+             .json_schema = nlohmann::json::parse(
+                 R"json({"type": "array", "items": {"type": "object", "properties": {"from": {"type": ["string", "integer"]}, "action": {"type": "string"}, "to": {"type": "object", "additionalProperties": {"type": "number", "minimum": 0, "maximum": 1}}}, "additionalProperties": false, "required": ["from", "action", "to"]}})json")}},
+       .factory = ModelFactory(
+           [](const JsonNode& node, BuildContext&) -> std::shared_ptr<const ModelDefinition> {
+             return std::make_shared<ExplicitModelDefinition>(parse_explicit_model(node));
+           })});
+  r.add(
+      {.kind = TypeKind::Model,
+       .name = "grid",
+       .summary = "x' = f_q(x, u) + w_q on a grid with modes q, abstracted by integrating the "
+                  "noise over cells",
+       .parameters =
+           {{.name = "description", .type = ParamType::String, .doc = "free text"},
+            {.name = "state",
+             .type = ParamType::Array,
+             .required = true,
+             .doc = "the state axes: {name, lo, hi, cells | step, boundary}",
+             .json_schema =
+                 {{"type", "array"},
+                  {"minItems", 1},
+                  {"items",
+                   nlohmann::json::parse(
+                       R"json({"type": "object", "properties": {"name": {"type": "string", "pattern": "^[A-Za-z_][A-Za-z0-9_]*$"}, "lo": {"type": "number"}, "hi": {"type": "number"}, "cells": {"type": "integer", "minimum": 1}, "step": {"type": "number", "exclusiveMinimum": 0}, "boundary": {"enum": ["absorb", "saturate", "periodic"]}}, "additionalProperties": false, "required": ["name", "lo", "hi"], "oneOf": [{"required": ["cells"]}, {"required": ["step"]}]})json")}}},
+            {.name = "modes",
+             .type = ParamType::StringArray,
+             .doc = "discrete mode names (default: one mode)"},
+            {.name = "inputs", .type = ParamType::Object, .doc = "{axes: [{name, lo, hi, points}]} or {names, list: [{label, value}]}", .json_schema = nlohmann::json::parse(R"json({"oneOf": [{"type": "object", "properties": {"axes": {"type": "array", "minItems": 1, "items": {"type": "object", "properties": {"name": {"type": "string", "pattern": "^[A-Za-z_][A-Za-z0-9_]*$"}, "lo": {"type": "number"}, "hi": {"type": "number"}, "points": {"type": "integer", "minimum": 1}}, "additionalProperties": false, "required": ["name", "lo", "hi", "points"]}}}, "additionalProperties": false, "required": ["axes"]}, {"type": "object", "properties": {"names": {"type": "array", "items": {"type": "string", "pattern": "^[A-Za-z_][A-Za-z0-9_]*$"}}, "list": {"type": "array", "minItems": 1, "items": {"type": "object", "properties": {"label": {"type": "string"}, "value": {"type": "array", "items": {"type": "number"}}}, "additionalProperties": false, "required": ["label", "value"]}}}, "additionalProperties": false, "required": ["names", "list"]}]})json")},
+            {.name = "dynamics",
+             .type = ParamType::DynamicsPerMode,
+             .required = true,
+             .doc = "a dynamics object, or {mode: dynamics}"},
+            {.name = "switching",
+             .type = ParamType::Object,
+             .doc = "{from mode: {to mode: probability or expression of x and u}}",
+             .json_schema = nlohmann::json::parse(
+                 R"json({"type": "object", "additionalProperties": {"type": "object", "additionalProperties": {"anyOf": [{"type": "number", "minimum": 0, "maximum": 1}, {"type": "string"}]}}})json")},
+            {.name = "truncation",
+             .type = ParamType::Number,
+             .doc = "kernel entries below this are dropped (counted as failure)",
+             .default_value = 1e-12,
+             .minimum = 0,
+             .maximum = 1,
+             .exclusive_maximum = true}},
+       .factory = ModelFactory(
+           [](const JsonNode& node, BuildContext& ctx) -> std::shared_ptr<const ModelDefinition> {
+             return std::make_shared<GridModelDefinition>(parse_grid_model(node, ctx));
+           })});
 }
 
 }  // namespace reach::detail

@@ -16,7 +16,8 @@ Index axis_of(BuildContext& ctx, const JsonNode& where, const std::string& name)
   auto j = ctx.set_space().axis(name);
   if (!j) {
     if (ctx.set_space().axis_names.empty())
-      where.fail("unknown state axis '" + name + "' (this model's states have no axes; use "
+      where.fail("unknown state axis '" + name +
+                 "' (this model's states have no axes; use "
                  "\"states\" or \"covering\" sets)");
     where.fail("unknown state axis '" + name + "'");
   }
@@ -32,7 +33,9 @@ std::vector<Index> axes_of(BuildContext& ctx, const JsonNode& list) {
 }
 
 // Explicit models: state s is the point x = (s).
-Index state_of_point(const Real* x) { return static_cast<Index>(x[0]); }
+Index state_of_point(const Real* x) {
+  return static_cast<Index>(x[0]);
+}
 
 class StateList final : public StateSet {
  public:
@@ -127,7 +130,10 @@ StateSetPtr random_ball(const JsonNode& node, BuildContext& ctx) {
 }
 
 Parameter set_list(std::string name, std::string doc) {
-  return {.name = std::move(name), .type = ParamType::SetArray, .required = true, .doc = std::move(doc)};
+  return {.name = std::move(name),
+          .type = ParamType::SetArray,
+          .required = true,
+          .doc = std::move(doc)};
 }
 
 }  // namespace
@@ -196,7 +202,8 @@ void register_builtin_sets(Registry& r) {
              axes.push_back(axis_of(ctx, b, name));
              auto range = read_vector(b, 2, "[lo, hi]");
              if (range[0] > range[1])
-               b.fail("expected lo <= hi, got [" + round_trip(range[0]) + ", " + round_trip(range[1]) + "]");
+               b.fail("expected lo <= hi, got [" + round_trip(range[0]) + ", " +
+                      round_trip(range[1]) + "]");
              lo.push_back(range[0]);
              hi.push_back(range[1]);
            }
@@ -229,23 +236,29 @@ void register_builtin_sets(Registry& r) {
            }
            return make_ball(axes, c, read_positive(node.at("radius"), "a radius"));
          })});
-  r.add({.kind = TypeKind::Set,
-         .name = "polytope",
-         .summary = "a polytope A x_axes <= b",
-         .parameters = {{.name = "axes",
-                         .type = ParamType::StringArray,
-                         .required = true,
-                         .doc = "the axes x_axes, in the order of A's columns"},
-                        {.name = "A", .type = ParamType::Matrix, .required = true, .doc = "#constraints x #axes"},
-                        {.name = "b", .type = ParamType::NumberArray, .required = true, .doc = "#constraints"}},
-         .factory = SetFactory([](const JsonNode& node, BuildContext& ctx) -> StateSetPtr {
-           std::vector<Index> axes = axes_of(ctx, node.at("axes"));
-           auto b = read_vector(node.at("b"), -1, "constraint bounds b");
-           Eigen::MatrixXd A = read_matrix(node.at("A"), static_cast<Index>(b.size()),
-                                           static_cast<Index>(axes.size()), "the constraint matrix A");
-           return make_polytope(axes, A,
-                                Eigen::Map<Eigen::VectorXd>(b.data(), static_cast<Eigen::Index>(b.size())));
-         })});
+  r.add(
+      {.kind = TypeKind::Set,
+       .name = "polytope",
+       .summary = "a polytope A x_axes <= b",
+       .parameters =
+           {{.name = "axes",
+             .type = ParamType::StringArray,
+             .required = true,
+             .doc = "the axes x_axes, in the order of A's columns"},
+            {.name = "A",
+             .type = ParamType::Matrix,
+             .required = true,
+             .doc = "#constraints x #axes"},
+            {.name = "b", .type = ParamType::NumberArray, .required = true, .doc = "#constraints"}},
+       .factory = SetFactory([](const JsonNode& node, BuildContext& ctx) -> StateSetPtr {
+         std::vector<Index> axes = axes_of(ctx, node.at("axes"));
+         auto b = read_vector(node.at("b"), -1, "constraint bounds b");
+         Eigen::MatrixXd A =
+             read_matrix(node.at("A"), static_cast<Index>(b.size()),
+                         static_cast<Index>(axes.size()), "the constraint matrix A");
+         return make_polytope(
+             axes, A, Eigen::Map<Eigen::VectorXd>(b.data(), static_cast<Eigen::Index>(b.size())));
+       })});
   r.add({.kind = TypeKind::Set,
          .name = "expression",
          .summary = "the points where a muparser expression of the axes and k is nonzero",
@@ -277,7 +290,10 @@ void register_builtin_sets(Registry& r) {
   r.add({.kind = TypeKind::Set,
          .name = "modes",
          .summary = "the states in the named discrete modes",
-         .parameters = {{.name = "modes", .type = ParamType::StringArray, .required = true, .doc = "mode names"}},
+         .parameters = {{.name = "modes",
+                         .type = ParamType::StringArray,
+                         .required = true,
+                         .doc = "mode names"}},
          .factory = SetFactory([](const JsonNode& node, BuildContext& ctx) -> StateSetPtr {
            JsonNode list = node.at("modes");
            std::vector<Index> modes;
@@ -330,50 +346,62 @@ void register_builtin_sets(Registry& r) {
              per_step.push_back(ctx.set(steps.at(k)));
            return make_time_indexed(per_step);
          })});
-  r.add({.kind = TypeKind::Set,
-         .name = "terminal",
-         .summary = "nothing before step N, the given set at N",
-         .parameters = {{.name = "set", .type = ParamType::Set, .required = true, .doc = "the set at step N"}},
-         .factory = SetFactory([](const JsonNode& node, BuildContext& ctx) -> StateSetPtr {
-           std::vector<StateSetPtr> per_step(static_cast<std::size_t>(ctx.horizon()), make_nothing());
-           per_step.push_back(ctx.set(node.at("set")));
-           return make_time_indexed(per_step);
-         })});
-  r.add({.kind = TypeKind::Set,
-         .name = "ref",
-         .summary = "the set defined as /sets/NAME",
-         .parameters = {{.name = "name", .type = ParamType::String, .required = true, .doc = "a key of /sets"}},
-         .factory = SetFactory([](const JsonNode& node, BuildContext& ctx) {
-           JsonNode n = node.at("name");
-           return ctx.named_set(n.as_string(), n);
-         })});
-  r.add({.kind = TypeKind::Set,
-         .name = "random_ball",
-         .summary = "a ball of fixed radius around a random (Gaussian) center; exact covering "
-                    "(noncentral chi-square) or sampled",
-         .parameters = {{.name = "axes", .type = ParamType::StringArray, .required = true, .doc = "the axes of the ball"},
-                        {.name = "radius",
-                         .type = ParamType::Number,
-                         .required = true,
-                         .doc = "the radius",
-                         .minimum = 0,
-                         .exclusive_minimum = true},
-                        {.name = "center",
-                         .type = ParamType::Object,
-                         .required = true,
-                         .doc = "{\"type\": \"gaussian\", mean | mean_per_step, sigma | "
-                                "sigma_per_step} or {\"type\": \"random_walk\", start, sigma, drift}",
-                         .json_schema = {{"type", "object"},
-                                         {"required", {"type"}},
-                                         {"properties",
-                                          {{"type", {{"enum", {"gaussian", "random_walk"}}}}}}}},
-                        {.name = "samples",
-                         .type = ParamType::Integer,
-                         .doc = "estimate the covering function from this many draws (absent: exact)",
-                         .minimum = 1,
-                         .maximum = 100'000'000},
-                        {.name = "seed", .type = ParamType::Integer, .doc = "seed of the draws", .default_value = 1, .minimum = 0}},
-         .factory = SetFactory(random_ball)});
+  r.add(
+      {.kind = TypeKind::Set,
+       .name = "terminal",
+       .summary = "nothing before step N, the given set at N",
+       .parameters =
+           {{.name = "set", .type = ParamType::Set, .required = true, .doc = "the set at step N"}},
+       .factory = SetFactory([](const JsonNode& node, BuildContext& ctx) -> StateSetPtr {
+         std::vector<StateSetPtr> per_step(static_cast<std::size_t>(ctx.horizon()), make_nothing());
+         per_step.push_back(ctx.set(node.at("set")));
+         return make_time_indexed(per_step);
+       })});
+  r.add(
+      {.kind = TypeKind::Set,
+       .name = "ref",
+       .summary = "the set defined as /sets/NAME",
+       .parameters =
+           {{.name = "name", .type = ParamType::String, .required = true, .doc = "a key of /sets"}},
+       .factory = SetFactory([](const JsonNode& node, BuildContext& ctx) {
+         JsonNode n = node.at("name");
+         return ctx.named_set(n.as_string(), n);
+       })});
+  r.add(
+      {.kind = TypeKind::Set,
+       .name = "random_ball",
+       .summary = "a ball of fixed radius around a random (Gaussian) center; exact covering "
+                  "(noncentral chi-square) or sampled",
+       .parameters = {{.name = "axes",
+                       .type = ParamType::StringArray,
+                       .required = true,
+                       .doc = "the axes of the ball"},
+                      {.name = "radius",
+                       .type = ParamType::Number,
+                       .required = true,
+                       .doc = "the radius",
+                       .minimum = 0,
+                       .exclusive_minimum = true},
+                      {.name = "center",
+                       .type = ParamType::Object,
+                       .required = true,
+                       .doc = "{\"type\": \"gaussian\", mean | mean_per_step, sigma | "
+                              "sigma_per_step} or {\"type\": \"random_walk\", start, sigma, drift}",
+                       .json_schema = {{"type", "object"},
+                                       {"required", {"type"}},
+                                       {"properties",
+                                        {{"type", {{"enum", {"gaussian", "random_walk"}}}}}}}},
+                      {.name = "samples",
+                       .type = ParamType::Integer,
+                       .doc = "estimate the covering function from this many draws (absent: exact)",
+                       .minimum = 1,
+                       .maximum = 100'000'000},
+                      {.name = "seed",
+                       .type = ParamType::Integer,
+                       .doc = "seed of the draws",
+                       .default_value = 1,
+                       .minimum = 0}},
+       .factory = SetFactory(random_ball)});
 }
 
 }  // namespace reach::detail

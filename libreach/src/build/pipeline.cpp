@@ -10,8 +10,7 @@ LoadedProblem load_problem(const JsonDocument& document, Registry& registry, Plu
                            const BuildOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   LoadedProblem out{read_spec(document, registry, loader), {}, 0};
-  out.read_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.built = build_problem(out.spec, registry, options);
   return out;
 }

@@ -20,8 +20,7 @@ double seconds_since(Clock::time_point t0) {
 
 class SpecBuildContext final : public BuildContext {
  public:
-  SpecBuildContext(const Spec& spec, const Registry& registry)
-      : spec_(spec), registry_(registry) {}
+  SpecBuildContext(const Spec& spec, const Registry& registry) : spec_(spec), registry_(registry) {}
 
   Index horizon() const override { return spec_.objective.horizon; }
   const ModelDefinition& model() const override {
@@ -62,7 +61,8 @@ class SpecBuildContext final : public BuildContext {
     if (auto it = named_.find(name); it != named_.end()) return it->second;
     auto def = std::find_if(spec_.named_sets.begin(), spec_.named_sets.end(),
                             [&](const auto& p) { return p.first == name; });
-    if (def == spec_.named_sets.end()) where.fail("unknown set '" + name + "' (define it under /sets)");
+    if (def == spec_.named_sets.end())
+      where.fail("unknown set '" + name + "' (define it under /sets)");
     if (!resolving_.insert(name).second) where.fail("set '" + name + "' refers to itself");
     StateSetPtr s = set(def->second);
     resolving_.erase(name);
@@ -140,7 +140,8 @@ bool is_nothing(const std::optional<JsonNode>& set) {
 
 }  // namespace
 
-BuiltProblem build_problem(const Spec& spec, const Registry& registry, const BuildOptions& options) {
+BuiltProblem build_problem(const Spec& spec, const Registry& registry,
+                           const BuildOptions& options) {
   BuiltProblem out;
   out.objective = spec.objective.kind;
   out.horizon = spec.objective.horizon;
@@ -172,8 +173,8 @@ BuiltProblem build_problem(const Spec& spec, const Registry& registry, const Bui
   // The memory guard, before anything large is allocated.
   const Index steps = (out.safe_set->depends_on_step() ? N + 1 : 1) +
                       (out.target_set->depends_on_step() ? N + 1 : 1);
-  out.memory = estimate_memory(model.estimate_nonzeros(), model.num_states(), N, spec.settings,
-                               steps);
+  out.memory =
+      estimate_memory(model.estimate_nonzeros(), model.num_states(), N, spec.settings, steps);
   const double limit =
       options.memory_limit_bytes > 0 ? options.memory_limit_bytes : 0.9 * available_memory_bytes();
   if (out.memory.total_bytes() > limit) {
@@ -222,8 +223,8 @@ BuiltProblem build_problem(const Spec& spec, const Registry& registry, const Bui
             ReachAvoidProblem::reach(built.kernel, std::move(target), N, out.direction));
         break;
       case ObjectiveKind::ReachAvoid:
-        out.problem = std::make_shared<const ReachAvoidProblem>(
-            built.kernel, std::move(target), std::move(safe), N, out.direction);
+        out.problem = std::make_shared<const ReachAvoidProblem>(built.kernel, std::move(target),
+                                                                std::move(safe), N, out.direction);
         break;
       case ObjectiveKind::Safety:
         out.problem = std::make_shared<const ReachAvoidProblem>(

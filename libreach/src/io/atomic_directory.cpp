@@ -1,8 +1,8 @@
 #include "reach/io/atomic_directory.h"
 
 #include <fcntl.h>
-#include <stdio.h>  // renameat2, RENAME_EXCHANGE
 #include <signal.h>
+#include <stdio.h>  // renameat2, RENAME_EXCHANGE
 #include <unistd.h>
 
 #include <cerrno>
@@ -102,7 +102,8 @@ void AtomicDirectory::commit() {
     return;
   }
   fs::rename(staging_, destination_, ec);
-  REACH_THROW_UNLESS(!ec, IoError, "cannot move results into " << destination_ << ": " << ec.message());
+  REACH_THROW_UNLESS(!ec, IoError,
+                     "cannot move results into " << destination_ << ": " << ec.message());
   committed_ = true;
 }
 

@@ -34,9 +34,9 @@ nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescr
   j["horizon"] = problem.horizon();
   j["status"] = to_string(result.status);
   j["solver"] = result.solver;
-  j["model"] = {{"type", description.model_type},      {"states", kernel.num_states()},
-                {"actions", kernel.num_actions()},     {"rows", kernel.num_rows()},
-                {"nonzeros", kernel.num_nonzeros()},   {"kernel_bytes", kernel.memory_bytes()}};
+  j["model"] = {{"type", description.model_type},    {"states", kernel.num_states()},
+                {"actions", kernel.num_actions()},   {"rows", kernel.num_rows()},
+                {"nonzeros", kernel.num_nonzeros()}, {"kernel_bytes", kernel.memory_bytes()}};
   j["actions"] = description.action_labels;
   if (result.status == SolveStatus::Solved) {
     auto v0 = result.value.stage(0);
@@ -51,8 +51,8 @@ nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescr
       }
       if (!result.policy.data().empty() && problem.horizon() > 0) {
         const ActionId a = result.policy(0, s.state);
-        e["action0"] = a < description.action_labels.size() ? json(description.action_labels[a])
-                                                            : json(a);
+        e["action0"] =
+            a < description.action_labels.size() ? json(description.action_labels[a]) : json(a);
       }
       initial.push_back(e);
     }

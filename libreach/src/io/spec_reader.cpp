@@ -86,7 +86,8 @@ void check_node(const Registry& registry, TypeKind kind, const JsonNode& node, i
     node.fail_expected("a " + kind_name + " object with a \"type\"");
   JsonNode type = node.at("type");
   const TypeEntry* entry = type.is_string() ? registry.find(kind, type.as_string()) : nullptr;
-  if (entry == nullptr) type.fail_expected("one of " + registry.names(kind) + " (" + kind_name + " types)");
+  if (entry == nullptr)
+    type.fail_expected("one of " + registry.names(kind) + " (" + kind_name + " types)");
   check_parameters(node, entry->parameters, entry->exactly_one_of,
                    kind_name + " type \"" + entry->name + "\"", true,
                    [&](ParamType t, const JsonNode& n) { check_nested(registry, t, n, depth); });
@@ -103,7 +104,9 @@ const DocumentSchema& document_schema() {
     DocumentSchema s;
     s.top_level = {
         {.name = "$schema", .type = ParamType::String, .doc = "the JSON Schema this file follows"},
-        {.name = "name", .type = ParamType::String, .doc = "the problem's name (default: file stem)"},
+        {.name = "name",
+         .type = ParamType::String,
+         .doc = "the problem's name (default: file stem)"},
         {.name = "description", .type = ParamType::String, .doc = "free text"},
         {.name = "plugin",
          .type = ParamType::Any,
@@ -265,8 +268,7 @@ Spec read_spec(const JsonDocument& document, Registry& registry, PluginLoader* l
   }
   spec.solver = registry.find(TypeKind::Solver, solver_name);
   if (spec.solver == nullptr) {
-    const std::string expected =
-        "one of " + registry.names(TypeKind::Solver) + " (solver types)";
+    const std::string expected = "one of " + registry.names(TypeKind::Solver) + " (solver types)";
     if (solver_node && solver_node->contains("type"))
       solver_node->at("type").fail_expected(expected);
     root.fail("no solver named \"" + solver_name + "\" is registered");

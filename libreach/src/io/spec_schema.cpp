@@ -79,9 +79,10 @@ json spec_json_schema(const Registry& registry) {
   for (TypeKind kind : kinds) {
     json any = json::array();
     for (const TypeEntry* e : registry.entries(kind)) {
-      std::string summary = e->summary + (e->provider == "builtin" ? "" : " (plugin " + e->provider + ")");
-      defs[def_name(*e)] = object_schema(e->parameters, summary, e->name,
-                                         kind != TypeKind::Solver, e->exactly_one_of);
+      std::string summary =
+          e->summary + (e->provider == "builtin" ? "" : " (plugin " + e->provider + ")");
+      defs[def_name(*e)] = object_schema(e->parameters, summary, e->name, kind != TypeKind::Solver,
+                                         e->exactly_one_of);
       any.push_back({{"$ref", "#/$defs/" + def_name(*e)}});
     }
     defs[std::string(to_string(kind))] = {{"anyOf", any}};
@@ -95,8 +96,8 @@ json spec_json_schema(const Registry& registry) {
 
   json schema = object_schema(doc.top_level, "", std::nullopt, false);
   for (const TypeEntry* e : registry.entries(TypeKind::Section)) {
-    defs[def_name(*e)] = object_schema(e->parameters, e->summary, std::nullopt, false,
-                                       e->exactly_one_of);
+    defs[def_name(*e)] =
+        object_schema(e->parameters, e->summary, std::nullopt, false, e->exactly_one_of);
     schema["properties"][e->name] = {{"$ref", "#/$defs/" + def_name(*e)}};
   }
   std::string plugins;
@@ -171,8 +172,9 @@ std::string types_markdown(const Registry& registry) {
     if (entries.empty()) continue;
     s << "\n## " << (k == TypeKind::Section ? "plugin section" : std::string(kname)) << " types\n";
     for (const TypeEntry* e : entries) {
-      s << "\n### `" << e->name << "`" << (e->provider == "builtin" ? "" : " (plugin " + e->provider + ")")
-        << "\n\n" << e->summary << "\n";
+      s << "\n### `" << e->name << "`"
+        << (e->provider == "builtin" ? "" : " (plugin " + e->provider + ")") << "\n\n"
+        << e->summary << "\n";
       if (e->parameters.empty()) {
         s << "\nNo parameters.\n";
         continue;

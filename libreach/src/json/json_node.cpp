@@ -4,9 +4,9 @@
 #include <fstream>
 #include <functional>
 #include <set>
-#include <vector>
 #include <sstream>
 #include <utility>
+#include <vector>
 
 #include "reach/core/error.h"
 
@@ -201,8 +201,8 @@ class PointerTracker {
         top.key = parsed.get<std::string>();
         top.has_key = true;
         if (!top.keys.insert(top.key).second)
-          throw SpecError(file_, pointer(), "duplicate key '" + top.key +
-                                                "' (a key may appear once in an object)");
+          throw SpecError(file_, pointer(),
+                          "duplicate key '" + top.key + "' (a key may appear once in an object)");
         break;
       }
       case E::value:
@@ -252,8 +252,8 @@ JsonDocument JsonDocument::parse(std::string_view text, std::string name) {
   doc.text_ = std::make_shared<const std::string>(text);
   PointerTracker tracker(*doc.file_);
   try {
-    doc.value_ = std::make_shared<const nlohmann::json>(
-        nlohmann::json::parse(text, std::ref(tracker)));
+    doc.value_ =
+        std::make_shared<const nlohmann::json>(nlohmann::json::parse(text, std::ref(tracker)));
   } catch (const nlohmann::json::parse_error& e) {
     // Turn the byte offset into line:column, which editors understand.
     std::size_t line = 1, column = 1;

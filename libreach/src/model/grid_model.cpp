@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <iomanip>
 #include <functional>
+#include <iomanip>
 #include <random>
 #include <sstream>
 
@@ -60,7 +60,8 @@ void axis_distribution(const Axis& ax, Boundary b, const Noise& noise, Index axi
   // (a double beyond the integer range would be undefined behaviour); such cells hold no mass.
   auto virtual_cell = [&](Real x) {
     const Real c = std::floor((x - lo) / h);
-    return static_cast<Index>(std::clamp<Real>(c, -1.0 - static_cast<Real>(n), 2.0 * static_cast<Real>(n)));
+    return static_cast<Index>(
+        std::clamp<Real>(c, -1.0 - static_cast<Real>(n), 2.0 * static_cast<Real>(n)));
   };
   Index i0 = virtual_cell(m - R), i1 = virtual_cell(m + R);
   // The upper edge itself belongs to the last cell (see the absorbing case below).

@@ -40,7 +40,8 @@ std::vector<fs::path> PluginLoader::default_search_path() {
     while (std::getline(s, dir, ':'))
       if (!dir.empty()) out.emplace_back(dir);
   }
-  if (fs::path lib = own_library_directory(); !lib.empty()) out.push_back(lib / "reach" / "plugins");
+  if (fs::path lib = own_library_directory(); !lib.empty())
+    out.push_back(lib / "reach" / "plugins");
 #ifdef REACH_BUILD_PLUGIN_DIR
   out.emplace_back(REACH_BUILD_PLUGIN_DIR);
 #endif
@@ -67,8 +68,7 @@ const PluginInfo& PluginLoader::load_file(const fs::path& path) {
   auto entry = reinterpret_cast<EntryPoint>(::dlsym(handle, REACH_PLUGIN_ENTRY_NAME));
   if (entry == nullptr) {
     ::dlclose(handle);
-    REACH_THROW(PluginError, "plugin " << file << " has no entry point '"
-                                       << REACH_PLUGIN_ENTRY_NAME
+    REACH_THROW(PluginError, "plugin " << file << " has no entry point '" << REACH_PLUGIN_ENTRY_NAME
                                        << "' (define it with REACH_PLUGIN_ENTRY, see "
                                           "plugins/README.md)");
   }
@@ -93,7 +93,8 @@ const PluginInfo& PluginLoader::load_file(const fs::path& path) {
   info.path = file;
   Registry named;
   named.add_plugin(info);
-  for (const TypeEntry* e : staging.all()) named.add(*e);
+  for (const TypeEntry* e : staging.all())
+    named.add(*e);
   try {
     registry_.merge(std::move(named));
   } catch (const PluginError& e) {
@@ -132,7 +133,8 @@ std::vector<fs::path> PluginLoader::available() const {
     std::vector<fs::path> here;
     for (const auto& e : fs::directory_iterator(dir, ec)) {
       const std::string f = e.path().filename().string();
-      if (f.rfind("reach-plugin-", 0) == 0 && e.path().extension() == ".so") here.push_back(e.path());
+      if (f.rfind("reach-plugin-", 0) == 0 && e.path().extension() == ".so")
+        here.push_back(e.path());
     }
     std::sort(here.begin(), here.end());
     for (const auto& p : here)

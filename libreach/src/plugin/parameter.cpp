@@ -1,8 +1,8 @@
 #include "reach/plugin/parameter.h"
 
 #include <cmath>
-#include <set>
 #include <iomanip>
+#include <set>
 #include <sstream>
 
 namespace reach {
@@ -133,8 +133,7 @@ void check_value(const Parameter& p, const JsonNode& v,
       return;
     case ParamType::Object:
       if (!j.is_object()) v.fail_expected("an object");
-      if (!p.fields.empty())
-        check_parameters(v, p.fields, {}, "'" + p.name + "'", false, nested);
+      if (!p.fields.empty()) check_parameters(v, p.fields, {}, "'" + p.name + "'", false, nested);
       return;
     case ParamType::Array:
       if (!j.is_array()) v.fail_expected("an array");
@@ -220,8 +219,7 @@ nlohmann::json parameter_schema(const Parameter& p) {
         s = {{"type", "array"}, {"items", {{"type", "string"}}}};
         break;
       case ParamType::Matrix:
-        s = {{"type", "array"},
-             {"items", {{"type", "array"}, {"items", {{"type", "number"}}}}}};
+        s = {{"type", "array"}, {"items", {{"type", "array"}, {"items", {{"type", "number"}}}}}};
         break;
       case ParamType::Object:
         s = {{"type", "object"}};

@@ -63,9 +63,9 @@ void Registry::add_plugin(PluginInfo info) {
 void Registry::add(TypeEntry entry) {
   const std::string what = std::string(to_string(entry.kind)) + " type '" + entry.name + "'";
   REACH_THROW_UNLESS(!entry.name.empty(), PluginError, "registry: a type needs a name");
-  REACH_THROW_UNLESS(entry.factory.index() == factory_index(entry.kind) &&
-                         factory_is_set(entry.factory),
-                     PluginError, "registry: " << what << " has no factory of its kind");
+  REACH_THROW_UNLESS(
+      entry.factory.index() == factory_index(entry.kind) && factory_is_set(entry.factory),
+      PluginError, "registry: " << what << " has no factory of its kind");
   std::set<std::string> keys;
   for (const auto& p : entry.parameters)
     REACH_THROW_UNLESS(keys.insert(p.name).second && p.name != "type", PluginError,

@@ -79,7 +79,9 @@ class Polytope final : public StateSet {
 class Predicate final : public StateSet {
  public:
   Predicate(std::shared_ptr<const Expression> e, Index dimension, std::string label)
-      : e_(std::move(e)), vars_(static_cast<std::size_t>(dimension) + 1), label_(std::move(label)) {}
+      : e_(std::move(e)),
+        vars_(static_cast<std::size_t>(dimension) + 1),
+        label_(std::move(label)) {}
   bool inside(const Real* x, Index k) const {
     for (std::size_t i = 0; i + 1 < vars_.size(); ++i)
       vars_[i] = x[i];

@@ -31,7 +31,7 @@ struct BuildOptions {
 };
 
 struct BuildTimings {
-  double model_seconds = 0;     ///< model, sections (e.g. evader marginals) and sets
+  double model_seconds = 0;  ///< model, sections (e.g. evader marginals) and sets
   double kernel_seconds = 0;
   double covering_seconds = 0;
 };

@@ -29,7 +29,7 @@ struct Provenance {
   nlohmann::json plugins = nlohmann::json::array();  ///< [{name, version, path}]
   SolverSettings settings;
   double read_seconds = 0;
-  double model_seconds = 0;     ///< model, sections and sets
+  double model_seconds = 0;  ///< model, sections and sets
   double kernel_seconds = 0;
   double covering_seconds = 0;
 };

@@ -50,9 +50,9 @@ struct ObjectiveSpec {
 };
 
 struct Spec {
-  std::string file;          ///< as given (for messages)
-  std::string sha256;        ///< of the file's bytes (provenance)
-  std::string name;          ///< "name", or the file stem
+  std::string file;    ///< as given (for messages)
+  std::string sha256;  ///< of the file's bytes (provenance)
+  std::string name;    ///< "name", or the file stem
   std::string description;
   std::vector<std::string> plugins;  ///< "plugin", in order
   JsonNode model;                    ///< a model node (registry kind "model")

@@ -95,9 +95,9 @@ GridKernel build_grid_kernel(const GridModel& model,
 
 /// The kernel's size before building it (for `reach check` and the memory guard).
 struct NonzeroEstimate {
-  double nonzeros = 0;     ///< estimated entries of the whole kernel
-  double rows = 0;         ///< #states x #actions
-  bool exact = false;      ///< every row was counted (small models)
+  double nonzeros = 0;            ///< estimated entries of the whole kernel
+  double rows = 0;                ///< #states x #actions
+  bool exact = false;             ///< every row was counted (small models)
   bool upper_bound_only = false;  ///< some rows counted as the cells visited (correlated noise)
 };
 /// Counts the entries of a seeded sample of 4096 rows computed as the builder computes them

@@ -27,10 +27,10 @@
 
 /// Defines the plugin's entry point, `int reach_register_plugin(reach::Registry*, int)`: it
 /// returns the ABI version the plugin was built for, and registers only if the host's matches.
-#define REACH_PLUGIN_ENTRY(register_function)                                         \
-  extern "C" __attribute__((visibility("default"))) int reach_register_plugin(        \
-      ::reach::Registry* registry, int host_abi_version) {                            \
-    if (registry != nullptr && host_abi_version == ::reach::kPluginAbiVersion)        \
-      register_function(*registry);                                                   \
-    return ::reach::kPluginAbiVersion;                                                \
+#define REACH_PLUGIN_ENTRY(register_function)                                  \
+  extern "C" __attribute__((visibility("default"))) int reach_register_plugin( \
+      ::reach::Registry* registry, int host_abi_version) {                     \
+    if (registry != nullptr && host_abi_version == ::reach::kPluginAbiVersion) \
+      register_function(*registry);                                            \
+    return ::reach::kPluginAbiVersion;                                         \
   }

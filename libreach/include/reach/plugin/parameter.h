@@ -27,14 +27,14 @@ enum class ParamType {
   String,
   NumberArray,
   StringArray,
-  Matrix,     ///< an array of rows of numbers
-  Object,     ///< an object checked by the type's factory (see Parameter::json_schema)
-  Array,      ///< an array checked by the type's factory
-  Set,        ///< a set node (registry kind "set")
-  SetArray,   ///< a non-empty array of set nodes
+  Matrix,             ///< an array of rows of numbers
+  Object,             ///< an object checked by the type's factory (see Parameter::json_schema)
+  Array,              ///< an array checked by the type's factory
+  Set,                ///< a set node (registry kind "set")
+  SetArray,           ///< a non-empty array of set nodes
   NoiseDistribution,  ///< a noise node (kind "noise")
-  Dynamics,   ///< a dynamics node (kind "dynamics")
-  DynamicsPerMode,  ///< a dynamics node, or an object {mode name: dynamics node}
+  Dynamics,           ///< a dynamics node (kind "dynamics")
+  DynamicsPerMode,    ///< a dynamics node, or an object {mode name: dynamics node}
   Any,
 };
 

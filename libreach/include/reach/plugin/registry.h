@@ -3,8 +3,9 @@
 // Every type a spec can name is an entry here: the models ("explicit", "grid"), dynamics
 // ("affine", "expression"), noise ("gaussian", ...), sets ("box", "union", "random_ball", ...),
 // solvers ("backward_recursion") and plugin sections ("surveillance"). The built-in types are
-// registered by register_builtin_types() (build/builtin_types.h) through the same add() a plugin calls: there is no
-// second path. A plugin is a shared library whose entry point receives a Registry (author.h).
+// registered by register_builtin_types() (build/builtin_types.h) through the same add() a plugin
+// calls: there is no second path. A plugin is a shared library whose entry point receives a
+// Registry (author.h).
 //
 // Factories run in the build stage, on a node the reader has already checked against the
 // entry's parameters; they read values with JsonNode's accessors (errors name the pointer).
@@ -39,8 +40,12 @@ inline constexpr int kPluginAbiVersion = 2;
 
 enum class TypeKind { Model, Dynamics, NoiseDistribution, Set, Solver, Section };
 inline constexpr std::pair<std::string_view, TypeKind> kTypeKindNames[] = {
-    {"model", TypeKind::Model}, {"dynamics", TypeKind::Dynamics}, {"noise", TypeKind::NoiseDistribution},
-    {"set", TypeKind::Set},     {"solver", TypeKind::Solver},     {"section", TypeKind::Section}};
+    {"model", TypeKind::Model},
+    {"dynamics", TypeKind::Dynamics},
+    {"noise", TypeKind::NoiseDistribution},
+    {"set", TypeKind::Set},
+    {"solver", TypeKind::Solver},
+    {"section", TypeKind::Section}};
 std::string_view to_string(TypeKind kind);
 std::optional<TypeKind> type_kind_from_string(std::string_view name);
 
@@ -62,8 +67,8 @@ using SolverFactory = std::function<std::shared_ptr<const Solver>()>;
 /// A plugin's top-level section, configured once per spec after the model is built.
 using SectionFactory =
     std::function<std::shared_ptr<SectionInstance>(const JsonNode&, BuildContext&)>;
-using Factory = std::variant<ModelFactory, DynamicsFactory, NoiseFactory, SetFactory,
-                             SolverFactory, SectionFactory>;
+using Factory = std::variant<ModelFactory, DynamicsFactory, NoiseFactory, SetFactory, SolverFactory,
+                             SectionFactory>;
 
 struct TypeEntry {
   TypeKind kind = TypeKind::Set;

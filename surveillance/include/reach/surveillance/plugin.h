@@ -1,13 +1,14 @@
 // The surveillance plugin: PTZ camera visibility sets for grid specs.
 //
 // A spec selects it with "plugin": "surveillance" and configures it in "surveillance": {...}
-// (docs/surveillance.md), a section type of the registry: camera geometry, which grid axes are pan, tilt (and zoom), the arena
-// and its ground grid, the evader model, the evaders' initial states, and how many trajectories
-// the marginals are sampled from. It adds the set type
+// (docs/surveillance.md), a section type of the registry: camera geometry, which grid axes are pan,
+// tilt (and zoom), the arena and its ground grid, the evader model, the evaders' initial states,
+// and how many trajectories the marginals are sampled from. It adds the set type
 //   {"type": "visible", "evader": "e1"}     camera states that see evader e1 (a random set)
 // whose covering function is p_{e1,k}(x) (visibility.h); its random source is the evader
-// ("surveillance/evader/e1"), so using one evader twice in one expression is refused. The paper's tasks combine these with
-// libreach's set algebra: all visible = intersection, some not visible = complement of it.
+// ("surveillance/evader/e1"), so using one evader twice in one expression is refused. The paper's
+// tasks combine these with libreach's set algebra: all visible = intersection, some not visible =
+// complement of it.
 #pragma once
 
 #include <map>
