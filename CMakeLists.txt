@@ -8,6 +8,7 @@ option(REACH_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(BUILD_SHARED_LIBS "Build libreach as a shared library (plugins need it)" ON)
 option(REACH_BUILD_BENCH "Build the benchmarks in bench/ (needs Google Benchmark)" ON)
 option(REACH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(REACH_FUZZ "Build the libFuzzer targets (clang; implies the sanitizers)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -27,7 +28,15 @@ add_library(reach_build_flags INTERFACE)
 # warns about that under -Wextra (GCC bug 96868, fixed in GCC 13), so that one warning is off.
 target_compile_options(reach_build_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        -Wno-missing-field-initializers $<$<BOOL:${REACH_WERROR}>:-Werror>)
-if(REACH_SANITIZE)
+if(REACH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "REACH_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  # Everything is instrumented for coverage; only the fuzz targets link libFuzzer's main.
+  target_compile_options(reach_build_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(reach_build_flags INTERFACE -fsanitize=address,undefined)
+elseif(REACH_SANITIZE)
   # GCC 12 reports false -Wmaybe-uninitialized under the sanitizers (in std::regex, used by
   # Catch2); the warning stays on in the ordinary build.
   target_compile_options(reach_build_flags INTERFACE -fsanitize=address,undefined
@@ -57,6 +66,10 @@ if(REACH_BUILD_BENCH)
   else()
     message(STATUS "Google Benchmark not found: bench/ is not built")
   endif()
+endif()
+
+if(REACH_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(REACH_BUILD_TESTS)

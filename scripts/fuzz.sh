@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets with clang under ASan + UBSan and runs the spec target for
+# SECONDS (default 60), starting from a seed corpus of every example and every malformed spec in
+# tests/spec_errors/. Exits non-zero if the fuzzer finds a crash, a leak, a sanitizer report, an
+# escaped exception or a timeout; the input is left in build-fuzz/findings/ to be turned into a
+# regression fixture (tests/fuzz/regressions/, replayed by the tests).
+#   bash scripts/fuzz.sh [SECONDS] [extra libFuzzer flags...]
+# The corpus grows in build-fuzz/corpus/ across runs.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-60}
+shift || true
+CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREACH_FUZZ=ON \
+  -DREACH_BUILD_TESTS=OFF -DREACH_BUILD_CLI=OFF -DREACH_BUILD_BENCH=OFF >/dev/null
+cmake --build build-fuzz -j2 --target fuzz_spec
+mkdir -p build-fuzz/corpus build-fuzz/seeds build-fuzz/findings
+find examples plugins/example tests/spec_errors tests/fuzz/regressions -name '*.json' \
+  -exec cp {} build-fuzz/seeds/ \; 2>/dev/null || true
+# A dictionary of the spec's keys and type names, taken from the generated schema.
+{
+  grep -o '"[a-z_][a-z0-9_]*"' docs/schema/reach-spec.schema.json | sort -u
+  printf '"{"\n"}"\n"["\n"]"\n":"\n","\n"true"\n"false"\n"null"\n"1e308"\n"-0"\n'
+} > build-fuzz/spec.dict
+ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ./build-fuzz/tests/fuzz/fuzz_spec build-fuzz/corpus build-fuzz/seeds \
+  -dict=build-fuzz/spec.dict -max_total_time="$seconds" -timeout=20 -rss_limit_mb=4096 \
+  -max_len=65536 -artifact_prefix=build-fuzz/findings/ -print_final_stats=1 "$@"

@@ -1,0 +1,5 @@
+# libFuzzer targets (clang only): configure with -DREACH_FUZZ=ON and CXX=clang++; see
+# scripts/fuzz.sh, which builds and runs them under ASan + UBSan.
+add_executable(fuzz_spec fuzz_spec.cpp)
+target_link_libraries(fuzz_spec PRIVATE reach::reach reach::surveillance reach_build_flags)
+target_link_options(fuzz_spec PRIVATE -fsanitize=fuzzer)
