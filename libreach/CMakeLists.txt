@@ -15,6 +15,8 @@ add_library(reach
   src/model/transition_kernel.cpp
   src/model/kernel_builder.cpp
   src/model/noise.cpp
+  src/model/gaussian_box.cpp
+  src/model/correlated_rows.cpp
   src/model/dynamics.cpp
   src/model/grid_model.cpp
   src/sets/covering_function.cpp

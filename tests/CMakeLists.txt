@@ -1,4 +1,5 @@
 include(Catch)
+find_package(Boost 1.74 REQUIRED)
 add_executable(reach_tests
   main.cpp
   space/test_grid.cpp
@@ -23,7 +24,8 @@ add_executable(reach_tests
   plugin/test_loader.cpp
   io/test_regressions.cpp
 )
-target_link_libraries(reach_tests PRIVATE reach::reach reach::surveillance Catch2::Catch2 reach_build_flags)
+target_link_libraries(reach_tests PRIVATE reach::reach reach::surveillance Catch2::Catch2 Boost::headers
+                      reach_build_flags)
 target_compile_definitions(reach_tests PRIVATE REACH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            REACH_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/plugins")
 

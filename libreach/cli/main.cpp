@@ -89,6 +89,9 @@ void print_kernel(const reach::LoadedProblem& p) {
         "truncation %.3g: dropped at most %.3g per row (%.3g in all); absorbed at most "
         "%.3g per row; both count as failure\n",
         r.truncation, r.max_row_dropped, r.total_dropped, r.max_row_absorbed);
+    if (r.max_row_integration_error > 0)
+      std::printf("integration error (correlated noise) at most %.3g per row\n",
+                  r.max_row_integration_error);
     std::printf("built kernel in %.3f s, covering functions in %.3f s\n", b.timings.kernel_seconds,
                 b.timings.covering_seconds);
   } else if (k.deficit().rows_with_deficit > 0) {

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "../support/gaussian_reference.h"
 #include "../support/load.h"
 #include "reach/sim/continuous_simulation.h"
 #include "reach/solve/backward_recursion.h"
@@ -140,4 +141,51 @@ TEST_CASE("ARCH-COMP building automation system, both variants", "[.heavy][arch]
   auto var_spec = load(read_example("arch/bas4d_sigma_variance.json"), "bas4d_sigma_variance");
   auto rv = solve(var_spec);
   check_finite_monte_carlo(var_spec, rv, 20000);
+}
+
+TEST_CASE("Correlated noise end to end: V_0 in closed form", "[io][grid][noise]") {
+  // next state = w ~ N(0, [[1, rho], [rho, 1]]) on [-5, 5]^2 (40 x 40 cells, absorbing), reach
+  // [1, 2]^2 within N steps from outside it. Every row is the same distribution: with p = P(w in
+  // target) and q = P(w in grid), V_0 = p (1 + (q - p) + ... + (q - p)^(N-1)), p and q by the
+  // independent long-double integrals of tests/support/gaussian_reference.h.
+  for (Real rho : {-0.9, 0.99, 0.999}) {
+    nlohmann::json j = {
+        {"name", "correlated_closed_form"},
+        {"model",
+         {{"type", "grid"},
+          {"state",
+           {{{"name", "x"}, {"lo", -5}, {"hi", 5}, {"cells", 40}},
+            {{"name", "y"}, {"lo", -5}, {"hi", 5}, {"cells", 40}}}},
+          {"inputs", {{"axes", {{{"name", "u"}, {"lo", 0}, {"hi", 0}, {"points", 1}}}}}},
+          {"dynamics",
+           {{"type", "affine"},
+            {"A", {{0, 0}, {0, 0}}},
+            {"B", {{0}, {0}}},
+            {"noise", {{"type", "gaussian"}, {"covariance", {{1, rho}, {rho, 1}}}}}}}}},
+        {"objective",
+         {{"type", "reach_avoid"},
+          {"optimize", "max"},
+          {"horizon", 4},
+          {"target", {{"type", "box"}, {"bounds", {{"x", {1, 2}}, {"y", {1, 2}}}}}},
+          {"safe", {{"type", "everything"}}}}},
+        {"report", {{"initial_states", {{0, 0}}}}}};
+    const auto loaded = load(j, "correlated_closed_form");
+    const auto r = solve(loaded);
+    Eigen::Matrix2d cov;
+    cov << 1, rho, rho, 1;
+    const Real p = static_cast<Real>(
+        test::box_reference(cov, Eigen::Vector2d(1, 1), Eigen::Vector2d(2, 2)));
+    const Real q = static_cast<Real>(
+        test::box_reference(cov, Eigen::Vector2d(-5, -5), Eigen::Vector2d(5, 5)));
+    const Real expected = p * (1 + (q - p) + std::pow(q - p, 2) + std::pow(q - p, 3));
+    const Real v0 = r.value(0, loaded.built.description.initial_states.at(0).state);
+    // The kernel's rows are within the reported integration error (plus the truncation, 0 here
+    // by default) of the exact distribution; N = 4 steps multiply that by at most 4.
+    const Real tolerance = 4 * (loaded.built.kernel_report.max_row_integration_error +
+                                loaded.built.kernel_report.max_row_dropped) +
+                           1e-14;
+    INFO("rho " << rho << " V_0 " << v0 << " closed form " << expected);
+    CHECK(std::abs(v0 - expected) <= tolerance);
+    CHECK(tolerance < 1e-8);
+  }
 }

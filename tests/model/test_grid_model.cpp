@@ -1,11 +1,18 @@
 // The grid abstraction: each row against hand-computed normal CDF differences and mass balance.
 #include <catch2/catch.hpp>
 
+// GCC 12 reports a false -Wmaybe-uninitialized in the destructor of the Noise variant (its
+// UniformNoise alternative's Eigen storage) when a test builds several models in one scope.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #include <cmath>
 
 #include "reach/core/error.h"
 #include "reach/core/normal.h"
 #include "reach/model/grid_model.h"
+#include "../support/gaussian_reference.h"
 
 using namespace reach;
 using Catch::Matchers::Contains;
@@ -165,4 +172,101 @@ TEST_CASE("Hybrid models multiply mode switching with the spatial kernel", "[mod
   model.switches = {ModeSwitch{0, 1, bad}};
   CHECK_THROWS_WITH(build_grid_kernel(model),
                     Contains("'a' -> 'b': probability 1.25 at (x = 0.625)"));
+}
+
+TEST_CASE("Correlated Gaussian rows against independent integrals, with the reported error",
+          "[model][grid][noise]") {
+  using namespace reach::test;
+  SECTION("issue 8's case: next state = w, rho = 0.999, 10 x 100 cells on [-5, 5]^2") {
+    Grid grid({Axis::cells("a", -5, 5, 10), Axis::cells("b", -5, 5, 100)});
+    auto zero = std::make_shared<AffineDynamics>(
+        Eigen::MatrixXd::Zero(2, 2), Eigen::MatrixXd::Zero(2, 1), Eigen::VectorXd::Zero(2));
+    Eigen::Matrix2d cov;
+    cov << 1, 0.999, 0.999, 1;
+    const auto built = build_grid_kernel(
+        GridModel{grid,
+                  {Boundary::Absorb, Boundary::Absorb},
+                  {ModeModel{"m", zero, CorrelatedGaussianNoise::make(cov)}},
+                  ActionSpace::from_list({"u"}, {"u"}, Eigen::MatrixXd::Zero(1, 1)),
+                  {},
+                  0});
+    const auto& k = *built.kernel;
+    const Real error = built.report.max_row_integration_error;
+    CHECK(error > 0);
+    CHECK(error < 1e-9);
+    // P(next in [-5, 5] x [1.0, 1.3]): cells b = 60, 61, 62 of every a-column. Reference: the
+    // issue's 0.0618548 (7 digits) and the long-double integral.
+    const Long reference = box_reference(cov, Eigen::Vector2d(-5, 1.0), Eigen::Vector2d(5, 1.3));
+    for (Index row : {Index{0}, Index{517}, k.num_rows() - 1}) {
+      Real sum = 0;
+      for (Index a = 0; a < 10; ++a)
+        for (Index b = 60; b <= 62; ++b)
+          sum += entry(k, row, grid.flat(std::vector<Index>{a, b}));
+      INFO("row " << row);
+      CHECK(std::abs(sum - 0.0618548) < 5e-8);
+      CHECK(std::abs(sum - reference) <= error);
+    }
+  }
+  SECTION("affine dynamics, a general covariance, absorbing and saturating edges") {
+    Grid grid({Axis::cells("a", 0, 1, 12), Axis::cells("b", -1, 1, 16)});
+    Eigen::Matrix2d A;
+    A << 0.9, 0.1, -0.2, 1.0;
+    auto affine = std::make_shared<AffineDynamics>(A, Eigen::MatrixXd::Zero(2, 1),
+                                                   Eigen::Vector2d(0.05, 0.0));
+    for (Real rho : {-0.95, 0.3, 0.999}) {
+      Eigen::Matrix2d cov;
+      cov << 0.01, rho * 0.1 * 0.2, rho * 0.1 * 0.2, 0.04;
+      const auto built = build_grid_kernel(
+          GridModel{grid,
+                    {Boundary::Absorb, Boundary::Saturate},
+                    {ModeModel{"m", affine, CorrelatedGaussianNoise::make(cov)}},
+                    ActionSpace::from_list({"u"}, {"u"}, Eigen::MatrixXd::Zero(1, 1)),
+                    {},
+                    0});
+      const auto& k = *built.kernel;
+      const Real error = built.report.max_row_integration_error;
+      std::vector<Real> x(2), m(2);
+      for (Index s = 0; s < grid.size(); s += 7) {
+        grid.center(s, x);
+        const Real u0 = 0;
+        affine->apply(x.data(), &u0, m.data());
+        Real row_error = 0;
+        for (Index c = 0; c < grid.size(); ++c) {
+          const auto ij = grid.multi_index(c);
+          const Axis &ax = grid.axis(0), &bx = grid.axis(1);
+          Eigen::Vector2d lo(ax.domain_lo() + static_cast<Real>(ij[0]) * ax.step() - m[0],
+                             bx.domain_lo() + static_cast<Real>(ij[1]) * bx.step() - m[1]);
+          Eigen::Vector2d hi = lo + Eigen::Vector2d(ax.step(), bx.step());
+          if (ij[1] == 0) lo(1) = -INFINITY;  // saturating: the edge cells extend outwards
+          if (ij[1] == bx.size() - 1) hi(1) = INFINITY;
+          row_error += std::abs(entry(k, s, c) - static_cast<Real>(box_reference(cov, lo, hi)));
+        }
+        INFO("rho " << rho << " state " << s);
+        CHECK(row_error <= error);
+      }
+    }
+  }
+  SECTION("rows whose means differ by whole cells are the same row, shifted") {
+    Grid grid({Axis::cells("a", 0, 4, 40), Axis::cells("b", 0, 4, 40)});
+    auto identity = std::make_shared<AffineDynamics>(
+        Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Zero(2, 1), Eigen::VectorXd::Zero(2));
+    Eigen::Matrix2d cov;
+    cov << 0.01, 0.008, 0.008, 0.01;
+    const auto k = *build_grid_kernel(
+                        GridModel{grid,
+                                  {Boundary::Absorb, Boundary::Absorb},
+                                  {ModeModel{"m", identity, CorrelatedGaussianNoise::make(cov)}},
+                                  ActionSpace::from_list({"u"}, {"u"}, Eigen::MatrixXd::Zero(1, 1)),
+                                  {},
+                                  1e-14})
+                        .kernel;
+    const Index s1 = grid.flat(std::vector<Index>{15, 20}), s2 = grid.flat(std::vector<Index>{22, 9});
+    REQUIRE(k.row_end(s1) - k.row_begin(s1) == k.row_end(s2) - k.row_begin(s2));
+    for (Index e = 0; e < k.row_end(s1) - k.row_begin(s1); ++e) {
+      const auto e1 = static_cast<std::size_t>(k.row_begin(s1) + e);
+      const auto e2 = static_cast<std::size_t>(k.row_begin(s2) + e);
+      CHECK(k.columns()[e2] - k.columns()[e1] == s2 - s1);
+      CHECK(k.values()[e2] == k.values()[e1]);
+    }
+  }
 }

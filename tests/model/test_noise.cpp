@@ -3,9 +3,11 @@
 #include <cmath>
 #include <random>
 
+
 #include "reach/core/error.h"
 #include "reach/core/normal.h"
 #include "reach/model/noise.h"
+#include "../support/gaussian_reference.h"
 
 using namespace reach;
 using Catch::Matchers::Contains;
@@ -22,49 +24,99 @@ TEST_CASE("normal_interval keeps relative accuracy in the far tails", "[model][n
   CHECK(normal_quantile(1e-20) == Approx(-9.262340089798408).epsilon(1e-10));
 }
 
-TEST_CASE("Genz box probability: exact cases and closed forms", "[model][noise]") {
-  SECTION("diagonal covariance gives the product of the marginals") {
-    Eigen::MatrixXd L = Eigen::Vector3d(0.5, 1.0, 2.0).asDiagonal();
+using namespace reach::test;
+
+TEST_CASE("Bivariate normal: Genz's algorithm against an independent integral", "[model][noise]") {
+  // The reference itself against the orthant closed form P(X > 0, Y > 0) = 1/4 + asin(r)/(2 pi).
+  for (Real r : {-0.9999, -0.5, 0.3, 0.999})
+    CHECK(std::abs(standard_box_reference(0, INFINITY, 0, INFINITY, r) -
+                   (0.25L + std::asin(static_cast<Long>(r)) / (2 * boost::math::constants::pi<Long>()))) <
+          1e-17L);
+  double worst = 0;
+  for (Real rho : {-0.9999, -0.999, -0.99, -0.93, -0.8, -0.5, -0.1, 0.1, 0.29, 0.31, 0.5, 0.74,
+                   0.76, 0.9, 0.924, 0.926, 0.99, 0.999, 0.9999})
+    for (Real h : {-4.0, -1.5, -0.2, 0.0, 0.5, 2.0, 3.7})
+      for (Real k : {-3.0, -0.7, 0.0, 0.4, 1.9, 5.0}) {
+        const Long ref = standard_box_reference(h, INFINITY, k, INFINITY, rho);
+        const double err = static_cast<double>(std::abs(bivariate_normal_upper(h, k, rho) - ref));
+        worst = std::max(worst, err);
+        INFO("h " << h << " k " << k << " rho " << rho);
+        REQUIRE(err <= kBivariateNormalError);
+      }
+  // The documented figure (core/normal.h): the largest error seen here.
+  CHECK(worst <= 2e-15);
+  CHECK(bivariate_normal_upper(-INFINITY, 1.0, 0.7) == Approx(normal_interval(1.0, INFINITY)));
+  CHECK(bivariate_normal_upper(INFINITY, 1.0, 0.7) == 0);
+}
+
+TEST_CASE("Correlated box probabilities against closed forms and independent integrals",
+          "[model][noise]") {
+  SECTION("d = 2 at rho = 0.999: the box [-5, 5] x [1.0, 1.3]") {
+    // Issue 8's case: the former tensor rule gave 0.0613627; the true value is 0.0618548.
+    Eigen::Matrix2d cov;
+    cov << 1, 0.999, 0.999, 1;
+    const auto n = CorrelatedGaussianNoise::make(cov);
+    const Eigen::Vector2d a(-5, 1.0), b(5, 1.3);
+    const BoxProbability p = gaussian_box_probability(n, a, b);
+    const Long ref = box_reference(cov, a, b);
+    CHECK(std::abs(p.value - 0.0618548) < 5e-8);
+    CHECK(std::abs(p.value - ref) <= p.error);
+    CHECK(p.error == 4 * kBivariateNormalError);
+  }
+  SECTION("d = 2, general covariances and boxes, every orientation") {
+    double worst = 0;
+    for (Real rho : {-0.999, -0.6, 0.2, 0.95, 0.999})
+      for (Real x : {-3.0, -0.5, 0.25, 2.0})
+        for (Real y : {-2.5, -0.1, 1.2}) {
+          Eigen::Matrix2d cov;
+          cov << 0.04, rho * 0.2 * 0.3, rho * 0.2 * 0.3, 0.09;
+          const auto n = CorrelatedGaussianNoise::make(cov);
+          const Eigen::Vector2d a(0.2 * x, 0.3 * y), b(0.2 * x + 0.05, 0.3 * y + 0.2);
+          const BoxProbability p = gaussian_box_probability(n, a, b);
+          const double err = static_cast<double>(std::abs(p.value - box_reference(cov, a, b)));
+          worst = std::max(worst, err);
+          INFO("rho " << rho << " box at " << a.transpose());
+          REQUIRE(err <= p.error);
+        }
+    CHECK(worst < 1e-14);
+  }
+  SECTION("d = 3 diagonal: the product of the marginals") {
+    CorrelatedGaussianNoise n;
+    n.covariance = Eigen::Vector3d(0.25, 1.0, 4.0).asDiagonal();
+    n = CorrelatedGaussianNoise::make(n.covariance);
     Eigen::Vector3d a(-0.3, 0.1, -INFINITY), b(0.2, 1.5, 1.0);
     const Real expected =
         normal_interval(-0.6, 0.4) * normal_interval(0.1, 1.5) * normal_interval(-INFINITY, 0.5);
-    CHECK(gaussian_box_probability(L, a, b) == Approx(expected).epsilon(1e-13));
+    CHECK(gaussian_box_probability(n, a, b).value == Approx(expected).epsilon(1e-13));
   }
-  SECTION("bivariate orthant: P(X > 0, Y > 0) = 1/4 + asin(rho) / (2 pi)") {
-    for (Real rho : {-0.9, -0.5, 0.0, 0.3, 0.8}) {
-      Eigen::Matrix2d cov;
-      cov << 1, rho, rho, 1;
-      auto n = CorrelatedGaussianNoise::make(cov);
-      Eigen::Vector2d a(0, 0), b(INFINITY, INFINITY);
-      INFO("rho " << rho);
-      CHECK(gaussian_box_probability(n.cholesky, a, b) ==
-            Approx(0.25 + std::asin(rho) / (2 * M_PI)).margin(1e-6));
-    }
-  }
-  SECTION("trivariate orthant: 1/8 + (asin r12 + asin r13 + asin r23) / (4 pi)") {
+  SECTION("d = 3 orthant: 1/8 + (asin r12 + asin r13 + asin r23) / (4 pi)") {
     Eigen::Matrix3d cov;
     cov << 1, 0.5, 0.2, 0.5, 1, 0.3, 0.2, 0.3, 1;
-    auto n = CorrelatedGaussianNoise::make(cov);
+    const auto n = CorrelatedGaussianNoise::make(cov);
     Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Constant(INFINITY);
     const Real expected = 0.125 + (std::asin(0.5) + std::asin(0.2) + std::asin(0.3)) / (4 * M_PI);
-    CHECK(gaussian_box_probability(n.cholesky, a, b) == Approx(expected).margin(1e-6));
+    const BoxProbability p = gaussian_box_probability(n, a, b);
+    CHECK(std::abs(p.value - expected) <= p.error);
+    CHECK(p.error <= 1e-12);
   }
-  SECTION("a general box against sampling (4 standard errors)") {
-    Eigen::Matrix2d cov;
-    cov << 0.04, 0.03, 0.03, 0.09;
-    auto n = CorrelatedGaussianNoise::make(cov);
-    Eigen::Vector2d a(-0.1, 0.0), b(0.2, 0.4);
-    std::mt19937_64 rng(7);
-    const Index M = 400000;
-    Index hits = 0;
-    Noise noise = n;
-    Real w[2];
-    for (Index i = 0; i < M; ++i) {
-      sample_noise(noise, rng, w);
-      hits += w[0] >= a(0) && w[0] < b(0) && w[1] >= a(1) && w[1] < b(1);
-    }
-    const Real p = static_cast<Real>(hits) / M, se = std::sqrt(p * (1 - p) / M);
-    CHECK(std::abs(gaussian_box_probability(n.cholesky, a, b) - p) <= 4 * se);
+  SECTION("d = 3 and 4 equicorrelated up to rho = 0.999, against the one-factor integral") {
+    for (int d : {3, 4})
+      for (Real rho : {0.3, 0.9, 0.99, 0.999}) {
+        Eigen::MatrixXd cov = Eigen::MatrixXd::Constant(d, d, rho);
+        cov.diagonal().setOnes();
+        const auto n = CorrelatedGaussianNoise::make(cov);
+        Eigen::VectorXd a(d), b(d);
+        for (int i = 0; i < d; ++i) {
+          a(i) = -0.4 + 0.3 * i;
+          b(i) = a(i) + 0.5 + 0.1 * i;
+        }
+        const BoxProbability p = gaussian_box_probability(n, a, b);
+        const Long ref = equicorrelated_reference(rho, a, b);
+        INFO("d " << d << " rho " << rho << " p " << p.value << " error " << p.error);
+        CHECK(std::abs(p.value - ref) <= p.error);
+        // d = 3 by adaptive quadrature; d = 4 by the randomised lattice rule (an estimate).
+        CHECK(p.error <= (d == 3 ? 1e-12 : 1e-6));
+      }
   }
 }
 

@@ -243,6 +243,11 @@ BuiltProblem build_problem(const Spec& spec, const Registry& registry,
                        {"total_dropped", r.total_dropped},
                        {"max_row_absorbed", r.max_row_absorbed},
                        {"meaning", "dropped and absorbed mass counts as failure"}};
+    b["integration_error"] = {
+        {"max_row", r.max_row_integration_error},
+        {"meaning",
+         "bound on one kernel row's numerical integration error, summed over its entries "
+         "(correlated Gaussian noise; 0 when every noise is integrated in closed form)"}};
     b["covering_standard_error"] = out.covering_standard_error;
   }
   b["memory_estimate"] = {{"nonzeros", out.memory.nonzeros.nonzeros},

@@ -5,9 +5,12 @@
 #include <cmath>
 #include <functional>
 #include <iomanip>
+#include <map>
+#include <memory>
 #include <random>
 #include <sstream>
 
+#include "correlated_rows.h"
 #include "reach/core/error.h"
 #include "reach/model/kernel_builder.h"
 
@@ -113,6 +116,7 @@ class SpatialDistribution {
   void compute(const Noise& noise, const Real* m, Real threshold, std::vector<Entry>& out,
                Real& dropped, Index& dropped_entries) {
     out.clear();
+    row_error = 0;
     if (noise_is_separable(noise))
       separable(noise, m, threshold, out, dropped, dropped_entries);
     else if (const auto* g = std::get_if<CorrelatedGaussianNoise>(&noise))
@@ -169,55 +173,19 @@ class SpatialDistribution {
 
   void correlated(const CorrelatedGaussianNoise& g, const Real* m, Real threshold,
                   std::vector<Entry>& out, Real& dropped, Index& dropped_entries) {
-    const Grid& grid = model_.grid;
-    const Index d = grid.dimension();
-    std::vector<Index> first(static_cast<std::size_t>(d)), last(static_cast<std::size_t>(d));
-    for (Index j = 0; j < d; ++j) {
-      const Axis& ax = grid.axis(j);
-      const Real R = 9.0 * std::sqrt(g.covariance(j, j));
-      const Real far = 2.0 * static_cast<Real>(ax.size());  // clamped before the cast
-      Index i0 = static_cast<Index>(
-          std::clamp<Real>(std::floor((m[j] - R - ax.domain_lo()) / ax.step()), -far, far));
-      Index i1 = static_cast<Index>(
-          std::clamp<Real>(std::floor((m[j] + R - ax.domain_lo()) / ax.step()), -far, far));
-      first[static_cast<std::size_t>(j)] = std::clamp<Index>(i0, 0, ax.size() - 1);
-      last[static_cast<std::size_t>(j)] = std::clamp<Index>(i1, 0, ax.size() - 1);
-      if (model_.boundaries[static_cast<std::size_t>(j)] == Boundary::Absorb &&
-          (i1 < 0 || i0 >= ax.size()))
-        return;  // all mass leaves the grid
-    }
-    std::vector<Index> cell = first;
-    Eigen::VectorXd a(d), b(d);
-    while (true) {
-      Index index = 0;
-      for (Index j = 0; j < d; ++j) {
-        const Axis& ax = grid.axis(j);
-        const Index i = cell[static_cast<std::size_t>(j)];
-        const bool sat = model_.boundaries[static_cast<std::size_t>(j)] == Boundary::Saturate;
-        a(j) =
-            (sat && i == 0) ? -INFINITY : ax.domain_lo() + static_cast<Real>(i) * ax.step() - m[j];
-        b(j) = (sat && i == ax.size() - 1)
-                   ? INFINITY
-                   : ax.domain_lo() + static_cast<Real>(i + 1) * ax.step() - m[j];
-        index += i * grid.layout().stride(j);
-      }
-      const Real p = gaussian_box_probability(g.cholesky, a, b);
-      if (p >= threshold) {
-        out.emplace_back(index, p);
-      } else if (p > 0) {
-        dropped += p;
-        ++dropped_entries;
-      }
-      Index j = d - 1;
-      for (; j >= 0; --j) {
-        auto& c = cell[static_cast<std::size_t>(j)];
-        if (++c <= last[static_cast<std::size_t>(j)]) break;
-        c = first[static_cast<std::size_t>(j)];
-      }
-      if (j < 0) break;
-    }
+    correlated_rows(g).compute(m, threshold, out, dropped, dropped_entries, row_error);
   }
 
+ public:
+  detail::CorrelatedRows& correlated_rows(const CorrelatedGaussianNoise& g) {
+    auto& rows = correlated_[&g];
+    if (!rows) rows = std::make_unique<detail::CorrelatedRows>(model_.grid, model_.boundaries, g);
+    return *rows;
+  }
+  /// Numerical integration error bound of the last row computed (correlated noise only).
+  Real row_error = 0;
+
+ private:
   void discrete(const DiscreteNoise& noise, const Real* m, Real threshold, std::vector<Entry>& out,
                 Real& dropped, Index& dropped_entries) {
     const Index d = model_.grid.dimension();
@@ -245,6 +213,7 @@ class SpatialDistribution {
   const GridModel& model_;
   std::vector<std::vector<Entry>> per_axis_;
   std::vector<Real> max_suffix_, sum_suffix_;
+  std::map<const CorrelatedGaussianNoise*, std::unique_ptr<detail::CorrelatedRows>> correlated_;
 };
 
 }  // namespace
@@ -392,6 +361,8 @@ GridKernel build_grid_kernel(const GridModel& model, const std::function<void(do
         Real row_dropped = 0;
         spatial.compute(mm.noise, mean.data(), model.truncation, space, row_dropped,
                         report.dropped_entries);
+        report.max_row_integration_error =
+            std::max(report.max_row_integration_error, spatial.row_error);
         Real spatial_mass = row_dropped;
         for (const auto& e : space)
           spatial_mass += e.second;
@@ -530,16 +501,8 @@ NonzeroEstimate estimate_nonzeros(const GridModel& model) {
       for (Real w : switching)
         if (w > 0) counted += counter.count(std::max(model.truncation, model.truncation / w));
     } else if (const auto* g = std::get_if<CorrelatedGaussianNoise>(&mm.noise)) {
-      double cells = 1;
-      for (Index j = 0; j < d; ++j) {
-        const Axis& ax = model.grid.axis(j);
-        const Real R = 9.0 * std::sqrt(g->covariance(j, j));
-        const auto lo = std::clamp<Real>(std::floor((mean[j] - R - ax.domain_lo()) / ax.step()), 0,
-                                         static_cast<Real>(ax.size() - 1));
-        const auto hi = std::clamp<Real>(std::floor((mean[j] + R - ax.domain_lo()) / ax.step()), 0,
-                                         static_cast<Real>(ax.size() - 1));
-        cells *= hi - lo + 1;
-      }
+      const double cells = spatial.correlated_rows(*g).candidate_cells(mean.data());
+      work += 1;  // counting a row does not evaluate it
       for (Real w : switching)
         counted += w > 0 ? cells : 0;
       est.upper_bound_only = true;

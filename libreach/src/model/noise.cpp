@@ -4,7 +4,6 @@
 #include <vector>
 
 #include <Eigen/Cholesky>
-#include <boost/math/quadrature/gauss.hpp>
 
 #include "reach/core/error.h"
 #include "reach/core/normal.h"
@@ -19,34 +18,6 @@ struct Overloaded : Ts... {
 template <class... Ts>
 Overloaded(Ts...) -> Overloaded<Ts...>;
 
-// 15-point Gauss-Legendre rule (nodes and weights from Boost.Math) on [0, 1], composed with the
-// smoothing substitution w = 3t^2 - 2t^3 (dw = 6t(1-t) dt). Where a bound is infinite the
-// integrand has unbounded derivatives at w = 0 or 1; the substitution flattens them (an orthant
-// probability goes from 3e-5 to below 1e-6 error), and it is harmless for smooth integrands.
-struct UnitRule {
-  std::vector<double> x, w;
-  void add(double t, double weight) {
-    x.push_back(t * t * (3 - 2 * t));
-    w.push_back(weight * 6 * t * (1 - t));
-  }
-  UnitRule() {
-    using Rule = boost::math::quadrature::gauss<double, 15>;
-    const auto& a = Rule::abscissa();
-    const auto& wt = Rule::weights();
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      if (a[i] == 0) {
-        add(0.5, 0.5 * wt[i]);
-        continue;
-      }
-      add(0.5 * (1 - a[i]), 0.5 * wt[i]);
-      add(0.5 * (1 + a[i]), 0.5 * wt[i]);
-    }
-  }
-};
-const UnitRule& unit_rule() {
-  static const UnitRule rule;
-  return rule;
-}
 }  // namespace
 
 CorrelatedGaussianNoise CorrelatedGaussianNoise::make(Eigen::MatrixXd covariance) {
@@ -201,49 +172,6 @@ Real separable_support(const Noise& noise, Index axis) {
     return (*p)->support(axis);
   const auto& u = std::get<UniformNoise>(noise);
   return std::max(std::abs(u.lo(axis)), std::abs(u.hi(axis)));
-}
-
-Real gaussian_box_probability(const Eigen::MatrixXd& L, const Eigen::VectorXd& a,
-                              const Eigen::VectorXd& b) {
-  const auto d = static_cast<int>(L.rows());
-  const UnitRule& rule = unit_rule();
-  const auto q = static_cast<int>(rule.x.size());
-  // Genz's transformation: z_1 ~ N(0,1) truncated to its feasible interval, then z_i given
-  // z_1..z_{i-1}. The integrand is the product of the conditional interval probabilities e_i.
-  std::vector<int> idx(static_cast<std::size_t>(std::max(d - 1, 0)), 0);
-  std::vector<double> y(static_cast<std::size_t>(d));
-  double total = 0;
-  while (true) {
-    double weight = 1, value = 1;
-    for (int i = 0; i < d; ++i) {
-      double s = 0;
-      for (int j = 0; j < i; ++j)
-        s += L(i, j) * y[static_cast<std::size_t>(j)];
-      const double lo = (a(i) - s) / L(i, i), hi = (b(i) - s) / L(i, i);
-      const double e = normal_interval(lo, hi);
-      value *= e;
-      if (value == 0) break;
-      if (i + 1 < d) {
-        const double t = rule.x[static_cast<std::size_t>(idx[static_cast<std::size_t>(i)])];
-        weight *= rule.w[static_cast<std::size_t>(idx[static_cast<std::size_t>(i)])];
-        const double dlo = normal_cdf(lo);
-        double p = dlo + t * e;
-        // Near 1, work from the upper tail to keep precision.
-        y[static_cast<std::size_t>(i)] =
-            p < 0.5 ? normal_quantile(p)
-                    : -normal_quantile(std::max(0.5 * std::erfc(hi * M_SQRT1_2) + (1 - t) * e,
-                                                std::numeric_limits<double>::min()));
-      }
-    }
-    total += weight * value;
-    int i = d - 2;
-    for (; i >= 0; --i) {
-      if (++idx[static_cast<std::size_t>(i)] < q) break;
-      idx[static_cast<std::size_t>(i)] = 0;
-    }
-    if (i < 0) break;
-  }
-  return total;
 }
 
 }  // namespace reach

@@ -25,4 +25,17 @@ inline Real normal_interval(Real a, Real b) {
 /// z with P(Z <= z) = p, p in (0, 1) (Boost.Math's inverse complementary error function).
 Real normal_quantile(Real p);
 
+/// P(X > h, Y > k) for standard normals X, Y with correlation rho in [-1, 1]; h, k may be
+/// infinite. Genz's algorithm (A. Genz, "Numerical computation of rectangular bivariate and
+/// trivariate normal and t probabilities", Statistics and Computing 14 (2004) 251-260): the
+/// Drezner-Wesolowsky integral over the correlation by 6-, 12- or 20-point Gauss-Legendre for
+/// |rho| < 0.925, and for |rho| near 1 the integral around the singular point with its leading
+/// terms taken out. Its absolute error is below kBivariateNormalError.
+Real bivariate_normal_upper(Real h, Real k, Real rho);
+
+/// Bound on the absolute error of bivariate_normal_upper. Genz reports double-precision accuracy
+/// (about 1e-15); tests/model/test_noise.cpp measures it against an independent long-double
+/// adaptive integration over rho up to +-0.9999 and finds at most 2e-15.
+inline constexpr Real kBivariateNormalError = 1e-14;
+
 }  // namespace reach

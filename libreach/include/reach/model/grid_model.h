@@ -81,6 +81,9 @@ struct KernelBuildReport {
   Real total_dropped = 0;    ///< sum over rows of the mass lost to truncation
   Index dropped_entries = 0;
   Real max_row_absorbed = 0;  ///< largest mass one row lost across absorbing boundaries
+  /// Largest bound on one row's numerical integration error (sum over its entries; correlated
+  /// Gaussian noise only, see noise.h: the other noises are integrated in closed form).
+  Real max_row_integration_error = 0;
   double seconds = 0;
 };
 

@@ -74,12 +74,29 @@ Real separable_interval_probability(const Noise& noise, Index axis, Real m, Real
 /// mass that matters (9 sigma: tail mass 2e-19; the uniform's half-width).
 Real separable_support(const Noise& noise, Index axis);
 
-/// P(a <= m + w < b) for w ~ N(0, L L^T) and the box [a, b) (entries may be +-infinity), by
-/// Genz's separation of variables (J. Comput. Graph. Stat. 1 (1992)) with a tensor 15-point
-/// Gauss-Legendre rule (after a smoothing substitution) on the (d-1)-cube, 15^(d-1) evaluations;
-/// orthant probabilities are within 1e-6 of their closed forms. Exact for d = 1 and for a
-/// diagonal L; tests/model/test_noise.cpp checks it against closed forms and sampling.
-Real gaussian_box_probability(const Eigen::MatrixXd& cholesky, const Eigen::VectorXd& a_minus_m,
-                              const Eigen::VectorXd& b_minus_m);
+/// A box probability under correlated Gaussian noise and a bound on its numerical error.
+struct BoxProbability {
+  Real value = 0;
+  Real error = 0;  ///< bound (d <= 2) or estimate (d >= 3) of |value - exact|
+};
+
+/// P(a <= w < b) for w ~ N(0, Sigma) and the box [a, b) (entries may be +-infinity), with
+///   d = 1   the normal interval (exact to rounding; error 0);
+///   d = 2   Genz's bivariate algorithm (bivariate_normal_upper in core/normal.h) at the four
+///           corners, each axis oriented so the box lies mostly above the mean (less
+///           cancellation); error = 4 kBivariateNormalError;
+///   d = 3   the variable with the smallest interval probability (Genz's first reordering step)
+///           by adaptive 31-point Gauss-Kronrod quadrature (Boost.Math) to relative `tolerance`,
+///           the other two given it by the bivariate box; error = Kronrod's estimate plus the
+///           inner boxes' bound;
+///   d >= 4  Genz's separation of variables with variable reordering (A. Genz and F. Bretz,
+///           Computation of Multivariate Normal and t Probabilities, Springer 2009, sec. 4.1),
+///           integrated by a randomised Richtmyer lattice rule with the baker's transform and
+///           10 random shifts, the points doubled until 3.5 standard errors of the 10 estimates
+///           are below `tolerance` (or 2^20 evaluations); error = that estimate.
+/// Requires d <= 26. tests/model/test_noise.cpp checks all three against independent methods.
+BoxProbability gaussian_box_probability(const CorrelatedGaussianNoise& noise,
+                                        const Eigen::VectorXd& a_minus_m,
+                                        const Eigen::VectorXd& b_minus_m, Real tolerance = 1e-10);
 
 }  // namespace reach
