@@ -93,7 +93,7 @@ if(TARGET reach_cli)
   # The surveillance spec names its plugin; reach finds it in the build tree (last on the path).
   add_test(NAME cli.solve_loads_surveillance_plugin
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;${PROJECT_SOURCE_DIR}/examples/surveillance/track_1.json"
-            "-DENV=REACH_PLUGIN_PATH=" -DEXPECT_CODE=0 "-DEXPECT_STDOUT=V_0\\(\\(pan = -0.907571, tilt = 0.698132, zoom = 1\\)\\) = 0\\.0128620839" -P ${run})
+            "-DENV=REACH_PLUGIN_PATH=" -DEXPECT_CODE=0 "-DEXPECT_STDOUT=V_0\\(\\(pan = -0.907571, tilt = 0.698132, zoom = 1\\)\\) = 0\\.0117388804" -P ${run})
   # The example plugin, found through REACH_PLUGIN_PATH; 0.24 and 0.36 by hand (example.json).
   add_test(NAME cli.solve_example_plugin
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;${PROJECT_SOURCE_DIR}/plugins/example/example.json"

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include <reach/core/random.h>
 #include <reach/plugin/author.h>
 
 namespace {
@@ -22,7 +23,7 @@ class TriangularNoise final : public reach::ProductNoise {
   double sample(reach::Index axis, std::mt19937_64& rng) const override {
     // Inverse CDF of the triangular distribution.
     const double a = a_[static_cast<std::size_t>(axis)];
-    const double u = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+    const double u = reach::uniform01(rng);  // portable (reach/core/random.h)
     return u < 0.5 ? -a + a * std::sqrt(2 * u) : a - a * std::sqrt(2 * (1 - u));
   }
 

@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "reach/core/error.h"
+#include "reach/core/normal.h"
+#include "reach/core/random.h"
 
 namespace reach::surveillance {
 
@@ -16,18 +18,6 @@ void UnicycleModel::validate() const {
   REACH_THROW_UNLESS(turn_rate_bound > 0, ModelError,
                      "evader: turn-rate bound must be > 0, got " << turn_rate_bound);
   REACH_THROW_UNLESS(radius >= 0, ModelError, "evader: radius must be >= 0, got " << radius);
-  // The truncated normal is sampled by rejection: each draw is accepted with probability
-  // P(|w| <= bound) = erf(bound / (sigma sqrt 2)). Below 1% a sample would take over 100 draws
-  // on average, and a tiny bound would never end.
-  if (turn_rate_variance > 0) {
-    const double accept = std::erf(turn_rate_bound / std::sqrt(2 * turn_rate_variance));
-    REACH_THROW_UNLESS(accept >= 0.01, ModelError,
-                       "evader: turn-rate bound "
-                           << turn_rate_bound << " is "
-                           << turn_rate_bound / std::sqrt(turn_rate_variance)
-                           << " standard deviations; the sampler needs it to keep at least 1% of "
-                              "the turn rates (a bound of at least 0.0126 standard deviations)");
-  }
 }
 
 EvaderState step(const UnicycleModel& m, const EvaderState& s, double omega) {
@@ -37,12 +27,12 @@ EvaderState step(const UnicycleModel& m, const EvaderState& s, double omega) {
 
 double sample_turn_rate(const UnicycleModel& m, std::mt19937_64& rng) {
   if (m.turn_rate_variance == 0) return 0;
-  std::normal_distribution<double> z(0.0, std::sqrt(m.turn_rate_variance));
-  // The bound sits at 5 standard deviations for the paper's values: rejection almost never loops.
-  for (;;) {
-    const double w = z(rng);
-    if (std::abs(w) <= m.turn_rate_bound) return w;
-  }
+  // The truncated normal by inversion: one draw per sample, portable (core/random.h), and no
+  // rejection loop, so any bound > 0 works.
+  const double sigma = std::sqrt(m.turn_rate_variance);
+  const double below = normal_cdf(-m.turn_rate_bound / sigma);
+  const double w = sigma * normal_quantile(below + uniform_open01(rng) * (1 - 2 * below));
+  return std::clamp(w, -m.turn_rate_bound, m.turn_rate_bound);
 }
 
 Index GroundGrid::nx() const {
@@ -66,8 +56,7 @@ Eigen::Vector2d GroundGrid::center(Index flat) const {
 }
 
 Eigen::Vector2d Marginal::sample(std::mt19937_64& rng) const {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  const double v = u(rng);
+  const double v = uniform01(rng);
   auto it = std::upper_bound(cumulative.begin(), cumulative.end(), v);
   if (it == cumulative.end()) return {NAN, NAN};  // the mass outside the arena
   return center[static_cast<std::size_t>(it - cumulative.begin())];
@@ -88,18 +77,11 @@ std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState
   // The inner loop runs samples x (N + 1) times: grid constants are hoisted out of it.
   const Index nx = grid.nx(), ny = grid.ny();
   const double inv_cell = 1.0 / grid.cell;
-  std::normal_distribution<double> turn(0.0, std::sqrt(m.turn_rate_variance));
   for (Index s = 0; s < samples; ++s) {
     EvaderState e = start;
     for (Index k = 0; k <= horizon; ++k) {
       if (k > 0) {
-        // A truncated-normal turn rate (rejection, as sample_turn_rate), with one distribution
-        // object for the whole run so the polar method's second draw is not thrown away.
-        double omega = 0;
-        if (m.turn_rate_variance > 0) do
-            omega = turn(rng);
-          while (std::abs(omega) > m.turn_rate_bound);
-        e = step(m, e, omega);
+        e = step(m, e, sample_turn_rate(m, rng));
       }
       const double x = e.x, y = e.y;
       sums[static_cast<std::size_t>(k)] += Eigen::Vector2d(x, y);
@@ -132,6 +114,14 @@ std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState
       c += mk.probability.back();
       mk.cumulative.push_back(c);
     }
+  }
+  // At k = 0 the start is known exactly (the paper's Table I): the histogram would move it to
+  // its cell's centre, which flips visibility for footprints that pass within a cell of it.
+  // (For k >= 1 the cells stand for their samples; docs/surveillance.md measures that effect.)
+  if (!out.empty() && out[0].cells.size() == 1) {
+    Marginal& m0 = out[0];
+    m0.center[0] = Eigen::Vector2d(start.x, start.y);
+    m0.lo = m0.hi = m0.center[0];
   }
   return out;
 }

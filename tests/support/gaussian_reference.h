@@ -37,8 +37,10 @@ inline Long standard_box_reference(Long a1, Long b1, Long a2, Long b2, Long r) {
   };
   return integrate_l(f, clip(a1), clip(b1));
 }
-inline Long box_reference(const Eigen::Matrix2d& cov, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  const Long s1 = std::sqrt(static_cast<Long>(cov(0, 0))), s2 = std::sqrt(static_cast<Long>(cov(1, 1)));
+inline Long box_reference(const Eigen::Matrix2d& cov, const Eigen::Vector2d& a,
+                          const Eigen::Vector2d& b) {
+  const Long s1 = std::sqrt(static_cast<Long>(cov(0, 0))),
+             s2 = std::sqrt(static_cast<Long>(cov(1, 1)));
   return standard_box_reference(a(0) / s1, b(0) / s1, a(1) / s2, b(1) / s2, cov(0, 1) / (s1 * s2));
 }
 // X_i = sqrt(rho) Z + sqrt(1 - rho) E_i (rho >= 0): P(a < X < b) = int phi(z) prod_i

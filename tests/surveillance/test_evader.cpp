@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "reach/surveillance/camera_geometry.h"
 #include "reach/surveillance/evader.h"
 #include "reach/surveillance/visibility.h"
 
@@ -170,4 +171,27 @@ TEST_CASE("Marginal spread against an independent estimate", "[surveillance][eva
   CHECK(std::abs(vx - vx_ref) <= 4 * vx_ref * std::sqrt(2.0 / M) + bin);
   CHECK(std::abs(vy - vy_ref) <= 4 * vy_ref * std::sqrt(2.0 / M) + bin);
   CHECK(vx_ref > 1e-4);  // the spread is real, not a point mass
+}
+
+TEST_CASE("At k = 0 the evader is at its exact start, not its histogram cell's centre",
+          "[surveillance][evader][visibility]") {
+  // Issue 8, item 3: e2 at (2.0, 2.1) lies about 57 mm from the footprints of pan -55.47 deg,
+  // tilt 37-42 deg, inside the 60 mm radius; its 0.015 m cell's centre (2.0025, 2.1075) does not.
+  const CameraGeometry camera;
+  const UnicycleModel m;
+  const GroundGrid grid;
+  const Eigen::Vector2d start(2.0, 2.1);
+  const auto marginals = evader_marginals(m, {start.x(), start.y(), 0.0}, 1, grid, 1000, 3);
+  const Eigen::Vector2d cell_centre = grid.center(grid.cell_of(start.x(), start.y()));
+  Index disagreements = 0;
+  for (double tilt = 37; tilt <= 42; tilt += 0.5) {
+    const Footprint f = footprint(camera, -55.47 * M_PI / 180, tilt * M_PI / 180);
+    const bool seen = disc_meets_footprint(f, start, m.radius);
+    INFO("tilt " << tilt << ": distance " << distance_to_footprint(f, start));
+    CHECK(visibility_probability(marginals[0], f, m.radius) == (seen ? 1.0 : 0.0));
+    disagreements += seen != disc_meets_footprint(f, cell_centre, m.radius);
+  }
+  // The case is one where the cell centre gives the wrong answer (so this test fails without
+  // the fix).
+  CHECK(disagreements > 0);
 }

@@ -42,20 +42,20 @@ TEST_CASE("Track 1 and 2 end to end", "[surveillance][tasks]") {
   INFO("1 - V_0 = " << tracking << ", Monte Carlo " << 1 - mc.frequency << " +- "
                     << mc.standard_error);
   CHECK(std::abs((1 - mc.frequency) - tracking) <= 4 * mc.standard_error);
-  // The full-size reproduction (docs/surveillance.md, 10^5 trajectories) gives 1 - V_0 = 0.9336;
-  // with 2·10^4 trajectories the sampling error of the marginals moves V_0 by at most 0.0008
-  // (the sampling-accuracy table of the same page).
-  CHECK(std::abs(tracking - 0.9336) <= 0.001);
+  // The full-size reproduction (docs/surveillance.md, 10^5 trajectories) gives 1 - V_0 = 0.9323.
+  // With 2·10^4 trajectories the marginals' sampling error moves it: over 20 seeds 1 - V_0 has
+  // mean 0.9321 and standard deviation 0.0020 (docs/surveillance.md), so 4 s.d. = 0.008.
+  CHECK(std::abs(tracking - 0.9323) <= 0.008);
   // The true system (correlated evader trajectories): the reproduction's Monte Carlo (b) gives
-  // 0.8800 +- 0.0010 (10^5 episodes); here 2·10^4 episodes under the policy computed from the
-  // smaller sample, whose V_0 differs by at most 0.001 (above).
+  // 0.8812 +- 0.0010 (10^5 episodes); here 2·10^4 episodes under the policy computed from the
+  // smaller sample, whose value differs by up to the 0.008 above.
   auto b = load_task("track_1_and_2", "trajectories", false);
   ContinuousSimulationInput in_b{
       *b.built.model->grid_model(),    *b.built.target_set, *b.built.safe_set,
       spec.built.problem->objective(), spec.built.horizon,  r.policy};
   auto mc_b = simulate_continuous(in_b, x0.point, x0.mode, {20000, 4});
   INFO("true system: " << 1 - mc_b.frequency << " +- " << mc_b.standard_error);
-  CHECK(std::abs((1 - mc_b.frequency) - 0.8800) <= 4 * (mc_b.standard_error + 0.0010) + 0.001);
+  CHECK(std::abs((1 - mc_b.frequency) - 0.8812) <= 4 * (mc_b.standard_error + 0.0010) + 0.008);
 }
 
 TEST_CASE("Surveillance spec errors name the pointer", "[surveillance][tasks][errors]") {

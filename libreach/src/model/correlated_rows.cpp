@@ -10,8 +10,8 @@
 namespace reach::detail {
 
 namespace {
-constexpr Real kSnap = 0x1.0p40;       // means are snapped to 2^-40 of a cell
-constexpr Real kWidth = 9.0;           // standard deviations visited around the mean
+constexpr Real kSnap = 0x1.0p40;  // means are snapped to 2^-40 of a cell
+constexpr Real kWidth = 9.0;      // standard deviations visited around the mean
 constexpr std::size_t kCacheEntries = std::size_t{1} << 21;  // about 32 MiB of patterns
 }  // namespace
 
@@ -23,14 +23,14 @@ CorrelatedRows::CorrelatedRows(const Grid& grid, const std::vector<Boundary>& bo
   w_.resize(static_cast<std::size_t>(grid.dimension()));
 }
 
-bool CorrelatedRows::window(const Real* mean, std::vector<AxisWindow>& w,
-                            Real& shift_error) const {
+bool CorrelatedRows::window(const Real* mean, std::vector<AxisWindow>& w, Real& shift_error) const {
   const Index d = grid_.dimension();
   Eigen::VectorXd delta(d);
   bool any = true;
   for (Index j = 0; j < d; ++j) {
     const Axis& ax = grid_.axis(j);
-    const Real n = static_cast<Real>(ax.size()), reach = kWidth * sigma_[static_cast<std::size_t>(j)] / ax.step();
+    const Real n = static_cast<Real>(ax.size()),
+               reach = kWidth * sigma_[static_cast<std::size_t>(j)] / ax.step();
     // Clamped before any cast: a mean far off the grid behaves as one just beyond the window.
     const Real far = 2 * n + reach + 2;
     const Real u = std::clamp((mean[j] - ax.domain_lo()) / ax.step(), -far, far);
@@ -122,17 +122,16 @@ double CorrelatedRows::candidate_cells(const Real* mean) {
   if (grid_.dimension() == 2) {
     // Only the band around the regression line is evaluated (see bivariate()).
     const Real r = noise_.covariance(0, 1) / (sigma_[0] * sigma_[1]);
-    const Real band = 2 * kWidth * std::sqrt(1 - r * r) * sigma_[1] / grid_.axis(1).step() +
-                      std::abs(r) * sigma_[1] / sigma_[0] * grid_.axis(0).step() /
-                          grid_.axis(1).step() + 2;
+    const Real band =
+        2 * kWidth * std::sqrt(1 - r * r) * sigma_[1] / grid_.axis(1).step() +
+        std::abs(r) * sigma_[1] / sigma_[0] * grid_.axis(0).step() / grid_.axis(1).step() + 2;
     cells = static_cast<double>(w_[0].last - w_[0].first + 1) *
             std::min<double>(band, static_cast<double>(w_[1].last - w_[1].first + 1));
   }
   return cells;
 }
 
-void CorrelatedRows::compute_pattern(const std::vector<AxisWindow>& w, Real threshold,
-                                     Pattern& p) {
+void CorrelatedRows::compute_pattern(const std::vector<AxisWindow>& w, Real threshold, Pattern& p) {
   p.entries.clear();
   p.dropped = 0;
   p.error = 0;
@@ -180,8 +179,8 @@ void CorrelatedRows::bivariate(const std::vector<AxisWindow>& w, Real threshold,
     }
     for (Index j = j0; j <= j1 + 1; ++j) {
       const auto k = static_cast<std::size_t>(j - wy.first);
-      left_[k] = (j >= valid_lo && j <= valid_hi) ? right_[k]
-                                                  : bivariate_normal_upper(xa, y_edge(j), r);
+      left_[k] =
+          (j >= valid_lo && j <= valid_hi) ? right_[k] : bivariate_normal_upper(xa, y_edge(j), r);
     }
     for (Index j = j0; j <= j1 + 1; ++j)
       right_[static_cast<std::size_t>(j - wy.first)] = bivariate_normal_upper(xb, y_edge(j), r);

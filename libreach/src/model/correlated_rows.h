@@ -47,10 +47,10 @@ class CorrelatedRows {
 
  private:
   struct AxisWindow {
-    Index base = 0;      // cell holding the snapped mean (may lie outside the grid)
-    Real offset = 0;     // snapped fractional position of the mean in that cell, in [0, 1)
-    Index first = 0;     // clipped window of cells, absolute
-    Index last = -1;     // (last < first: all mass leaves the grid)
+    Index base = 0;   // cell holding the snapped mean (may lie outside the grid)
+    Real offset = 0;  // snapped fractional position of the mean in that cell, in [0, 1)
+    Index first = 0;  // clipped window of cells, absolute
+    Index last = -1;  // (last < first: all mass leaves the grid)
     bool open_lo = false, open_hi = false;  // saturating edge cells extend to -+infinity
   };
   struct Pattern {

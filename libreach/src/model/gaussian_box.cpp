@@ -67,8 +67,9 @@ BoxProbability trivariate_box(const Eigen::MatrixXd& cov, const Eigen::VectorXd&
   Eigen::Matrix2d conditional;
   conditional << cov(i1, i1), cov(i1, i2), cov(i2, i1), cov(i2, i2);
   conditional -= beta * beta.transpose();
-  REACH_THROW_UNLESS(conditional(0, 0) > 0 && conditional(1, 1) > 0 && conditional.determinant() > 0,
-                     ModelError, "correlated noise: covariance is numerically singular");
+  REACH_THROW_UNLESS(
+      conditional(0, 0) > 0 && conditional(1, 1) > 0 && conditional.determinant() > 0, ModelError,
+      "correlated noise: covariance is numerically singular");
   const Eigen::Vector2d lo(a(i1), a(i2)), hi(b(i1), b(i2));
   auto f = [&](double t) {
     const Eigen::Vector2d m = beta * t;
@@ -179,7 +180,8 @@ BoxProbability lattice_box(const Eigen::MatrixXd& cov, const Eigen::VectorXd& a,
   const int m = f.dimension() - 1;
   std::array<double, kPrimes.size()> generator{};
   for (int j = 0; j < m; ++j)
-    generator[static_cast<std::size_t>(j)] = std::fmod(std::sqrt(kPrimes[static_cast<std::size_t>(j)]), 1.0);
+    generator[static_cast<std::size_t>(j)] =
+        std::fmod(std::sqrt(kPrimes[static_cast<std::size_t>(j)]), 1.0);
   // Fixed shifts: the result is deterministic.
   std::mt19937_64 rng(0x9e3779b97f4a7c15ULL);
   std::array<std::array<double, kPrimes.size()>, kShifts> shift{};
@@ -194,9 +196,10 @@ BoxProbability lattice_box(const Eigen::MatrixXd& cov, const Eigen::VectorXd& a,
     for (; n < next; ++n)
       for (int r = 0; r < kShifts; ++r) {
         for (int j = 0; j < m; ++j) {
-          const double x = std::fmod(static_cast<double>(n + 1) * generator[static_cast<std::size_t>(j)] +
-                                         shift[static_cast<std::size_t>(r)][static_cast<std::size_t>(j)],
-                                     1.0);
+          const double x =
+              std::fmod(static_cast<double>(n + 1) * generator[static_cast<std::size_t>(j)] +
+                            shift[static_cast<std::size_t>(r)][static_cast<std::size_t>(j)],
+                        1.0);
           w[static_cast<std::size_t>(j)] = std::abs(2 * x - 1);  // baker's transform
         }
         sums[static_cast<std::size_t>(r)] += f(w.data());
@@ -222,13 +225,12 @@ BoxProbability gaussian_box_probability(const CorrelatedGaussianNoise& noise,
                                         Real tolerance) {
   const Eigen::MatrixXd& cov = noise.covariance;
   const auto d = cov.rows();
-  REACH_THROW_UNLESS(a.size() == d && b.size() == d, ModelError,
-                     "gaussian_box_probability: box of dimension " << a.size() << " for noise of "
-                                                                     << d);
-  REACH_THROW_UNLESS(d >= 1 && d <= static_cast<Eigen::Index>(kPrimes.size()) + 1,
-                     UnsupportedError,
-                     "correlated Gaussian noise on " << d << " axes (at most "
-                                                      << kPrimes.size() + 1 << " supported)");
+  REACH_THROW_UNLESS(
+      a.size() == d && b.size() == d, ModelError,
+      "gaussian_box_probability: box of dimension " << a.size() << " for noise of " << d);
+  REACH_THROW_UNLESS(d >= 1 && d <= static_cast<Eigen::Index>(kPrimes.size()) + 1, UnsupportedError,
+                     "correlated Gaussian noise on " << d << " axes (at most " << kPrimes.size() + 1
+                                                     << " supported)");
   for (Eigen::Index i = 0; i < d; ++i)
     if (!(a(i) < b(i))) return {};
   if (d == 1) {

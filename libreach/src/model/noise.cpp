@@ -7,6 +7,7 @@
 
 #include "reach/core/error.h"
 #include "reach/core/normal.h"
+#include "reach/core/random.h"
 
 namespace reach {
 
@@ -109,27 +110,23 @@ void validate_noise(const Noise& noise, Index dimension) {
 
 void sample_noise(const Noise& noise, std::mt19937_64& rng, Real* out) {
   std::visit(Overloaded{[&](const GaussianNoise& n) {
-                          std::normal_distribution<Real> z;
                           for (Eigen::Index i = 0; i < n.sigma.size(); ++i)
-                            out[i] = n.sigma(i) * z(rng);
+                            out[i] = n.sigma(i) * standard_normal(rng);
                         },
                         [&](const CorrelatedGaussianNoise& n) {
-                          std::normal_distribution<Real> zd;
                           Eigen::VectorXd z(n.cholesky.rows());
                           for (Eigen::Index i = 0; i < z.size(); ++i)
-                            z(i) = zd(rng);
+                            z(i) = standard_normal(rng);
                           Eigen::VectorXd w = n.cholesky * z;
                           for (Eigen::Index i = 0; i < w.size(); ++i)
                             out[i] = w(i);
                         },
                         [&](const UniformNoise& n) {
-                          std::uniform_real_distribution<Real> u(0.0, 1.0);
                           for (Eigen::Index i = 0; i < n.lo.size(); ++i)
-                            out[i] = n.lo(i) + (n.hi(i) - n.lo(i)) * u(rng);
+                            out[i] = n.lo(i) + (n.hi(i) - n.lo(i)) * uniform01(rng);
                         },
                         [&](const DiscreteNoise& n) {
-                          std::uniform_real_distribution<Real> u(0.0, 1.0);
-                          Real v = u(rng), c = 0;
+                          Real v = uniform01(rng), c = 0;
                           Eigen::Index j = 0;
                           for (; j + 1 < n.probabilities.size(); ++j) {
                             c += n.probabilities(j);

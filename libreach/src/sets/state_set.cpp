@@ -9,6 +9,7 @@
 
 #include "reach/core/error.h"
 #include "reach/core/format.h"
+#include "reach/core/random.h"
 
 namespace reach {
 
@@ -257,11 +258,10 @@ class RandomBall final : public StateSet {
         std::min<Index>(k, static_cast<Index>(center_.sigma.size()) - 1))];
   }
   void draw_center(Index k, std::mt19937_64& rng, std::vector<Real>& c) const {
-    std::normal_distribution<Real> z;
     c = mean(k);
     const Real s = sigma(k);
     for (auto& v : c)
-      v += s * z(rng);
+      v += s * standard_normal(rng);
   }
   Real covering(const Real* x, Index, Index k) const override {
     const std::size_t d = axes_.size();

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <random>
 
+#include "reach/core/random.h"
+
 #include "reach/model/transition_kernel.h"
 #include "reach/problem/reach_avoid_problem.h"
 #include "reach/sim/monte_carlo.h"
@@ -38,10 +40,7 @@ inline std::mt19937_64 episode_generator(std::uint64_t seed, Index e) {
   return std::mt19937_64(splitmix64(seed ^ splitmix64(static_cast<std::uint64_t>(e))));
 }
 
-/// Uniform in [0, 1) from the top 53 bits: portable, unlike std::uniform_real_distribution.
-inline Real uniform01(std::mt19937_64& g) {
-  return static_cast<Real>(g() >> 11) * 0x1.0p-53;
-}
+using reach::uniform01;  // core/random.h
 
 /// The successor of kernel row `row` for a uniform draw v, or -1 if v falls in the row's deficit
 /// (the mass that leaves the modelled domain).

@@ -36,7 +36,7 @@ struct EvaderState {
 
 /// One step of eq. (10) with turn rate omega.
 EvaderState step(const UnicycleModel& m, const EvaderState& s, double omega);
-/// A turn rate from the truncated normal (rejection sampling).
+/// A turn rate from the normal truncated to the bound, by inversion (one portable draw).
 double sample_turn_rate(const UnicycleModel& m, std::mt19937_64& rng);
 
 /// The ground grid on which marginals are histogrammed: cells of size `cell` over the arena.
@@ -53,7 +53,7 @@ struct GroundGrid {
 struct Marginal {
   std::vector<Index> cells;             ///< flat ground-grid cells with mass, increasing
   std::vector<double> probability;      ///< their probabilities
-  std::vector<Eigen::Vector2d> center;  ///< their centers
+  std::vector<Eigen::Vector2d> center;  ///< their centers (at k = 0: the exact start)
   double outside = 0;                   ///< mass outside the arena (not visible anywhere)
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   Eigen::Vector2d lo, hi;  ///< bounding box of the listed centers
