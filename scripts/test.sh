@@ -2,7 +2,8 @@
 # Install dependencies, build with warnings as errors, and run the whole test suite; then the
 # same tests under AddressSanitizer + UndefinedBehaviorSanitizer; then build a consumer project
 # against the installed package, and the example plugin built out of tree against it and run by
-# the installed reach. Set REACH_SKIP_SANITIZE=1 to skip the sanitizer pass.
+# the installed reach; then a 60-second fuzzing run of the spec path (clang, libFuzzer, ASan +
+# UBSan; scripts/fuzz.sh). Set REACH_SKIP_SANITIZE=1 to skip the sanitizer pass and the fuzzing.
 # (The sanitizer pass leaves out the tests labelled heavy: a 10^8-nonzero kernel.)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -60,4 +61,10 @@ grep -q "\"path\": \"$prefix/lib/reach/plugins/reach-plugin-surveillance.so\"" \
 echo "installed reach: example plugin 0.24 / 0.36, surveillance plugin from $prefix/lib/reach/plugins"
 passed=$((passed + 1))
 rm -rf "$prefix" "$log"
+
+if [ "${REACH_SKIP_SANITIZE:-0}" != 1 ]; then
+  echo "== fuzzing the spec path for 60 s (scripts/fuzz.sh) =="
+  bash scripts/fuzz.sh 60
+  passed=$((passed + 1))
+fi
 echo "total: $passed passed, 0 failed"

@@ -23,6 +23,7 @@ add_executable(reach_tests
   build/test_memory_estimate.cpp
   plugin/test_loader.cpp
   io/test_regressions.cpp
+  fuzz/test_fuzz_regressions.cpp
 )
 target_link_libraries(reach_tests PRIVATE reach::reach reach::surveillance Catch2::Catch2 Boost::headers
                       reach_build_flags)

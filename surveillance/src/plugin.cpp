@@ -118,6 +118,17 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
   if (c.pan_axis < 0) c.pan_axis = model.grid.axis_index("pan").value_or(-1);
   if (c.tilt_axis < 0) c.tilt_axis = model.grid.axis_index("tilt").value_or(-1);
   if (c.zoom_axis < 0) c.zoom_axis = model.grid.axis_index("zoom").value_or(-1);
+  if (c.zoom_axis >= 0) {
+    // The zoom multiplies the focal length: at 0 or below the footprint is meaningless.
+    const Axis& z = model.grid.axis(c.zoom_axis);
+    const double lowest = std::min(z.bound_lo(), z.center(0));
+    if (!(lowest > 0)) {
+      std::ostringstream msg;
+      msg << "the zoom axis '" << z.name() << "' reaches " << lowest
+          << "; the zoom multiplies the focal length and must be > 0";
+      section.fail(msg.str());
+    }
+  }
   if (c.pan_axis < 0 || c.tilt_axis < 0)
     section.fail(
         "the grid needs a pan and a tilt axis (name them \"pan\" and \"tilt\", or map "

@@ -2,7 +2,9 @@
 // surveillance plugin registered. Every bad input must end in one of libreach's own errors (the
 // ones the CLI maps to exit codes 3-8); anything else (another exception type, a crash, a
 // sanitizer report, a hang) is a finding. Builds are capped at a few megabytes so that a spec
-// describing a large problem is refused by the memory guard rather than slowing the search.
+// describing a large problem is refused by the memory guard rather than slowing the search, and
+// specs that ask for more than 2.5*10^6 evader sample steps (samples x steps x evaders) are read
+// but not built: their cost is the work asked for, not a defect.
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -14,6 +16,7 @@
 #include "reach/build/builtin_types.h"
 #include "reach/build/pipeline.h"
 #include "reach/core/error.h"
+#include "reach/io/spec.h"
 #include "reach/surveillance/plugin.h"
 
 namespace {
@@ -25,6 +28,22 @@ reach::Registry& fuzz_registry() {
   }();
   return registry;
 }
+// samples x (horizon + 1) x evaders of a surveillance section, as far as the JSON says.
+double sampling_work(const nlohmann::json& j) {
+  const auto* samples = j.contains("/surveillance/marginals/samples"_json_pointer)
+                            ? &j.at("/surveillance/marginals/samples"_json_pointer)
+                            : nullptr;
+  const auto* horizon = j.contains("/objective/horizon"_json_pointer)
+                            ? &j.at("/objective/horizon"_json_pointer)
+                            : nullptr;
+  const auto* evaders = j.contains("/surveillance/evaders"_json_pointer)
+                            ? &j.at("/surveillance/evaders"_json_pointer)
+                            : nullptr;
+  const double m = samples && samples->is_number() ? samples->get<double>() : 1e5;
+  const double n = horizon && horizon->is_number() ? horizon->get<double>() : 10;
+  const double e = evaders && evaders->is_object() ? static_cast<double>(evaders->size()) : 1;
+  return m * (n + 1) * e;
+}
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -33,6 +52,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   options.memory_limit_bytes = 8.0 * 1024 * 1024;
   try {
     const auto document = reach::JsonDocument::parse(text, "fuzz.json");
+    if (sampling_work(document.root().raw()) > 2.5e6) {
+      (void)reach::read_spec(document, fuzz_registry());
+      return 0;
+    }
     const auto loaded = reach::load_problem(document, fuzz_registry(), nullptr, options);
     (void)loaded;
   } catch (const reach::Error&) {

@@ -3,10 +3,14 @@
 //    errors (the DP is exact on its abstraction);
 //  * the continuous model (Monte Carlo of the true dynamics under the policy) is compared with a
 //    grid twice as fine: the allowed difference is 4 standard errors plus the gridding error of
-//    the finer grid, estimated from the two grids as 2 |V_h - V_{h/2}|. If the error falls like
-//    h^p, error(h/2) = |V_h - V_{h/2}| / (2^p - 1) <= 2 |V_h - V_{h/2}| for p >= 0.59; the worst
-//    point measured (double integrator at (-0.7, 0), grids of 40, 80 and 160 cells: V = 0.4749,
-//    0.4330, 0.4077) converges with p = 0.74.
+//    the finer grid, estimated as 2 |V_h - V_{h/2}|. If successive grid differences shrink by a
+//    ratio r, the finer grid's remaining error is |V_h - V_{h/2}| r / (1 - r) <= 2 |V_h - V_{h/2}|
+//    for r <= 2/3; the worst point measured (double integrator at (-0.7, 0), grids of 40, 80 and
+//    160 cells: V = 0.4749, 0.4330, 0.4077) has r = 0.60.
+//    So that this allowance cannot grow with an error under test, |V_h - V_{h/2}| itself must stay
+//    below a fixed cap per example, about 10% above the largest difference measured (issue 8):
+//    double integrator 0.0419 -> cap 0.046, thermostat 0.0013 -> 0.0015, moving obstacle
+//    0.0168 -> 0.019.
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -57,7 +61,8 @@ void check_finite_monte_carlo(const LoadedProblem& spec, const SolveResult& r, I
   }
 }
 
-void check_against_finer_grid(const nlohmann::json& j, const std::string& name, Index episodes) {
+void check_against_finer_grid(const nlohmann::json& j, const std::string& name, Index episodes,
+                              Real max_grid_difference) {
   auto coarse = load(j, name);
   auto fine = load(refined(j, 2), name + " (x2)");
   auto rc = solve(coarse);
@@ -70,6 +75,7 @@ void check_against_finer_grid(const nlohmann::json& j, const std::string& name, 
     const Real gridding = 2 * std::abs(vc - vf);
     INFO(name << " " << s.label << ": V_h = " << vc << ", V_h/2 = " << vf
               << ", continuous Monte Carlo " << sim.frequency << " +- " << sim.standard_error);
+    CHECK(std::abs(vc - vf) <= max_grid_difference);
     CHECK(std::abs(sim.frequency - vf) <= 4 * sim.standard_error + gridding);
   }
 }
@@ -81,7 +87,7 @@ TEST_CASE("examples/grid/double_integrator.json", "[io][grid-examples]") {
   auto spec = load(j, "double_integrator");
   auto r = solve(spec);
   check_finite_monte_carlo(spec, r, 20000);
-  check_against_finer_grid(j, "double_integrator", 20000);
+  check_against_finer_grid(j, "double_integrator", 20000, 0.046);
 }
 
 TEST_CASE("examples/grid/thermostat.json", "[io][grid-examples][hybrid]") {
@@ -89,7 +95,7 @@ TEST_CASE("examples/grid/thermostat.json", "[io][grid-examples][hybrid]") {
   auto spec = load(j, "thermostat");
   auto r = solve(spec);
   check_finite_monte_carlo(spec, r, 20000);
-  check_against_finer_grid(j, "thermostat", 20000);
+  check_against_finer_grid(j, "thermostat", 20000, 0.0015);
 }
 
 TEST_CASE("examples/grid/moving_obstacle.json", "[io][grid-examples][random-sets]") {
@@ -97,7 +103,7 @@ TEST_CASE("examples/grid/moving_obstacle.json", "[io][grid-examples][random-sets
   auto spec = load(j, "moving_obstacle");
   auto r = solve(spec);
   check_finite_monte_carlo(spec, r, 20000);
-  check_against_finer_grid(j, "moving_obstacle", 20000);
+  check_against_finer_grid(j, "moving_obstacle", 20000, 0.019);
 }
 
 TEST_CASE("ARCH-COMP integrator chains reach the published bound", "[io][grid-examples][arch]") {
@@ -173,10 +179,10 @@ TEST_CASE("Correlated noise end to end: V_0 in closed form", "[io][grid][noise]"
     const auto r = solve(loaded);
     Eigen::Matrix2d cov;
     cov << 1, rho, rho, 1;
-    const Real p = static_cast<Real>(
-        test::box_reference(cov, Eigen::Vector2d(1, 1), Eigen::Vector2d(2, 2)));
-    const Real q = static_cast<Real>(
-        test::box_reference(cov, Eigen::Vector2d(-5, -5), Eigen::Vector2d(5, 5)));
+    const Real p =
+        static_cast<Real>(test::box_reference(cov, Eigen::Vector2d(1, 1), Eigen::Vector2d(2, 2)));
+    const Real q =
+        static_cast<Real>(test::box_reference(cov, Eigen::Vector2d(-5, -5), Eigen::Vector2d(5, 5)));
     const Real expected = p * (1 + (q - p) + std::pow(q - p, 2) + std::pow(q - p, 3));
     const Real v0 = r.value(0, loaded.built.description.initial_states.at(0).state);
     // The kernel's rows are within the reported integration error (plus the truncation, 0 here
