@@ -41,7 +41,7 @@ function(reach_test_plugin target file_name)
   add_dependencies(reach_tests ${target})
 endfunction()
 reach_test_plugin(test_plugin_example reach-plugin-example ${PROJECT_SOURCE_DIR}/plugins/example/triangular_noise.cpp)
-foreach(bad no-entry abi duplicate throws)
+foreach(bad no-entry abi duplicate throws device)
   string(TOUPPER ${bad} upper)
   string(REPLACE "-" "_" upper ${upper})
   reach_test_plugin(test_plugin_bad_${upper} reach-plugin-bad-${bad} plugin/bad_plugins.cpp)
@@ -108,6 +108,9 @@ if(TARGET reach_cli)
   add_test(NAME cli.plugin_bad_abi_exit_code
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;--plugin;${CMAKE_CURRENT_BINARY_DIR}/plugins/reach-plugin-bad-abi.so;describe"
             -DEXPECT_CODE=7 "-DEXPECT_STDERR=was built for plugin ABI version 999" -P ${run})
+  add_test(NAME cli.device_error_exit_code
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;--plugin;${CMAKE_CURRENT_BINARY_DIR}/plugins/reach-plugin-bad-device.so;solve;${CMAKE_CURRENT_SOURCE_DIR}/cli/device_error.json;-o;${CMAKE_CURRENT_BINARY_DIR}/device-error-out"
+            -DEXPECT_CODE=8 "-DEXPECT_STDERR=reach: device error: camera at 192.0.2.7:5000 does not answer" -P ${run})
   # The JSON Schema and the type reference are generated from the registry; stale copies fail.
   add_test(NAME schema.up_to_date
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;--plugin;${surveillance_module};schema"

@@ -2,6 +2,7 @@
 // compile definition): the loader's refusals are tested against real shared libraries.
 #include <stdexcept>
 
+#include <reach/core/error.h>
 #include <reach/plugin/author.h>
 
 namespace {
@@ -48,4 +49,19 @@ void register_throws(reach::Registry& r) {
   throw std::runtime_error("the plugin's configuration file is missing");
 }
 REACH_PLUGIN_ENTRY(register_throws)
+
+#elif defined(REACH_BAD_DEVICE)
+// Loads fine; its set type fails as a camera would while the problem is built (a DeviceError,
+// exit code 8: tests/CMakeLists.txt cli.device_error_exit_code).
+void register_device(reach::Registry& r) {
+  r.add_plugin({"bad-device", "a set backed by a camera that does not answer", "0", ""});
+  r.add({.kind = reach::TypeKind::Set,
+         .name = "camera_offline",
+         .summary = "a set read from a camera that does not answer",
+         .factory = reach::SetFactory(
+             [](const reach::JsonNode&, reach::BuildContext&) -> reach::StateSetPtr {
+               throw reach::DeviceError("camera at 192.0.2.7:5000 does not answer (timeout 2 s)");
+             })});
+}
+REACH_PLUGIN_ENTRY(register_device)
 #endif
