@@ -9,10 +9,10 @@
 
 #include <cmath>
 
+#include "../support/gaussian_reference.h"
 #include "reach/core/error.h"
 #include "reach/core/normal.h"
 #include "reach/model/grid_model.h"
-#include "../support/gaussian_reference.h"
 
 using namespace reach;
 using Catch::Matchers::Contains;
@@ -260,7 +260,8 @@ TEST_CASE("Correlated Gaussian rows against independent integrals, with the repo
                                   {},
                                   1e-14})
                         .kernel;
-    const Index s1 = grid.flat(std::vector<Index>{15, 20}), s2 = grid.flat(std::vector<Index>{22, 9});
+    const Index s1 = grid.flat(std::vector<Index>{15, 20}),
+                s2 = grid.flat(std::vector<Index>{22, 9});
     REQUIRE(k.row_end(s1) - k.row_begin(s1) == k.row_end(s2) - k.row_begin(s2));
     for (Index e = 0; e < k.row_end(s1) - k.row_begin(s1); ++e) {
       const auto e1 = static_cast<std::size_t>(k.row_begin(s1) + e);

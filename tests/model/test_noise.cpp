@@ -3,11 +3,10 @@
 #include <cmath>
 #include <random>
 
-
+#include "../support/gaussian_reference.h"
 #include "reach/core/error.h"
 #include "reach/core/normal.h"
 #include "reach/model/noise.h"
-#include "../support/gaussian_reference.h"
 
 using namespace reach;
 using Catch::Matchers::Contains;
@@ -30,8 +29,8 @@ TEST_CASE("Bivariate normal: Genz's algorithm against an independent integral", 
   // The reference itself against the orthant closed form P(X > 0, Y > 0) = 1/4 + asin(r)/(2 pi).
   for (Real r : {-0.9999, -0.5, 0.3, 0.999})
     CHECK(std::abs(standard_box_reference(0, INFINITY, 0, INFINITY, r) -
-                   (0.25L + std::asin(static_cast<Long>(r)) / (2 * boost::math::constants::pi<Long>()))) <
-          1e-17L);
+                   (0.25L + std::asin(static_cast<Long>(r)) /
+                                (2 * boost::math::constants::pi<Long>()))) < 1e-17L);
   double worst = 0;
   for (Real rho : {-0.9999, -0.999, -0.99, -0.93, -0.8, -0.5, -0.1, 0.1, 0.29, 0.31, 0.5, 0.74,
                    0.76, 0.9, 0.924, 0.926, 0.99, 0.999, 0.9999})

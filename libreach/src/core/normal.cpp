@@ -122,7 +122,8 @@ Real bivariate_normal_upper(Real h, Real k, Real rho) {
     } else if (h >= k) {
       p = -p;
     } else {
-      const double between = h < 0 ? upper_tail(-k) - upper_tail(-h) : upper_tail(h) - upper_tail(k);
+      const double between =
+          h < 0 ? upper_tail(-k) - upper_tail(-h) : upper_tail(h) - upper_tail(k);
       p = between - p;
     }
   }
