@@ -271,3 +271,47 @@ TEST_CASE("Correlated Gaussian rows against independent integrals, with the repo
     }
   }
 }
+
+TEST_CASE("Correlated Gaussian rows in three dimensions against the one-factor integral",
+          "[model][grid][noise]") {
+  // Equicorrelated noise (rho = 0.6, sigma = 0.25) on 6^3 cells of [0, 1.5]^3, next = x + w,
+  // absorbing: every entry against the independent one-factor integral of
+  // tests/support/gaussian_reference.h; the row's summed error within the reported bound.
+  using namespace reach::test;
+  Grid grid(
+      {Axis::cells("a", 0, 1.5, 6), Axis::cells("b", 0, 1.5, 6), Axis::cells("c", 0, 1.5, 6)});
+  auto identity = std::make_shared<AffineDynamics>(
+      Eigen::MatrixXd::Identity(3, 3), Eigen::MatrixXd::Zero(3, 1), Eigen::VectorXd::Zero(3));
+  const Real rho = 0.6, s = 0.25;
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Constant(3, 3, rho * s * s);
+  cov.diagonal().setConstant(s * s);
+  const auto built =
+      build_grid_kernel(GridModel{grid,
+                                  {Boundary::Absorb, Boundary::Absorb, Boundary::Absorb},
+                                  {ModeModel{"m", identity, CorrelatedGaussianNoise::make(cov)}},
+                                  ActionSpace::from_list({"u"}, {"u"}, Eigen::MatrixXd::Zero(1, 1)),
+                                  {},
+                                  0});
+  const auto& k = *built.kernel;
+  const Real error = built.report.max_row_integration_error;
+  CHECK(error < 1e-8);
+  std::vector<Real> x(3);
+  for (Index state : {Index{0}, Index{43}, Index{129}}) {
+    grid.center(state, x);
+    Real row_error = 0;
+    for (Index c = 0; c < grid.size(); ++c) {
+      const auto ijk = grid.multi_index(c);
+      Eigen::VectorXd lo(3), hi(3);
+      for (Index j = 0; j < 3; ++j) {
+        lo(j) = (static_cast<Real>(ijk[static_cast<std::size_t>(j)]) * 0.25 -
+                 x[static_cast<std::size_t>(j)]) /
+                s;
+        hi(j) = lo(j) + 1.0;
+      }
+      row_error +=
+          std::abs(entry(k, state, c) - static_cast<Real>(equicorrelated_reference(rho, lo, hi)));
+    }
+    INFO("state " << state << " row error " << row_error << " reported " << error);
+    CHECK(row_error <= error + 1e-14);
+  }
+}
