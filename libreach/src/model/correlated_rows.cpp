@@ -31,9 +31,11 @@ bool CorrelatedRows::window(const Real* mean, std::vector<AxisWindow>& w, Real& 
     const Axis& ax = grid_.axis(j);
     const Real n = static_cast<Real>(ax.size()),
                reach = kWidth * sigma_[static_cast<std::size_t>(j)] / ax.step();
-    // Clamped before any cast: a mean far off the grid behaves as one just beyond the window.
-    const Real far = 2 * n + reach + 2;
-    const Real u = std::clamp((mean[j] - ax.domain_lo()) / ax.step(), -far, far);
+    // Clamped before any cast: a mean far off the grid behaves as one just beyond the window
+    // (the shift is part of the reported error below, through delta).
+    const Real far = 2 * n + 2 + std::min<Real>(reach, 1e15);
+    const Real exact = (mean[j] - ax.domain_lo()) / ax.step();
+    const Real u = std::clamp(exact, -far, far);
     AxisWindow& a = w[static_cast<std::size_t>(j)];
     Real base = std::floor(u);
     Real offset = std::round((u - base) * kSnap) / kSnap;
@@ -43,10 +45,10 @@ bool CorrelatedRows::window(const Real* mean, std::vector<AxisWindow>& w, Real& 
     }
     a.base = static_cast<Index>(base);
     a.offset = offset;
-    delta(j) = (base + offset - u) * ax.step();
+    delta(j) = (base + offset - exact) * ax.step();
     const Real centre = base + offset;
-    Index first = static_cast<Index>(std::floor(centre - reach));
-    Index last = static_cast<Index>(std::floor(centre + reach));
+    Index first = static_cast<Index>(std::clamp<Real>(std::floor(centre - reach), -1, n));
+    Index last = static_cast<Index>(std::clamp<Real>(std::floor(centre + reach), -1, n));
     const bool saturate = boundaries_[static_cast<std::size_t>(j)] == Boundary::Saturate;
     if (saturate) {
       first = std::clamp<Index>(first, 0, ax.size() - 1);
@@ -62,7 +64,7 @@ bool CorrelatedRows::window(const Real* mean, std::vector<AxisWindow>& w, Real& 
     any = any && first <= last;
   }
   const Eigen::VectorXd y = noise_.cholesky.triangularView<Eigen::Lower>().solve(delta);
-  shift_error = y.norm() / std::sqrt(2 * M_PI);
+  shift_error = std::min<Real>(1, y.norm() / std::sqrt(2 * M_PI));  // a distance in TV is <= 1
   return any;
 }
 
