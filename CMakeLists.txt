@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(libreach VERSION 0.2.0 LANGUAGES CXX
+project(libreach VERSION 0.2.0 LANGUAGES C CXX
         DESCRIPTION "Stochastic reachability of discrete-time stochastic hybrid systems")
 
 option(REACH_BUILD_TESTS "Build the Catch2 test suite" ON)
@@ -51,10 +51,15 @@ find_package(nlohmann_json 3.10 REQUIRED)
 if(REACH_BUILD_CLI)
   find_package(CLI11 2.0 REQUIRED)
 endif()
+# Before the subdirectories: some of them (bindings/python) add tests of their own.
+if(REACH_BUILD_TESTS)
+  enable_testing()
+endif()
 # Plugin modules built here land in one directory, which the loader searches last.
 set(REACH_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/plugins)
 add_subdirectory(libreach)
 add_subdirectory(surveillance)
+add_subdirectory(bindings)
 if(REACH_BUILD_CLI)
   add_subdirectory(libreach/cli)
 endif()
@@ -73,7 +78,6 @@ if(REACH_FUZZ)
 endif()
 
 if(REACH_BUILD_TESTS)
-  enable_testing()
   find_package(Catch2 2.13 REQUIRED)
   add_subdirectory(tests)
 endif()
@@ -88,3 +92,11 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/reachConfigVersion.
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/reachConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/reachConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/reach)
+
+# pkg-config: `pkg-config --cflags --libs reach` (the C API and the C++ library).
+file(RELATIVE_PATH REACH_PC_PREFIX_FROM_PCDIR "/p/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/p")
+configure_file(cmake/reach.pc.in ${CMAKE_CURRENT_BINARY_DIR}/reach.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/reach.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+# The shipped examples (reach.examples_dir() in Python finds them here).
+install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/reach/examples
+        FILES_MATCHING PATTERN "*.json" PATTERN "*.py")

@@ -50,8 +50,16 @@ add_library(reach
   src/build/pipeline.cpp
 )
 add_library(reach::reach ALIAS reach)
+# SONAME (docs/api.md): the C++ ABI is not stable before 1.0, so every 0.MINOR release has its
+# own (libreach.so.0.2); from 1.0 on, the major version alone.
+if(PROJECT_VERSION_MAJOR EQUAL 0)
+  set(REACH_SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+else()
+  set(REACH_SOVERSION ${PROJECT_VERSION_MAJOR})
+endif()
+set(REACH_SOVERSION ${REACH_SOVERSION} PARENT_SCOPE)
 set_target_properties(reach PROPERTIES OUTPUT_NAME reach VERSION ${PROJECT_VERSION}
-                      SOVERSION ${PROJECT_VERSION_MAJOR} POSITION_INDEPENDENT_CODE ON)
+                      SOVERSION ${REACH_SOVERSION} POSITION_INDEPENDENT_CODE ON)
 target_compile_features(reach PUBLIC cxx_std_20)
 target_include_directories(reach PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=/usr/bin/python3
 cmake --build build -j2 --target reach_surveillance_tool reach_cli
 ./build/surveillance/reach-surveillance table --examples examples/surveillance --out out/surveillance
 /usr/bin/python3 surveillance/plot_tasks.py out/surveillance

@@ -3,7 +3,10 @@
 # same tests under AddressSanitizer + UndefinedBehaviorSanitizer; then build a consumer project
 # against the installed package, and the example plugin built out of tree against it and run by
 # the installed reach; then a 60-second fuzzing run of the spec path (clang, libFuzzer, ASan +
-# UBSan; scripts/fuzz.sh). Set REACH_SKIP_SANITIZE=1 to skip the sanitizer pass and the fuzzing.
+# UBSan; scripts/fuzz.sh). The Python suite (pytest) runs inside the release ctest; the C API is
+# also compiled as a plain C99 program against the installed package through pkg-config, and the
+# installed Python module is imported from the prefix. Set REACH_SKIP_SANITIZE=1 to skip the
+# sanitizer pass and the fuzzing.
 # (The sanitizer pass leaves out the tests labelled heavy: a 10^8-nonzero kernel.)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,7 +24,8 @@ run_ctest() {
 }
 
 echo "== release build, -Werror =="
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DREACH_WERROR=ON
+# Debian's python3 (the one python3-numpy, -scipy and pybind11-dev are for), whatever is on PATH.
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DREACH_WERROR=ON -DPython3_EXECUTABLE=/usr/bin/python3
 cmake --build build -j"$jobs"
 run_ctest --test-dir build -j"$jobs" --output-on-failure
 
@@ -60,7 +64,36 @@ grep -q "\"path\": \"$prefix/lib/reach/plugins/reach-plugin-surveillance.so\"" \
     "$prefix/acquire_1/summary.json"
 echo "installed reach: example plugin 0.24 / 0.36, surveillance plugin from $prefix/lib/reach/plugins"
 passed=$((passed + 1))
-rm -rf "$prefix" "$log"
+
+echo "== the C API from C99 through pkg-config, and the Python module, installed =="
+export PKG_CONFIG_PATH="$prefix/lib/pkgconfig"
+pkg-config --cflags --libs reach
+c_dir=$(mktemp -d)
+gcc -std=c99 -Wall -Wextra -Werror tests/c_api/test_c_api.c -o "$c_dir/test_c_api" \
+    $(pkg-config --cflags --libs reach) -lm
+"$c_dir/test_c_api" examples/explicit/corridor.json tests/spec_errors/bad_objective_type.json
+# The program of docs/api.md, exactly as the page shows it.
+sed -n '/^```c$/,/^```$/p' docs/api.md | sed '1d;/^```$/,$d' > "$c_dir/demo.c"
+gcc -std=c99 -Wall -Werror "$c_dir/demo.c" $(pkg-config --cflags --libs reach) -o "$c_dir/demo"
+demo_out=$("$c_dir/demo")
+echo "$demo_out"
+grep -q "V_0(start) = 0.90" <<< "$demo_out"
+# The installed module, away from the source and build trees (its examples from share/).
+(cd "$c_dir" && env -u REACH_PLUGIN_PATH PYTHONPATH="$prefix/lib/python3/dist-packages" \
+  /usr/bin/python3 -c '
+import reach
+p = reach.load(reach.examples_dir() / "explicit" / "corridor.json")
+assert str(reach.examples_dir()).endswith("share/reach/examples"), reach.examples_dir()
+v = p.solve().values[0]
+assert abs(v[1] - 0.49) < 1e-15 and v[2] == 0.7, v   # by hand (corridor.json)
+s = reach.load(reach.examples_dir() / "surveillance" / "acquire_1.json")
+print("installed Python module:", reach.__version__, reach.__file__, "corridor", v[1], v[2],
+      "acquire_1", s.solve(store="initial").values.shape)
+')
+echo "C API via pkg-config: test program and docs/api.md demo pass; installed Python module imports and solves"
+passed=$((passed + 1))
+unset PKG_CONFIG_PATH
+rm -rf "$prefix" "$log" "$c_dir"
 
 if [ "${REACH_SKIP_SANITIZE:-0}" != 1 ]; then
   echo "== fuzzing the spec path for 60 s (scripts/fuzz.sh) =="

@@ -22,7 +22,7 @@ target_include_directories(reach_surveillance PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(reach_surveillance PUBLIC reach::reach PRIVATE reach_build_flags)
 set_target_properties(reach_surveillance PROPERTIES VERSION ${PROJECT_VERSION}
-                      SOVERSION ${PROJECT_VERSION_MAJOR})
+                      SOVERSION ${REACH_SOVERSION})
 install(TARGETS reach_surveillance EXPORT reachTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/reach DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -163,3 +163,11 @@ if(TARGET reach_surveillance_tool AND REACH_SYSTEM_PYTHON)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/surveillance/table_and_plots.cmake)
   set_tests_properties(surveillance.table_and_plots PROPERTIES LABELS heavy)
 endif()
+
+# The C API from a plain C99 program (scripts/test.sh also builds it against the installed
+# package through pkg-config).
+add_executable(test_c_api c_api/test_c_api.c)
+set_target_properties(test_c_api PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_link_libraries(test_c_api PRIVATE reach::reach_c m reach_build_flags)
+add_test(NAME c_api COMMAND test_c_api ${PROJECT_SOURCE_DIR}/examples/explicit/corridor.json
+                                       ${CMAKE_CURRENT_SOURCE_DIR}/spec_errors/bad_objective_type.json)

@@ -52,9 +52,28 @@ std::string sha256_hex(const std::string& bytes) {
   return out;
 }
 
-void check_node(const Registry& registry, TypeKind kind, const JsonNode& node, int depth);
+// The types a spec may use: the built-in ones and those of the plugins it names. A host may have
+// registered more (the tests and the Python module register the surveillance plugin directly),
+// but a spec that does not name a plugin reads the same in every host.
+struct TypeScope {
+  const Registry& registry;
+  const std::vector<std::string>& plugins;
 
-void check_nested(const Registry& registry, ParamType type, const JsonNode& node, int depth) {
+  bool visible(const TypeEntry& e) const {
+    return e.provider == "builtin" ||
+           std::find(plugins.begin(), plugins.end(), e.provider) != plugins.end();
+  }
+  std::string names(TypeKind kind) const {
+    std::string out;
+    for (const auto* e : registry.entries(kind))
+      if (visible(*e)) out += (out.empty() ? "\"" : ", \"") + e->name + "\"";
+    return out;
+  }
+};
+
+void check_node(const TypeScope& scope, TypeKind kind, const JsonNode& node, int depth);
+
+void check_nested(const TypeScope& registry, ParamType type, const JsonNode& node, int depth) {
   switch (type) {
     case ParamType::Set:
       check_node(registry, TypeKind::Set, node, depth + 1);
@@ -78,25 +97,29 @@ void check_nested(const Registry& registry, ParamType type, const JsonNode& node
   }
 }
 
-void check_node(const Registry& registry, TypeKind kind, const JsonNode& node, int depth) {
+void check_node(const TypeScope& scope, TypeKind kind, const JsonNode& node, int depth) {
   const std::string kind_name(to_string(kind));
   if (depth > kMaxNesting)
     node.fail("nested more than " + std::to_string(kMaxNesting) + " levels deep");
   if (!node.is_object() || !node.contains("type"))
     node.fail_expected("a " + kind_name + " object with a \"type\"");
   JsonNode type = node.at("type");
-  const TypeEntry* entry = type.is_string() ? registry.find(kind, type.as_string()) : nullptr;
+  const TypeEntry* entry = type.is_string() ? scope.registry.find(kind, type.as_string()) : nullptr;
+  if (entry != nullptr && !scope.visible(*entry))
+    type.fail(kind_name + " type \"" + entry->name + "\" belongs to plugin '" + entry->provider +
+              "', which this spec does not name: add \"plugin\": \"" + entry->provider + "\"");
   if (entry == nullptr)
-    type.fail_expected("one of " + registry.names(kind) + " (" + kind_name + " types)");
+    type.fail_expected("one of " + scope.names(kind) + " (" + kind_name + " types)");
   check_parameters(node, entry->parameters, entry->exactly_one_of,
                    kind_name + " type \"" + entry->name + "\"", true,
-                   [&](ParamType t, const JsonNode& n) { check_nested(registry, t, n, depth); });
+                   [&](ParamType t, const JsonNode& n) { check_nested(scope, t, n, depth); });
 }
 
 }  // namespace
 
-void check_typed_node(const Registry& registry, TypeKind kind, const JsonNode& node) {
-  check_node(registry, kind, node, 0);
+void check_typed_node(const Registry& registry, const std::vector<std::string>& plugins,
+                      TypeKind kind, const JsonNode& node) {
+  check_node(TypeScope{registry, plugins}, kind, node, 0);
 }
 
 const DocumentSchema& document_schema() {
@@ -213,7 +236,7 @@ Spec read_spec(const JsonDocument& document, Registry& registry, PluginLoader* l
   if (auto d = root.find("description")) spec.description = d->as_string();
 
   spec.model = root.at("model");
-  check_typed_node(registry, TypeKind::Model, spec.model);
+  check_typed_node(registry, spec.plugins, TypeKind::Model, spec.model);
   spec.model_type = registry.find(TypeKind::Model, spec.model.at("type").as_string());
 
   JsonNode objective = root.at("objective");
@@ -226,7 +249,8 @@ Spec read_spec(const JsonDocument& document, Registry& registry, PluginLoader* l
       check_parameters(objective, params, {},
                        "objective type \"" + std::string(to_string(kind)) + "\"", true,
                        [&](ParamType t, const JsonNode& n) {
-                         if (t == ParamType::Set) check_typed_node(registry, TypeKind::Set, n);
+                         if (t == ParamType::Set)
+                           check_typed_node(registry, spec.plugins, TypeKind::Set, n);
                        });
   spec.objective.direction = objective.at("optimize").as_enum(kDirectionNames);
   spec.objective.horizon = objective.at("horizon").as_integer(0, 1'000'000);
@@ -236,7 +260,7 @@ Spec read_spec(const JsonDocument& document, Registry& registry, PluginLoader* l
   if (auto sets = root.find("sets"))
     for (const auto& [name, v] : sets->raw().items()) {
       JsonNode n = sets->at(name);
-      check_typed_node(registry, TypeKind::Set, n);
+      check_typed_node(registry, spec.plugins, TypeKind::Set, n);
       spec.named_sets.emplace_back(name, n);
     }
 
@@ -253,7 +277,8 @@ Spec read_spec(const JsonDocument& document, Registry& registry, PluginLoader* l
       check_parameters(n, section->parameters, section->exactly_one_of,
                        "the section of plugin '" + name + "'", false,
                        [&](ParamType t, const JsonNode& nested) {
-                         if (t == ParamType::Set) check_typed_node(registry, TypeKind::Set, nested);
+                         if (t == ParamType::Set)
+                           check_typed_node(registry, spec.plugins, TypeKind::Set, nested);
                        });
       spec.sections.emplace_back(name, n);
     }

@@ -84,6 +84,9 @@ struct DocumentSchema {
 const DocumentSchema& document_schema();
 
 /// Checks a node of `kind` (an object with a registered "type") and everything nested in it.
-void check_typed_node(const Registry& registry, TypeKind kind, const JsonNode& node);
+/// Only built-in types and those of `plugins` (the plugins the spec names) may be used, so a
+/// spec reads the same whatever else the host has registered.
+void check_typed_node(const Registry& registry, const std::vector<std::string>& plugins,
+                      TypeKind kind, const JsonNode& node);
 
 }  // namespace reach

@@ -1,0 +1,145 @@
+"""libreach: stochastic reachability of discrete-time stochastic hybrid systems.
+
+Load a JSON spec and solve it::
+
+    import reach
+    problem = reach.load("examples/explicit/corridor.json")
+    result = problem.solve()
+    result.values[0]          # V_0 as a NumPy view, shape (n,)
+    result.policy[0]          # mu_0 (action ids), shape (n,)
+
+Or build a problem from arrays (a scipy.sparse CSR matrix with one row per state-action pair,
+or the raw CSR arrays) with Problem.from_arrays. Errors are reach.Error subclasses carrying the
+messages of the reach command (SpecError has .file and .pointer). See docs/python.md.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from . import _paths
+from ._reach import (  # noqa: F401  (re-exported)
+    CancelToken,
+    Cancelled,
+    DeviceError,
+    Error,
+    IoError,
+    ModelError,
+    PluginError,
+    Problem,
+    Result,
+    Simulation,
+    SpecError,
+    UnsupportedError,
+    __version__,
+    _problem_from_csr,
+    check,
+    load,
+    surveillance,
+)
+
+__all__ = [
+    "CancelToken", "Cancelled", "DeviceError", "Error", "IoError", "ModelError", "PluginError",
+    "Problem", "Result", "Simulation", "SpecError", "UnsupportedError", "check", "load",
+    "surveillance", "examples_dir", "__version__",
+]
+
+
+def examples_dir() -> Path:
+    """The directory of the shipped example specs (examples/ of the source, or the installed
+    share/reach/examples; REACH_EXAMPLES_DIR overrides both)."""
+    candidates = [os.environ.get("REACH_EXAMPLES_DIR"),
+                  Path(__file__).resolve().parent / _paths.INSTALLED_EXAMPLES_RELATIVE,
+                  _paths.SOURCE_EXAMPLES]
+    for c in candidates:
+        if c and Path(c, "explicit", "corridor.json").is_file():
+            return Path(c)
+    raise IoError("the shipped examples were not found (set REACH_EXAMPLES_DIR)")
+
+
+def _default_row_actions(row_group_start: np.ndarray) -> np.ndarray:
+    # Rows of state s are actions 0, 1, ... in order.
+    counts = np.diff(row_group_start)
+    starts = np.repeat(row_group_start[:-1], counts)
+    return (np.arange(int(row_group_start[-1])) - starts).astype(np.uint32)
+
+
+def _from_arrays(kernel, target=None, safe=None, *, horizon: int, objective: str = "reach_avoid",
+                 direction: str = "sup", row_group_start=None, row_action=None,
+                 num_actions: int | None = None) -> Problem:
+    """A problem from arrays.
+
+    kernel: a scipy.sparse matrix of shape (#rows, n), one row per enabled (state, action)
+      pair, grouped by state (row_group_start gives state s the rows
+      row_group_start[s]:row_group_start[s+1]; without it every state has the same number of
+      rows, #rows / n); or a tuple (row_group_start, row_action, row_start, column, value) of
+      raw CSR arrays (docs/data-layout.md).
+    row_action: the action id of each row (default: 0, 1, ... within each group).
+    target, safe: covering functions p(x) = P(x in K): None (the empty target / the whole safe
+      set), a number, an array of shape (n,) (every step) or (horizon+1, n).
+    objective: 'reach_avoid', 'reach' (safe ignored) or 'safety' (target ignored).
+    direction: 'sup' (max over policies) or 'inf'.
+    The arrays are validated (row sums <= 1, probabilities in [0, 1]) and copied once into the
+    engine's storage.
+    """
+    if isinstance(kernel, tuple):
+        if len(kernel) != 5:
+            raise ValueError("a raw kernel is (row_group_start, row_action, row_start, column, value)")
+        row_group_start, row_action, row_start, column, value = (np.asarray(a) for a in kernel)
+        n = len(row_group_start) - 1
+    else:
+        import scipy.sparse as sp  # only needed for matrices
+
+        if not sp.issparse(kernel):
+            raise TypeError("kernel: expected a scipy.sparse matrix or a tuple of CSR arrays")
+        m = sp.csr_matrix(kernel)  # no copy for a CSR matrix
+        if not m.has_canonical_format:
+            m = m.copy()
+            m.sum_duplicates()  # also sorts the columns
+        n = m.shape[1]
+        row_start, column, value = m.indptr, m.indices, m.data
+        if row_group_start is None:
+            if m.shape[0] % n != 0:
+                raise ValueError(f"kernel has {m.shape[0]} rows, not a multiple of its {n} "
+                                 "columns: pass row_group_start")
+            row_group_start = np.arange(n + 1) * (m.shape[0] // n)
+        row_group_start = np.asarray(row_group_start)
+        if len(row_group_start) != n + 1 or row_group_start[-1] != m.shape[0]:
+            raise ValueError(f"row_group_start must have n+1 = {n + 1} entries ending at the "
+                             f"kernel's {m.shape[0]} rows")
+    if row_action is None:
+        row_action = _default_row_actions(np.asarray(row_group_start, dtype=np.int64))
+    row_action = np.asarray(row_action)
+    if num_actions is None:
+        num_actions = int(row_action.max()) + 1 if len(row_action) else 1
+    target = 0.0 if target is None else target
+    safe = 1.0 if safe is None else safe
+    return _problem_from_csr(n, num_actions, row_group_start, row_action, row_start, column,
+                             value, target, safe, horizon, objective, direction)
+
+
+Problem.from_arrays = staticmethod(_from_arrays)
+
+
+def _values_on_grid(self: Result, problem: Problem, stage: int = 0) -> np.ndarray:
+    """V_stage reshaped onto problem.grid_shape (a view)."""
+    return self.values[stage].reshape(problem.grid_shape)
+
+
+Result.values_on_grid = _values_on_grid
+
+# The paper's four surveillance tasks (Kariotoglou et al., Sec. V), shipped as example specs.
+surveillance.TASKS = ("acquire_1", "track_1", "track_1_acquire_2", "track_1_and_2")
+
+
+def _load_task(name: str) -> Problem:
+    """Loads one of the paper's four tasks (surveillance.TASKS) from the shipped examples."""
+    if name not in surveillance.TASKS:
+        raise KeyError(f"unknown task '{name}': expected one of {', '.join(surveillance.TASKS)}")
+    return load(examples_dir() / "surveillance" / f"{name}.json")
+
+
+surveillance.load_task = _load_task

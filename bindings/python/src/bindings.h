@@ -1,0 +1,97 @@
+// Shared declarations of the Python module's sources (module.cpp: the classes; problem.cpp:
+// loading, solving, arrays; surveillance.cpp: the scene helpers).
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "reach/build/pipeline.h"
+#include "reach/model/grid_model.h"
+
+namespace reach::python {
+
+namespace py = pybind11;
+
+// One registry per process, with the surveillance plugin registered by direct call (its
+// helpers need its C++ types); other plugins are loaded from the search path.
+struct Host {
+  std::mutex mutex;
+  Registry registry;
+  Host();
+};
+Host& host();
+
+py::object json_to_python(const nlohmann::json& j);
+/// A solve stopped by a CancelToken or its progress callback (reach.Cancelled in Python).
+struct SolveCancelled : std::runtime_error {
+  SolveCancelled() : std::runtime_error("the solve was cancelled") {}
+};
+
+struct CancelToken {
+  std::shared_ptr<std::atomic<bool>> flag = std::make_shared<std::atomic<bool>>(false);
+  void cancel() { flag->store(true); }
+  bool cancelled() const { return flag->load(); }
+};
+
+struct Problem {
+  std::shared_ptr<const LoadedProblem> loaded;  // null for problems from arrays
+  std::shared_ptr<const ReachAvoidProblem> problem;
+
+  const LoadedProblem& spec_problem(const char* what) const {
+    if (!loaded) throw UnsupportedError(std::string(what) + " needs a problem loaded from a spec");
+    return *loaded;
+  }
+  const GridModel* grid() const { return loaded ? loaded->built.model->grid_model() : nullptr; }
+};
+
+struct Result {
+  std::shared_ptr<const SolveResult> result;
+  Problem problem;
+};
+
+struct Simulation {
+  Index episodes = 0, successes = 0;
+  Real frequency = 0, standard_error = 0;
+};
+
+// A read-only NumPy view of `data` with `base` keeping it alive.
+template <class T>
+py::array readonly_view(const T* data, std::vector<py::ssize_t> shape, py::handle base) {
+  std::vector<py::ssize_t> strides(shape.size());
+  py::ssize_t stride = sizeof(T);
+  for (std::size_t i = shape.size(); i-- > 0;) {
+    strides[i] = stride;
+    stride *= shape[i];
+  }
+  py::array a(py::dtype::of<T>(), shape, strides, data, base);
+  a.attr("setflags")(py::arg("write") = false);
+  return a;
+}
+
+Problem load(const std::filesystem::path& path, const std::vector<std::string>& plugin_path,
+             bool build_kernel);
+Result solve(const Problem& p, std::optional<int> threads, std::optional<std::string> store,
+             std::optional<bool> policy, std::optional<py::function> progress,
+             std::optional<CancelToken> cancel);
+Problem from_csr(Index num_states, Index num_actions, const py::object& row_group_start,
+                 const py::object& row_action, const py::object& row_start,
+                 const py::object& column, const py::object& value, const py::object& target,
+                 const py::object& safe, Index horizon, const std::string& objective,
+                 const std::string& direction);
+py::list grid_axes(const Problem& p);
+py::tuple grid_shape(const Problem& p);
+/// The module reach.surveillance.
+void def_surveillance(py::module_& m);
+
+}  // namespace reach::python

@@ -1,0 +1,214 @@
+// Loading, solving and problems from arrays for the Python module.
+#include <pybind11/functional.h>
+#include <pybind11/stl.h>
+
+#include <exception>
+
+#include "bindings.h"
+#include "reach/build/builtin_types.h"
+#include "reach/plugin/host.h"
+#include "reach/solve/backward_recursion.h"
+#include "reach/surveillance/plugin.h"
+
+namespace reach::python {
+
+Host::Host() : registry(builtin_registry()) {
+  surveillance::register_plugin(registry);
+}
+
+Host& host() {
+  static Host* h = new Host();  // never destroyed: plugin factories outlive interpreter exit
+  return *h;
+}
+
+py::object json_to_python(const nlohmann::json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
+
+namespace {
+
+std::vector<std::filesystem::path> search_path(const std::vector<std::string>& extra) {
+  std::vector<std::filesystem::path> path(extra.begin(), extra.end());
+  for (auto& p : PluginLoader::default_search_path())
+    path.push_back(std::move(p));
+  return path;
+}
+
+}  // namespace
+
+Problem load(const std::filesystem::path& path, const std::vector<std::string>& plugin_path,
+             bool build_kernel) {
+  py::gil_scoped_release release;
+  Host& h = host();
+  std::lock_guard lock(h.mutex);
+  reach::PluginLoader loader(h.registry, search_path(plugin_path));
+  reach::BuildOptions options;
+  options.build_kernel = build_kernel;
+  auto loaded = std::make_shared<reach::LoadedProblem>(
+      reach::load_problem(path, h.registry, &loader, options));
+  Problem p;
+  p.problem = loaded->built.problem;
+  p.loaded = std::move(loaded);
+  return p;
+}
+
+Result solve(const Problem& p, std::optional<int> threads, std::optional<std::string> store,
+             std::optional<bool> policy, std::optional<py::function> progress,
+             std::optional<CancelToken> cancel) {
+  if (!p.problem)
+    throw reach::UnsupportedError("the problem was checked, not built: use reach.load");
+  reach::SolverSettings s = p.loaded ? p.loaded->spec.settings : reach::SolverSettings{};
+  if (threads) {
+    if (*threads < 0) throw py::value_error("threads must be >= 0 (0 = all hardware threads)");
+    s.threads = *threads;
+  }
+  if (store) {
+    if (*store == "all")
+      s.store_all_values = true;
+    else if (*store == "initial")
+      s.store_all_values = false;
+    else
+      throw py::value_error("store='" + *store + "': expected 'all' (V_0..V_N) or 'initial' (V_0)");
+  }
+  if (policy) s.store_policy = *policy;
+
+  // Ctrl-C and the progress callback need the GIL; the flag does not.
+  std::exception_ptr callback_error;
+  bool interrupted = false;
+  auto flag = cancel ? cancel->flag : nullptr;
+  reach::ProgressObserver observer = [&](const reach::StageProgress& sp) {
+    if (flag && flag->load()) return false;
+    py::gil_scoped_acquire acquire;
+    if (PyErr_CheckSignals() != 0) {
+      interrupted = true;
+      return false;
+    }
+    if (progress) {
+      try {
+        py::object go = (*progress)(sp.stage, sp.horizon);
+        if (!go.is_none() && !go.cast<bool>()) return false;
+      } catch (...) {
+        callback_error = std::current_exception();
+        return false;
+      }
+    }
+    return true;
+  };
+  auto r = std::make_shared<reach::SolveResult>();
+  {
+    py::gil_scoped_release release;
+    *r = p.loaded ? reach::solve(*p.loaded, s, observer)
+                  : reach::BackwardRecursion().solve(*p.problem, s, observer);
+  }
+  if (interrupted) throw py::error_already_set();  // the KeyboardInterrupt PyErr_CheckSignals set
+  if (callback_error) std::rethrow_exception(callback_error);
+  if (r->status == reach::SolveStatus::Cancelled) throw SolveCancelled();
+  return Result{std::move(r), p};
+}
+
+// Covering sequences from NumPy: None / a scalar (constant), shape (n,) or (N+1, n).
+reach::CoveringSequence covering(const py::object& obj, Index n, Index horizon, const char* name) {
+  if (py::isinstance<py::float_>(obj) || py::isinstance<py::int_>(obj) ||
+      py::isinstance<py::bool_>(obj)) {
+    const double c = obj.cast<double>();
+    if (!(c >= 0 && c <= 1))
+      throw reach::ModelError(std::string(name) + " = " + std::to_string(c) +
+                              " is not a probability in [0, 1]");
+    return reach::CoveringSequence::constant(reach::CoveringFunction::constant(n, c));
+  }
+  auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+  if (!a)
+    throw py::type_error(std::string(name) + ": expected a number or an array of probabilities");
+  const double* d = a.data();
+  if (a.ndim() == 1 && a.shape(0) == n)
+    return reach::CoveringSequence::constant(
+        reach::CoveringFunction::dense(std::vector<Real>(d, d + n)));
+  if (a.ndim() == 2 && a.shape(0) == horizon + 1 && a.shape(1) == n) {
+    std::vector<reach::CoveringFunction> steps;
+    for (Index k = 0; k <= horizon; ++k)
+      steps.push_back(
+          reach::CoveringFunction::dense(std::vector<Real>(d + k * n, d + (k + 1) * n)));
+    return reach::CoveringSequence::time_indexed(std::move(steps));
+  }
+  std::string shape;
+  for (py::ssize_t i = 0; i < a.ndim(); ++i)
+    shape += (i ? ", " : "") + std::to_string(a.shape(i));
+  if (a.ndim() == 1) shape += ",";
+  throw py::value_error(std::string(name) + " has shape (" + shape + "): expected (" +
+                        std::to_string(n) + ",) or (N+1, n) = (" + std::to_string(horizon + 1) +
+                        ", " + std::to_string(n) + ")");
+}
+
+template <class T>
+std::vector<T> to_vector(const py::object& obj, const char* name) {
+  auto a = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(obj);
+  if (!a || a.ndim() != 1) throw py::value_error(std::string(name) + ": expected a 1-D array");
+  return std::vector<T>(a.data(), a.data() + a.size());
+}
+
+Problem from_csr(Index num_states, Index num_actions, const py::object& row_group_start,
+                 const py::object& row_action, const py::object& row_start,
+                 const py::object& column, const py::object& value, const py::object& target,
+                 const py::object& safe, Index horizon, const std::string& objective,
+                 const std::string& direction) {
+  if (horizon < 0) throw py::value_error("horizon must be >= 0");
+  reach::Direction dir;
+  if (direction == "sup" || direction == "max")
+    dir = reach::Direction::Sup;
+  else if (direction == "inf" || direction == "min")
+    dir = reach::Direction::Inf;
+  else
+    throw py::value_error("direction='" + direction + "': expected 'sup' or 'inf'");
+  auto kernel = std::make_shared<const reach::TransitionKernel>(reach::TransitionKernel::from_csr(
+      num_states, num_actions, to_vector<Index>(row_group_start, "row_group_start"),
+      to_vector<reach::ActionId>(row_action, "row_action"),
+      to_vector<Index>(row_start, "row_start"), to_vector<reach::StateId>(column, "column"),
+      to_vector<Real>(value, "value")));
+  const Index n = num_states;
+  Problem p;
+  if (objective == "reach_avoid")
+    p.problem = std::make_shared<reach::ReachAvoidProblem>(
+        kernel, covering(target, n, horizon, "target"), covering(safe, n, horizon, "safe"), horizon,
+        dir);
+  else if (objective == "reach")
+    p.problem = std::make_shared<reach::ReachAvoidProblem>(reach::ReachAvoidProblem::reach(
+        kernel, covering(target, n, horizon, "target"), horizon, dir));
+  else if (objective == "safety")
+    p.problem = std::make_shared<reach::ReachAvoidProblem>(
+        reach::ReachAvoidProblem::safety(kernel, covering(safe, n, horizon, "safe"), horizon, dir));
+  else
+    throw py::value_error("objective='" + objective +
+                          "': expected 'reach_avoid', 'reach' or 'safety'");
+  return p;
+}
+
+py::list grid_axes(const Problem& p) {
+  py::list axes;
+  const reach::GridModel* g = p.grid();
+  if (g == nullptr) return axes;
+  for (const auto& axis : g->grid.axes()) {
+    py::array_t<double> centers(axis.size());
+    for (Index i = 0; i < axis.size(); ++i)
+      centers.mutable_at(i) = axis.center(i);
+    py::dict d;
+    d["name"] = axis.name();
+    d["centers"] = centers;
+    d["step"] = axis.step();
+    d["lo"] = axis.domain_lo();
+    d["hi"] = axis.domain_hi();
+    axes.append(d);
+  }
+  return axes;
+}
+
+py::tuple grid_shape(const Problem& p) {
+  const reach::GridModel* g = p.grid();
+  if (g == nullptr) return py::make_tuple(p.problem ? p.problem->num_states() : 0);
+  py::list shape;
+  if (g->num_modes() > 1) shape.append(g->num_modes());
+  for (const auto& axis : g->grid.axes())
+    shape.append(axis.size());
+  return py::tuple(shape);
+}
+
+}  // namespace reach::python

@@ -1,0 +1,59 @@
+"""docs/python.md's tutorial and examples/python/ run as written."""
+
+import os
+import re
+import subprocess
+import sys
+
+from conftest import SOURCE
+
+
+def test_tutorial_runs(tmp_path, monkeypatch):
+    text = (SOURCE / "docs" / "python.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    assert len(blocks) >= 4
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    namespace = {}
+    for block in blocks:  # one session, block after block, as a reader would type them
+        exec(compile(block, "docs/python.md", "exec"), namespace)
+
+
+def test_example_script_writes_its_pictures(tmp_path):
+    env = dict(os.environ, MPLBACKEND="Agg")
+    subprocess.run([sys.executable, str(SOURCE / "examples" / "python" / "solve_and_plot.py"),
+                    "--out", str(tmp_path)], check=True, env=env)
+    for name in ("thermostat_values.png", "acquire_1_values.png", "acquire_1_scene.png"):
+        png = tmp_path / name
+        assert png.stat().st_size > 10_000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_stubs_cover_the_module():
+    # Every public name of the extension has a stub, and every class's public members too.
+    import ast
+
+    import reach._reach as ext
+
+    tree = ast.parse((SOURCE / "bindings" / "python" / "reach" / "_reach.pyi").read_text())
+    stubbed = {}
+    for node in tree.body:
+        if isinstance(node, ast.ClassDef):
+            stubbed[node.name] = {n.name for n in node.body
+                                  if isinstance(n, (ast.FunctionDef, ast.AnnAssign))
+                                  and hasattr(n, "name")} | {
+                n.target.id for n in node.body if isinstance(n, ast.AnnAssign)}
+        elif isinstance(node, ast.FunctionDef):
+            stubbed[node.name] = set()
+        elif isinstance(node, ast.AnnAssign):
+            stubbed[node.target.id] = set()
+    for name in dir(ext):
+        if name.startswith("__") and name != "__version__":
+            continue
+        assert name in stubbed, f"reach._reach.{name} has no stub"
+        obj = getattr(ext, name)
+        if isinstance(obj, type) and not issubclass(obj, BaseException):
+            for member in dir(obj):
+                if not member.startswith("_"):
+                    assert member in stubbed[name], f"{name}.{member} has no stub"
+        if callable(obj) and not name.startswith("_"):
+            assert obj.__doc__, f"reach.{name} has no docstring"
