@@ -1,5 +1,8 @@
 #include <catch2/catch.hpp>
 
+#include <memory>
+#include <vector>
+
 #include "reach/core/error.h"
 #include "reach/model/action_space.h"
 #include "reach/model/kernel_builder.h"
@@ -114,6 +117,58 @@ TEST_CASE("TransitionKernel::from_csr checks array shapes", "[model][errors]") {
                     Contains("2 columns but 1 values"));
   auto k = TransitionKernel::from_csr(1, 1, {0, 1}, {0}, {0, 1}, {0}, {1.0});
   CHECK(k.memory_bytes() == 2 * 8 + 4 + 2 * 8 + 4 + 8);
+}
+
+TEST_CASE("A kernel reads borrowed arrays in place and holds their owner", "[model]") {
+  // Two states; state 0: action 0 -> {0: 0.25, 1: 0.75}; state 1: action 0 -> {1: 1}.
+  struct Arrays {
+    std::vector<Index> groups{0, 1, 2};
+    std::vector<ActionId> actions{0, 0};
+    std::vector<Index> rows{0, 2, 3};
+    std::vector<StateId> columns{0, 1, 1};
+    std::vector<Real> values{0.25, 0.75, 1.0};
+  };
+  auto arrays = std::make_shared<Arrays>();
+  std::weak_ptr<Arrays> watch = arrays;
+  auto k = std::make_unique<TransitionKernel>(TransitionKernel::from_csr_view(
+      2, 1, arrays->groups, arrays->actions, arrays->rows, arrays->columns, arrays->values,
+      arrays));
+  CHECK(k->borrows_arrays());
+  CHECK(k->values().data() == arrays->values.data());  // no copy
+  arrays.reset();
+  REQUIRE_FALSE(watch.expired());  // the kernel keeps its owner alive
+  const Real v[] = {0.0, 1.0};
+  CHECK(k->expectation(0, v) == 0.75);
+  // A copy of a borrowing kernel shares the owner; a copy of an owning kernel reads its own
+  // arrays (the copy's views must not point into the original).
+  TransitionKernel copy = *k;
+  k.reset();
+  REQUIRE_FALSE(watch.expired());
+  CHECK(copy.expectation(0, v) == 0.75);
+  copy = TransitionKernel::from_csr(2, 1, {0, 1, 2}, {0, 0}, {0, 1, 2}, {1, 1}, {0.5, 1.0});
+  CHECK(watch.expired());
+  CHECK_FALSE(copy.borrows_arrays());
+  auto owned = std::make_unique<TransitionKernel>(copy);
+  TransitionKernel moved = std::move(copy);
+  CHECK(owned->values().data() != moved.values().data());
+  CHECK(owned->expectation(0, v) == 0.5);
+  CHECK(moved.expectation(0, v) == 0.5);
+  owned.reset();
+  CHECK(moved.expectation(1, v) == 1.0);
+}
+
+TEST_CASE("Borrowed arrays are validated like owned ones", "[model][errors]") {
+  std::vector<Index> groups{0, 1, 2}, rows{0, 2, 3};
+  std::vector<ActionId> actions{0, 0};
+  std::vector<StateId> columns{0, 1, 1};
+  std::vector<Real> over{0.5, 0.75, 1.0};  // row 0 sums to 1.25
+  CHECK_THROWS_WITH(TransitionKernel::from_csr_view(2, 1, groups, actions, rows, columns, over,
+                                                    nullptr),
+                    Contains("state 0, action 0: row sum 1.25"));
+  std::vector<StateId> far{0, 7, 1};
+  std::vector<Real> ok{0.25, 0.75, 1.0};
+  CHECK_THROWS_WITH(TransitionKernel::from_csr_view(2, 1, groups, actions, rows, far, ok, nullptr),
+                    Contains("successor 7 out of range [0, 2)"));
 }
 
 TEST_CASE("ActionSpace grid enumerates inputs in C order", "[model]") {

@@ -69,7 +69,7 @@ def _default_row_actions(row_group_start: np.ndarray) -> np.ndarray:
 
 def _from_arrays(kernel, target=None, safe=None, *, horizon: int, objective: str = "reach_avoid",
                  direction: str = "sup", row_group_start=None, row_action=None,
-                 num_actions: int | None = None) -> Problem:
+                 num_actions: int | None = None, copy: bool = False) -> Problem:
     """A problem from arrays.
 
     kernel: a scipy.sparse matrix of shape (#rows, n), one row per enabled (state, action)
@@ -82,25 +82,30 @@ def _from_arrays(kernel, target=None, safe=None, *, horizon: int, objective: str
       set), a number, an array of shape (n,) (every step) or (horizon+1, n).
     objective: 'reach_avoid', 'reach' (safe ignored) or 'safety' (target ignored).
     direction: 'sup' (max over policies) or 'inf'.
-    The arrays are validated (row sums <= 1, probabilities in [0, 1]) and copied once into the
-    engine's storage.
+    The arrays are validated (row sums <= 1, probabilities in [0, 1]). The kernel reads them in
+    place, without a copy, where their layout is the engine's (C-contiguous; int64 offsets,
+    uint32 or int32 columns, float64 values; a scipy CSR matrix's indices and data are), and
+    marks those arrays read-only, since changing them would bypass the validation; other
+    arrays are converted once. copy=True copies everything and leaves your arrays writable.
     """
     if isinstance(kernel, tuple):
         if len(kernel) != 5:
             raise ValueError("a raw kernel is (row_group_start, row_action, row_start, column, value)")
         row_group_start, row_action, row_start, column, value = (np.asarray(a) for a in kernel)
         n = len(row_group_start) - 1
+        originals = (row_start, column, value)
     else:
         import scipy.sparse as sp  # only needed for matrices
 
         if not sp.issparse(kernel):
             raise TypeError("kernel: expected a scipy.sparse matrix or a tuple of CSR arrays")
-        m = sp.csr_matrix(kernel)  # no copy for a CSR matrix
+        m = kernel if kernel.format == "csr" else sp.csr_matrix(kernel)
         if not m.has_canonical_format:
             m = m.copy()
             m.sum_duplicates()  # also sorts the columns
         n = m.shape[1]
         row_start, column, value = m.indptr, m.indices, m.data
+        originals = (m.indptr, m.indices, m.data)
         if row_group_start is None:
             if m.shape[0] % n != 0:
                 raise ValueError(f"kernel has {m.shape[0]} rows, not a multiple of its {n} "
@@ -117,8 +122,17 @@ def _from_arrays(kernel, target=None, safe=None, *, horizon: int, objective: str
         num_actions = int(row_action.max()) + 1 if len(row_action) else 1
     target = 0.0 if target is None else target
     safe = 1.0 if safe is None else safe
-    return _problem_from_csr(n, num_actions, row_group_start, row_action, row_start, column,
-                             value, target, safe, horizon, objective, direction)
+    if copy:
+        row_start, column, value = (np.array(a, copy=True) for a in (row_start, column, value))
+    elif column.dtype == np.int32 and column.flags.c_contiguous:
+        column = column.view(np.uint32)  # same bits; negative ids become >= n and are refused
+    problem = _problem_from_csr(n, num_actions, row_group_start, row_action, row_start, column,
+                                value, target, safe, horizon, objective, direction)
+    if not copy:
+        for original, used in zip(originals, problem.kernel[2:]):
+            if np.shares_memory(original, used):
+                original.setflags(write=False)
+    return problem
 
 
 Problem.from_arrays = staticmethod(_from_arrays)

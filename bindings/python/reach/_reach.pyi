@@ -96,6 +96,7 @@ class Problem:
         row_group_start: npt.ArrayLike | None = None,
         row_action: npt.ArrayLike | None = None,
         num_actions: int | None = None,
+        copy: bool = False,
     ) -> Problem: ...
 
 class Result:

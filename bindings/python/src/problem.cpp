@@ -139,11 +139,16 @@ reach::CoveringSequence covering(const py::object& obj, Index n, Index horizon, 
                         ", " + std::to_string(n) + ")");
 }
 
+// The array as a C-contiguous 1-D array of T: the caller's own array when it already is one (no
+// copy), else NumPy's conversion of it. Either way the kernel reads it in place, and `keep`
+// holds it.
 template <class T>
-std::vector<T> to_vector(const py::object& obj, const char* name) {
+std::span<const T> as_array(const py::object& obj, const char* name,
+                            std::vector<py::object>& keep) {
   auto a = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(obj);
   if (!a || a.ndim() != 1) throw py::value_error(std::string(name) + ": expected a 1-D array");
-  return std::vector<T>(a.data(), a.data() + a.size());
+  keep.push_back(a);
+  return {a.data(), static_cast<std::size_t>(a.size())};
 }
 
 Problem from_csr(Index num_states, Index num_actions, const py::object& row_group_start,
@@ -152,18 +157,26 @@ Problem from_csr(Index num_states, Index num_actions, const py::object& row_grou
                  const py::object& safe, Index horizon, const std::string& objective,
                  const std::string& direction) {
   if (horizon < 0) throw py::value_error("horizon must be >= 0");
-  reach::Direction dir;
+  Direction dir;
   if (direction == "sup" || direction == "max")
-    dir = reach::Direction::Sup;
+    dir = Direction::Sup;
   else if (direction == "inf" || direction == "min")
-    dir = reach::Direction::Inf;
+    dir = Direction::Inf;
   else
     throw py::value_error("direction='" + direction + "': expected 'sup' or 'inf'");
-  auto kernel = std::make_shared<const reach::TransitionKernel>(reach::TransitionKernel::from_csr(
-      num_states, num_actions, to_vector<Index>(row_group_start, "row_group_start"),
-      to_vector<reach::ActionId>(row_action, "row_action"),
-      to_vector<Index>(row_start, "row_start"), to_vector<reach::StateId>(column, "column"),
-      to_vector<Real>(value, "value")));
+  // The arrays stay Python objects, released with the GIL held whoever drops the kernel last.
+  auto keep = std::make_unique<std::vector<py::object>>();
+  auto groups = as_array<Index>(row_group_start, "row_group_start", *keep);
+  auto actions = as_array<ActionId>(row_action, "row_action", *keep);
+  auto rows = as_array<Index>(row_start, "row_start", *keep);
+  auto columns = as_array<StateId>(column, "column", *keep);
+  auto values = as_array<Real>(value, "value", *keep);
+  std::shared_ptr<const void> owner(keep.release(), [](const std::vector<py::object>* v) {
+    py::gil_scoped_acquire gil;
+    delete v;
+  });
+  auto kernel = std::make_shared<const TransitionKernel>(TransitionKernel::from_csr_view(
+      num_states, num_actions, groups, actions, rows, columns, values, std::move(owner)));
   const Index n = num_states;
   Problem p;
   if (objective == "reach_avoid")

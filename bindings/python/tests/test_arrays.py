@@ -131,3 +131,27 @@ def test_spec_problem_round_trips_through_its_arrays():
         a, b = p.solve(), q.solve()
         assert np.array_equal(a.values, b.values), name
         assert np.array_equal(a.policy, b.policy), name
+
+
+def test_the_kernel_reads_a_csr_matrix_in_place():
+    m = sp.csr_matrix(ROWS)
+    p = reach.Problem.from_arrays(m, TARGET, SAFE, horizon=2, row_group_start=GROUPS)
+    row_start, column, value = p.kernel[2:]
+    assert np.shares_memory(value, m.data) and np.shares_memory(column, m.indices)
+    assert not m.data.flags.writeable  # changing it would bypass the validation
+    del m
+    gc.collect()
+    assert p.solve().values[0][0] == 0.9  # the kernel keeps the arrays alive
+    # copy=True leaves the caller's arrays alone.
+    m2 = sp.csr_matrix(ROWS)
+    q = reach.Problem.from_arrays(m2, TARGET, SAFE, horizon=2, row_group_start=GROUPS, copy=True)
+    assert not np.shares_memory(q.kernel[4], m2.data) and m2.data.flags.writeable
+    assert np.array_equal(q.solve().values, p.solve().values)
+
+
+def test_negative_columns_are_refused():
+    m = sp.csr_matrix(ROWS)
+    raw = (np.array(GROUPS), np.array([0, 1, 0, 0]), m.indptr, m.indices.copy(), m.data)
+    raw[3][0] = -1
+    with pytest.raises(reach.ModelError, match="out of range"):
+        reach.Problem.from_arrays(raw, TARGET, SAFE, horizon=2)

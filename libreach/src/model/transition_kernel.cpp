@@ -13,6 +13,46 @@ TransitionKernel TransitionKernel::from_csr(Index num_states, Index num_actions,
                                             std::vector<ActionId> row_action,
                                             std::vector<Index> row_start,
                                             std::vector<StateId> column, std::vector<Real> value) {
+  TransitionKernel k;
+  k.num_states_ = num_states;
+  k.num_actions_ = num_actions;
+  k.row_group_start_ = detail::KernelArray<Index>(std::move(row_group_start));
+  k.row_action_ = detail::KernelArray<ActionId>(std::move(row_action));
+  k.row_start_ = detail::KernelArray<Index>(std::move(row_start));
+  k.column_ = detail::KernelArray<StateId>(std::move(column));
+  k.value_ = detail::KernelArray<Real>(std::move(value));
+  validate(k);
+  return k;
+}
+
+TransitionKernel TransitionKernel::from_csr_view(Index num_states, Index num_actions,
+                                                 std::span<const Index> row_group_start,
+                                                 std::span<const ActionId> row_action,
+                                                 std::span<const Index> row_start,
+                                                 std::span<const StateId> column,
+                                                 std::span<const Real> value,
+                                                 std::shared_ptr<const void> keep_alive) {
+  TransitionKernel k;
+  k.num_states_ = num_states;
+  k.num_actions_ = num_actions;
+  k.row_group_start_ = detail::KernelArray<Index>(row_group_start);
+  k.row_action_ = detail::KernelArray<ActionId>(row_action);
+  k.row_start_ = detail::KernelArray<Index>(row_start);
+  k.column_ = detail::KernelArray<StateId>(column);
+  k.value_ = detail::KernelArray<Real>(value);
+  k.keep_alive_ = std::move(keep_alive);
+  validate(k);
+  return k;
+}
+
+void TransitionKernel::validate(TransitionKernel& k) {
+  const Index num_states = k.num_states_;
+  const Index num_actions = k.num_actions_;
+  const auto& row_group_start = k.row_group_start_;
+  const auto& row_action = k.row_action_;
+  const auto& row_start = k.row_start_;
+  const auto& column = k.column_;
+  const auto& value = k.value_;
   REACH_THROW_UNLESS(
       num_states >= 1 && num_states <= kMaxStates, ModelError,
       "kernel: number of states must be in [1, " << kMaxStates << "], got " << num_states);
@@ -34,9 +74,6 @@ TransitionKernel TransitionKernel::from_csr(Index num_states, Index num_actions,
                      ModelError,
                      "kernel: rows must start at 0 and end at #nonzeros = " << value.size());
 
-  TransitionKernel k;
-  k.num_states_ = num_states;
-  k.num_actions_ = num_actions;
   for (Index s = 0; s < num_states; ++s) {
     Index g0 = row_group_start[static_cast<std::size_t>(s)];
     Index g1 = row_group_start[static_cast<std::size_t>(s) + 1];
@@ -82,12 +119,6 @@ TransitionKernel TransitionKernel::from_csr(Index num_states, Index num_actions,
       }
     }
   }
-  k.row_group_start_ = std::move(row_group_start);
-  k.row_action_ = std::move(row_action);
-  k.row_start_ = std::move(row_start);
-  k.column_ = std::move(column);
-  k.value_ = std::move(value);
-  return k;
 }
 
 Index TransitionKernel::memory_bytes() const {

@@ -10,9 +10,14 @@
 // domain, which every objective counts as failure (outside every safe set). The kernel records
 // the largest and total deficit. Construct through KernelBuilder or TransitionKernel::from_csr,
 // both of which validate (docs/data-layout.md).
+//
+// The arrays are owned (from_csr takes vectors) or borrowed (from_csr_view: a caller's arrays,
+// e.g. NumPy buffers, kept alive by a handle the kernel holds), read through one span either way.
 #pragma once
 
+#include <memory>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "reach/core/types.h"
@@ -26,6 +31,45 @@ struct KernelDeficit {
   Index worst_row = -1;         ///< a row attaining max_row_deficit (-1 if none)
 };
 
+namespace detail {
+
+/// An array a kernel owns or borrows; reads go through one span in both cases.
+template <class T>
+class KernelArray {
+ public:
+  KernelArray() = default;
+  explicit KernelArray(std::vector<T> owned) : owned_(std::move(owned)), view_(owned_) {}
+  explicit KernelArray(std::span<const T> borrowed) : view_(borrowed), borrowed_(true) {}
+  KernelArray(const KernelArray& o)
+      : owned_(o.owned_),
+        view_(o.borrowed_ ? o.view_ : std::span<const T>(owned_)),
+        borrowed_(o.borrowed_) {}
+  KernelArray(KernelArray&& o) noexcept
+      : owned_(std::move(o.owned_)),
+        view_(o.borrowed_ ? o.view_ : std::span<const T>(owned_)),
+        borrowed_(o.borrowed_) {}
+  KernelArray& operator=(KernelArray o) noexcept {
+    owned_.swap(o.owned_);
+    borrowed_ = o.borrowed_;
+    view_ = borrowed_ ? o.view_ : std::span<const T>(owned_);
+    return *this;
+  }
+
+  const T& operator[](std::size_t i) const { return view_[i]; }
+  std::size_t size() const { return view_.size(); }
+  const T& front() const { return view_.front(); }
+  const T& back() const { return view_.back(); }
+  std::span<const T> span() const { return view_; }
+  bool borrowed() const { return borrowed_; }
+
+ private:
+  std::vector<T> owned_;
+  std::span<const T> view_;
+  bool borrowed_ = false;
+};
+
+}  // namespace detail
+
 class TransitionKernel {
  public:
   /// Validates and takes the arrays: sizes consistent, groups non-empty with increasing action
@@ -35,13 +79,25 @@ class TransitionKernel {
                                    std::vector<Index> row_group_start,
                                    std::vector<ActionId> row_action, std::vector<Index> row_start,
                                    std::vector<StateId> column, std::vector<Real> value);
+  /// The same checks on a caller's arrays, without copying them: the kernel reads them in place
+  /// and holds `keep_alive` (which must own them) for as long as it lives. The caller must not
+  /// change them afterwards (the bindings make them read-only).
+  static TransitionKernel from_csr_view(Index num_states, Index num_actions,
+                                        std::span<const Index> row_group_start,
+                                        std::span<const ActionId> row_action,
+                                        std::span<const Index> row_start,
+                                        std::span<const StateId> column,
+                                        std::span<const Real> value,
+                                        std::shared_ptr<const void> keep_alive);
 
   Index num_states() const { return num_states_; }
   Index num_actions() const { return num_actions_; }
   Index num_rows() const { return static_cast<Index>(row_action_.size()); }
   Index num_nonzeros() const { return static_cast<Index>(value_.size()); }
-  /// Bytes held by the CSR arrays.
+  /// Bytes held by the CSR arrays (owned or borrowed).
   Index memory_bytes() const;
+  /// True if the column and value arrays are borrowed (from_csr_view).
+  bool borrows_arrays() const { return value_.borrowed(); }
 
   Index group_begin(Index s) const { return row_group_start_[static_cast<std::size_t>(s)]; }
   Index group_end(Index s) const { return row_group_start_[static_cast<std::size_t>(s) + 1]; }
@@ -63,23 +119,26 @@ class TransitionKernel {
   /// Sum of row r's entries.
   Real row_sum(Index r) const;
 
-  std::span<const Index> row_group_start() const { return row_group_start_; }
-  std::span<const ActionId> row_actions() const { return row_action_; }
-  std::span<const Index> row_start() const { return row_start_; }
-  std::span<const StateId> columns() const { return column_; }
-  std::span<const Real> values() const { return value_; }
+  std::span<const Index> row_group_start() const { return row_group_start_.span(); }
+  std::span<const ActionId> row_actions() const { return row_action_.span(); }
+  std::span<const Index> row_start() const { return row_start_.span(); }
+  std::span<const StateId> columns() const { return column_.span(); }
+  std::span<const Real> values() const { return value_.span(); }
   const KernelDeficit& deficit() const { return deficit_; }
 
  private:
   TransitionKernel() = default;
+  /// Checks the arrays set in `k` and records the deficit (ModelError on the first violation).
+  static void validate(TransitionKernel& k);
 
   Index num_states_ = 0;
   Index num_actions_ = 0;
-  std::vector<Index> row_group_start_;
-  std::vector<ActionId> row_action_;
-  std::vector<Index> row_start_;
-  std::vector<StateId> column_;
-  std::vector<Real> value_;
+  detail::KernelArray<Index> row_group_start_;
+  detail::KernelArray<ActionId> row_action_;
+  detail::KernelArray<Index> row_start_;
+  detail::KernelArray<StateId> column_;
+  detail::KernelArray<Real> value_;
+  std::shared_ptr<const void> keep_alive_;  ///< owner of borrowed arrays
   KernelDeficit deficit_;
 };
 
