@@ -84,7 +84,7 @@ class VisibleSet final : public StateSet {
 }  // namespace
 
 void SurveillanceExtension::configure(const JsonNode& section, const GridModel& model,
-                                      Index horizon) {
+                                      Index horizon, double memory_limit_bytes) {
   horizon_ = horizon;
   SurveillanceConfig& c = config_;
   if (auto cam = section.find("camera")) {
@@ -190,7 +190,24 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
     section.at("camera").fail(e.what());
   }
   model_ = &model;
+  // The footprint table (one per camera state) is allocated here, before the build's memory
+  // guard sees the model: it must fit in half of the build's limit by itself (fuzzer finding: a
+  // pan axis of 6*10^7 nodes asked for tens of GiB and minutes of geometry).
+  {
+    const double bytes =
+        static_cast<double>(sizeof(Footprint)) * static_cast<double>(model.grid.size());
+    const double limit =
+        0.5 * (memory_limit_bytes > 0 ? memory_limit_bytes : available_memory_bytes());
+    if (bytes > limit) {
+      std::ostringstream msg;
+      msg << std::setprecision(3) << "the camera's footprints need about " << bytes / (1 << 30)
+          << " GiB (" << model.grid.size() << " camera states), more than half the "
+          << 2 * limit / (1 << 30) << " GiB this build may use; use a coarser camera grid";
+      section.fail(msg.str());
+    }
+  }
   node_footprints_.clear();
+  node_footprints_.reserve(static_cast<std::size_t>(model.grid.size()));
   std::vector<Real> center(static_cast<std::size_t>(model.grid.dimension()));
   for (Index cell = 0; cell < model.grid.size(); ++cell) {
     model.grid.center(cell, center);
@@ -370,7 +387,7 @@ void register_plugin(Registry& registry) {
              const GridModel* grid = ctx.model().grid_model();
              if (grid == nullptr) node.fail("the surveillance plugin needs a grid model");
              auto ext = std::make_shared<SurveillanceExtension>();
-             ext->configure(node, *grid, ctx.horizon());
+             ext->configure(node, *grid, ctx.horizon(), ctx.memory_limit_bytes());
              return ext;
            })});
   registry.add({.kind = TypeKind::Set,

@@ -20,9 +20,11 @@ double seconds_since(Clock::time_point t0) {
 
 class SpecBuildContext final : public BuildContext {
  public:
-  SpecBuildContext(const Spec& spec, const Registry& registry) : spec_(spec), registry_(registry) {}
+  SpecBuildContext(const Spec& spec, const Registry& registry, double memory_limit)
+      : spec_(spec), registry_(registry), memory_limit_(memory_limit) {}
 
   Index horizon() const override { return spec_.objective.horizon; }
+  double memory_limit_bytes() const override { return memory_limit_; }
   const ModelDefinition& model() const override {
     REACH_THROW_UNLESS(model_ != nullptr, ModelError, "the model is not built yet");
     return *model_;
@@ -114,6 +116,7 @@ class SpecBuildContext final : public BuildContext {
 
   const Spec& spec_;
   const Registry& registry_;
+  double memory_limit_ = 0;
   std::shared_ptr<const ModelDefinition> model_;
   std::map<std::string, StateSetPtr> named_;
   std::set<std::string> resolving_;
@@ -149,7 +152,9 @@ BuiltProblem build_problem(const Spec& spec, const Registry& registry,
   const Index N = out.horizon;
 
   auto t0 = Clock::now();
-  SpecBuildContext ctx(spec, registry);
+  const double memory_limit =
+      options.memory_limit_bytes > 0 ? options.memory_limit_bytes : 0.9 * available_memory_bytes();
+  SpecBuildContext ctx(spec, registry, memory_limit);
   out.model = ctx.build_model();
   const ModelDefinition& model = *out.model;
   ctx.build_sections();
@@ -175,8 +180,7 @@ BuiltProblem build_problem(const Spec& spec, const Registry& registry,
                       (out.target_set->depends_on_step() ? N + 1 : 1);
   out.memory =
       estimate_memory(model.estimate_nonzeros(), model.num_states(), N, spec.settings, steps);
-  const double limit =
-      options.memory_limit_bytes > 0 ? options.memory_limit_bytes : 0.9 * available_memory_bytes();
+  const double limit = memory_limit;
   if (out.memory.total_bytes() > limit) {
     std::ostringstream msg;
     msg << std::setprecision(3) << "this problem needs about "

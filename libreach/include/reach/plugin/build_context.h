@@ -52,6 +52,10 @@ class BuildContext {
   virtual Index random_source(const std::string& key) = 0;
   /// The configured section of plugin `name`; SpecError at `where` if the spec lacks it.
   virtual SectionInstance& section(const std::string& name, const JsonNode& where) = 0;
+  /// The memory a built problem may use, in bytes (the build's limit; 0 if the host sets
+  /// none). Sections that allocate before the memory guard runs check themselves against it.
+  /// (Appended last: plugins built before it existed still call the other functions right.)
+  virtual double memory_limit_bytes() const { return 0; }
 };
 
 }  // namespace reach

@@ -41,7 +41,9 @@ class SurveillanceExtension final : public SectionInstance,
                                     public std::enable_shared_from_this<SurveillanceExtension> {
  public:
   /// Reads the section (already checked against its parameters) and samples the marginals.
-  void configure(const JsonNode& section, const GridModel& model, Index horizon);
+  /// `memory_limit_bytes` is the build's limit (BuildContext::memory_limit_bytes; 0: none).
+  void configure(const JsonNode& section, const GridModel& model, Index horizon,
+                 double memory_limit_bytes = 0);
   /// The set {"type": "visible", "evader": NAME}; `leaf_id` is the evader's random source.
   StateSetPtr make_visible(const JsonNode& node, BuildContext& ctx) const;
   nlohmann::json summary() const override;
