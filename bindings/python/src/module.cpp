@@ -90,9 +90,13 @@ PYBIND11_MODULE(_reach, m) {
                ", episodes=" + std::to_string(s.episodes) + ")";
       });
 
-  py::class_<Problem>(m, "Problem",
-                      "A built reach-avoid problem: from reach.load(path) or "
-                      "reach.Problem.from_arrays(...).")
+  // Both classes are declared before any method, so that signatures name them in Python terms.
+  py::class_<Problem> problem_class(m, "Problem",
+                                    "A built reach-avoid problem: from reach.load(path) or "
+                                    "reach.Problem.from_arrays(...).");
+  py::class_<Result> result_class(m, "Result",
+                                  "The values and policy of a solved problem (NumPy views).");
+  problem_class
       .def_property_readonly(
           "num_states", [](const Problem& p) { return p.problem ? p.problem->num_states() : 0; })
       .def_property_readonly(
@@ -219,7 +223,7 @@ PYBIND11_MODULE(_reach, m) {
                "': " + std::to_string(p.problem ? p.problem->num_states() : 0) + " states>";
       });
 
-  py::class_<Result>(m, "Result", "The values and policy of a solved problem (NumPy views).")
+  result_class
       .def_property_readonly(
           "values",
           [](py::object self) {
