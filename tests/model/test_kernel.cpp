@@ -130,9 +130,9 @@ TEST_CASE("A kernel reads borrowed arrays in place and holds their owner", "[mod
   };
   auto arrays = std::make_shared<Arrays>();
   std::weak_ptr<Arrays> watch = arrays;
-  auto k = std::make_unique<TransitionKernel>(TransitionKernel::from_csr_view(
-      2, 1, arrays->groups, arrays->actions, arrays->rows, arrays->columns, arrays->values,
-      arrays));
+  auto k = std::make_unique<TransitionKernel>(
+      TransitionKernel::from_csr_view(2, 1, arrays->groups, arrays->actions, arrays->rows,
+                                      arrays->columns, arrays->values, arrays));
   CHECK(k->borrows_arrays());
   CHECK(k->values().data() == arrays->values.data());  // no copy
   arrays.reset();
@@ -162,9 +162,9 @@ TEST_CASE("Borrowed arrays are validated like owned ones", "[model][errors]") {
   std::vector<ActionId> actions{0, 0};
   std::vector<StateId> columns{0, 1, 1};
   std::vector<Real> over{0.5, 0.75, 1.0};  // row 0 sums to 1.25
-  CHECK_THROWS_WITH(TransitionKernel::from_csr_view(2, 1, groups, actions, rows, columns, over,
-                                                    nullptr),
-                    Contains("state 0, action 0: row sum 1.25"));
+  CHECK_THROWS_WITH(
+      TransitionKernel::from_csr_view(2, 1, groups, actions, rows, columns, over, nullptr),
+      Contains("state 0, action 0: row sum 1.25"));
   std::vector<StateId> far{0, 7, 1};
   std::vector<Real> ok{0.25, 0.75, 1.0};
   CHECK_THROWS_WITH(TransitionKernel::from_csr_view(2, 1, groups, actions, rows, far, ok, nullptr),
