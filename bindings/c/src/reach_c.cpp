@@ -71,12 +71,17 @@ reach_status guarded(F&& body) {
   return last_error.status;
 }
 
+// True if `h` starts with `tag` (read with memcpy: the handle may be of another kind).
+bool has_tag(const void* h, std::uint32_t tag) {
+  std::uint32_t found = 0;
+  std::memcpy(&found, h, sizeof found);
+  return found == tag;
+}
+
 template <class Handle>
 Handle& check_handle(Handle* h, std::uint32_t tag, const char* kind) {
   if (h == nullptr) invalid(std::string(kind) + " is NULL");
-  std::uint32_t found = 0;
-  std::memcpy(&found, static_cast<const void*>(h), sizeof found);
-  if (found != tag)
+  if (!has_tag(h, tag))
     invalid(std::string("not a ") + kind +
             " handle (a handle of another kind, or one already destroyed)");
   return *h;
@@ -86,10 +91,7 @@ Handle& check_handle(Handle* h, std::uint32_t tag, const char* kind) {
 // leak than freeing memory that is not ours.
 template <class Handle>
 void destroy_handle(Handle* h, std::uint32_t tag) {
-  if (h == nullptr) return;
-  std::uint32_t found = 0;
-  std::memcpy(&found, static_cast<const void*>(h), sizeof found);
-  if (found != tag) return;
+  if (h == nullptr || !has_tag(h, tag)) return;
   h->tag = 0;
   delete h;
 }
