@@ -28,6 +28,11 @@ add_library(reach_build_flags INTERFACE)
 # warns about that under -Wextra (GCC bug 96868, fixed in GCC 13), so that one warning is off.
 target_compile_options(reach_build_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        -Wno-missing-field-initializers $<$<BOOL:${REACH_WERROR}>:-Werror>)
+# GCC 12 also reports impossible overlaps (-Wrestrict) inside std::string's operator+ at -O2
+# (GCC bug 105651, fixed in GCC 13).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(reach_build_flags INTERFACE -Wno-restrict)
+endif()
 if(REACH_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "REACH_FUZZ needs clang (libFuzzer): configure with CXX=clang++")

@@ -1,3 +1,7 @@
 add_executable(reach_bench surveillance_bench.cpp)
 target_link_libraries(reach_bench PRIVATE reach::surveillance benchmark::benchmark reach_build_flags)
 target_compile_definitions(reach_bench PRIVATE REACH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# PRISM explicit import speed (docs/interchange.md): not Google Benchmark, since one run reads
+# 780 MB; it prints medians of 3 runs per thread count.
+add_executable(reach_import_bench import_bench.cpp)
+target_link_libraries(reach_import_bench PRIVATE reach::reach reach_build_flags)

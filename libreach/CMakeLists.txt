@@ -1,7 +1,9 @@
 find_package(OpenMP COMPONENTS CXX)
+find_package(Threads REQUIRED)
 find_package(muparser 2.3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+find_package(SuiteSparse 5 REQUIRED)  # cmake/FindSuiteSparse.cmake: UMFPACK for policy iteration
 
 add_library(reach
   src/core/error.cpp
@@ -28,6 +30,8 @@ add_library(reach
   src/result/solve_result.cpp
   src/solve/solver_settings.cpp
   src/solve/backward_recursion.cpp
+  src/solve/unbounded.cpp
+  src/solve/graph_analysis.cpp
   src/sim/monte_carlo.cpp
   src/sim/continuous_simulation.cpp
   src/io/npy.cpp
@@ -41,7 +45,14 @@ add_library(reach
   src/io/spec_reader.cpp
   src/io/spec_schema.cpp
   src/io/result_writer.cpp
+  src/io/prism_explicit.cpp
+  src/io/prism_transitions.cpp
+  src/io/prism_writer.cpp
+  src/io/prism_export.cpp
+  src/io/matrix_market.cpp
+  src/io/property.cpp
   src/build/builtin_models.cpp
+  src/build/builtin_imported_models.cpp
   src/build/builtin_dynamics_noise.cpp
   src/build/builtin_sets.cpp
   src/build/builtin_solvers.cpp
@@ -65,7 +76,8 @@ target_include_directories(reach PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(reach PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-                      PRIVATE muparser::muparser Boost::headers OpenSSL::Crypto ${CMAKE_DL_LIBS}
+                      PRIVATE muparser::muparser Boost::headers OpenSSL::Crypto SuiteSparse::UMFPACK
+                              ${CMAKE_DL_LIBS} Threads::Threads
                               $<BUILD_INTERFACE:reach_build_flags>)
 # The build tree's plugin directory is the last place the loader looks (plugin/host.h).
 target_compile_definitions(reach PRIVATE REACH_VERSION="${PROJECT_VERSION}"

@@ -24,6 +24,11 @@ add_executable(reach_tests
   plugin/test_loader.cpp
   io/test_regressions.cpp
   fuzz/test_fuzz_regressions.cpp
+  solve/test_unbounded.cpp
+  interchange/test_prism_files.cpp
+  interchange/test_export.cpp
+  interchange/test_property.cpp
+  interchange/test_matrix_market.cpp
 )
 target_link_libraries(reach_tests PRIVATE reach::reach reach::surveillance Catch2::Catch2 Boost::headers
                       reach_build_flags)

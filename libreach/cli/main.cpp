@@ -15,6 +15,9 @@
 #include "reach/build/builtin_types.h"
 #include "reach/build/pipeline.h"
 #include "reach/core/error.h"
+#include "reach/io/matrix_market.h"
+#include "reach/io/prism_export.h"
+#include "reach/io/property.h"
 #include "reach/io/spec_schema.h"
 #include "reach/plugin/host.h"
 #include "reach/sim/continuous_simulation.h"
@@ -61,10 +64,13 @@ reach::BuildOptions build_options(bool quiet, bool build_kernel = true) {
 
 void print_header(const reach::LoadedProblem& p) {
   const auto& b = p.built;
-  std::printf("%s: %s, optimize %s, horizon N = %lld\n", p.spec.name.c_str(),
+  std::printf("%s: %s, optimize %s, horizon N = ", p.spec.name.c_str(),
               std::string(reach::to_string(b.objective)).c_str(),
-              std::string(reach::to_string(b.direction)).c_str(),
-              static_cast<long long>(b.horizon));
+              std::string(reach::to_string(b.direction)).c_str());
+  if (p.spec.objective.unbounded)
+    std::printf("unbounded\n");
+  else
+    std::printf("%lld\n", static_cast<long long>(b.horizon));
   if (const reach::GridModel* g = b.model->grid_model()) {
     std::printf("grid:");
     for (const auto& ax : g->grid.axes())
@@ -119,12 +125,80 @@ void print_values(const reach::LoadedProblem& p, const reach::SolveResult& resul
       std::printf("   mu_0 = %s", d.action_labels[result.policy(0, s.state)].c_str());
     std::printf("\n");
   }
+  if (const auto& u = result.unbounded; !u.method.empty()) {
+    std::printf(
+        "%s: %lld iterations, precision %.3g (%s); graph analysis: %lld states 0, %lld "
+        "states 1, %lld left",
+        u.method.c_str(), static_cast<long long>(u.iterations), u.precision,
+        u.method == "policy_iteration" ? "largest Bellman residual"
+                                       : "half the gap between the bounds",
+        static_cast<long long>(u.states_zero), static_cast<long long>(u.states_one),
+        static_cast<long long>(u.states_maybe));
+    if (u.end_components > 0)
+      std::printf(", %lld end components collapsed", static_cast<long long>(u.end_components));
+    std::printf("\n");
+  }
   std::printf("solved in %.3f ms; peak memory %.0f MiB\n", result.timings.total_seconds * 1e3,
               reach::peak_memory_mib());
 }
 
-int cmd_check(Host& host, const std::string& file) {
-  auto p = reach::load_problem(file, host.registry, &host.loader, build_options(true, false));
+// A spec for an imported model and a property, built in memory (reach solve --prism/--mm).
+struct ImportRequest {
+  std::vector<std::string> prism;          // TRA [LAB]
+  std::vector<std::string> matrix_market;  // MTX GROUPS
+  std::string labels, states, format = "auto", property, solver;
+  double precision = 0;
+  bool normalize = false;
+  bool active() const { return !prism.empty() || !matrix_market.empty(); }
+};
+
+reach::JsonDocument import_document(const ImportRequest& r) {
+  namespace fs = std::filesystem;
+  auto absolute = [](const std::string& f) { return fs::absolute(f).lexically_normal().string(); };
+  if (r.property.empty())
+    throw reach::SpecError("--property", "",
+                           "an imported model needs a property, e.g. --property 'Pmax=? [ "
+                           "\"safe\" U<=9 \"target\" ]'");
+  const reach::Property property = reach::parse_property(r.property, "--property");
+  nlohmann::json model;
+  std::string source;
+  if (!r.prism.empty()) {
+    model = {{"type", "prism"}, {"transitions", absolute(r.prism[0])}, {"format", r.format}};
+    if (r.prism.size() > 1) model["labels"] = absolute(r.prism[1]);
+    if (!r.labels.empty()) model["labels"] = absolute(r.labels);
+    if (!r.states.empty()) model["states"] = absolute(r.states);
+    source = r.prism[0];
+  } else {
+    if (r.matrix_market.size() != 2)
+      throw reach::SpecError("--mm", "", "expected two files: the kernel and its row groups");
+    model = {{"type", "matrix_market"},
+             {"matrix", absolute(r.matrix_market[0])},
+             {"row_groups", absolute(r.matrix_market[1])}};
+    if (!r.labels.empty()) model["labels"] = absolute(r.labels);
+    source = r.matrix_market[0];
+  }
+  if (r.normalize) model["normalize"] = true;
+  nlohmann::json spec = {{"name", fs::path(source).stem().string()},
+                         {"description", reach::to_string(property) + " on " + source},
+                         {"model", model},
+                         {"objective", reach::objective_node(property)}};
+  if (!r.solver.empty()) spec["solver"] = {{"type", r.solver}};
+  if (r.precision > 0) spec["solver"]["precision"] = r.precision;
+  return reach::JsonDocument::parse(spec.dump(),
+                                    "property '" + reach::to_string(property) + "' on " + source);
+}
+
+reach::LoadedProblem load(Host& host, const std::string& file, const ImportRequest& import,
+                          const reach::BuildOptions& options) {
+  if (import.active())
+    return reach::load_problem(import_document(import), host.registry, &host.loader, options);
+  if (file.empty())
+    throw reach::SpecError("", "", "give a spec file, or --prism / --mm with --property");
+  return reach::load_problem(file, host.registry, &host.loader, options);
+}
+
+int cmd_check(Host& host, const std::string& file, const ImportRequest& import) {
+  auto p = load(host, file, import, build_options(true, false));
   print_header(p);
   const auto& m = p.built.memory;
   std::printf("%lld states, %lld actions, %.0f rows, %s%.3g kernel nonzeros\n",
@@ -140,8 +214,9 @@ int cmd_check(Host& host, const std::string& file) {
   return kOk;
 }
 
-int cmd_solve(Host& host, const std::string& file, std::string out_dir, bool quiet) {
-  auto p = reach::load_problem(file, host.registry, &host.loader, build_options(quiet));
+int cmd_solve(Host& host, const std::string& file, const ImportRequest& import, std::string out_dir,
+              bool quiet) {
+  auto p = load(host, file, import, build_options(quiet));
   if (!quiet) {
     print_header(p);
     print_kernel(p);
@@ -186,6 +261,52 @@ int cmd_simulate(Host& host, const std::string& file, reach::Index episodes, std
                 static_cast<long long>(sim.successes), static_cast<long long>(sim.episodes),
                 sim.standard_error > 0 ? (sim.frequency - v0) / sim.standard_error : 0.0);
   }
+  return kOk;
+}
+
+int cmd_export(Host& host, const std::string& file, const ImportRequest& import,
+               const std::string& prefix, const std::string& format, const std::string& encoding) {
+  auto p = load(host, file, import, build_options(true));
+  const auto& b = p.built;
+  std::vector<reach::Index> initial;
+  for (const auto& s : b.description.initial_states)
+    initial.push_back(s.state);
+  if (format == "matrix_market") {
+    const std::string matrix = prefix + ".mtx", groups = prefix + ".groups.mtx";
+    reach::write_matrix_market(b.problem->kernel(), matrix, groups);
+    std::printf("wrote %s and %s: %lld states, %lld choices, %lld transitions\n", matrix.c_str(),
+                groups.c_str(), static_cast<long long>(b.problem->kernel().num_states()),
+                static_cast<long long>(b.problem->kernel().num_rows()),
+                static_cast<long long>(b.problem->kernel().num_nonzeros()));
+    return kOk;
+  }
+  reach::PrismEncoding enc = reach::PrismEncoding::Auto;
+  for (const auto& [name, value] : reach::kPrismEncodingNames)
+    if (name == encoding) enc = value;
+  std::vector<std::filesystem::path> written;
+  const auto e = reach::export_prism(
+      *b.problem, b.description.action_labels, initial, prefix, enc,
+      format == "storm" ? reach::ExplicitFormat::Storm : reach::ExplicitFormat::Prism, &written);
+  const auto& k = *e.model.kernel;
+  std::printf(
+      "%s encoding: %lld states, %lld choices, %lld transitions (the problem: %lld, %lld, "
+      "%lld)\n",
+      std::string(reach::to_string(e.encoding)).c_str(), static_cast<long long>(k.num_states()),
+      static_cast<long long>(k.num_rows()), static_cast<long long>(k.num_nonzeros()),
+      static_cast<long long>(b.problem->kernel().num_states()),
+      static_cast<long long>(b.problem->kernel().num_rows()),
+      static_cast<long long>(b.problem->kernel().num_nonzeros()));
+  for (const auto& f : written)
+    std::printf("wrote %s\n", f.string().c_str());
+  std::printf("property: %s\n", e.property.c_str());
+  if (format == "storm")
+    std::printf("storm --explicit %s.tra %s.lab --prop '%s'\n", prefix.c_str(), prefix.c_str(),
+                e.property.c_str());
+  else
+    std::printf(
+        "prism -importtrans %s.tra -importlabels %s.lab -importstates %s.sta -mdp "
+        "-explicit %s.props\n",
+        prefix.c_str(), prefix.c_str(), prefix.c_str(), prefix.c_str());
   return kOk;
 }
 
@@ -246,15 +367,63 @@ int main(int argc, char** argv) {
                  "REACH_PLUGIN_PATH, <libdir>/reach/plugins and the build tree")
       ->type_name("FILE");
 
+  ImportRequest import;
+  // --prism / --mm with --property stand for a spec (reach solve, check, export).
+  auto add_import_options = [&import](CLI::App* cmd) {
+    cmd->add_option("--prism", import.prism,
+                    "an explicit model instead of a spec: M.tra [M.lab] (PRISM's or Storm's "
+                    "format)")
+        ->expected(1, 2)
+        ->type_name("TRA [LAB]");
+    cmd->add_option("--mm", import.matrix_market,
+                    "a Matrix Market kernel instead of a spec: K.mtx GROUPS.mtx")
+        ->expected(2)
+        ->type_name("MTX GROUPS");
+    cmd->add_option("--labels", import.labels, "the .lab file (with --mm, or --prism TRA)");
+    cmd->add_option("--states", import.states, "the .sta file (with --prism)");
+    cmd->add_option("--format", import.format, "the dialect of --prism files")
+        ->check(CLI::IsMember({"auto", "prism", "storm"}));
+    cmd->add_option("--property", import.property,
+                    "with --prism or --mm: P{max,min}=? [ a U<=k b ], [ F<=k b ], [ G<=k a ] "
+                    "(no bound: unbounded horizon)");
+    cmd->add_flag("--normalize", import.normalize,
+                  "divide each imported choice by its sum (after the tolerance check)");
+  };
   auto* solve = app.add_subcommand("solve", "Solve a problem spec and optionally write results");
-  solve->add_option("spec", spec_file, "problem spec (JSON)")->required();
+  solve->add_option("spec", spec_file, "problem spec (JSON)");
+  add_import_options(solve);
+  solve->add_option("--solver", import.solver,
+                    "with --prism or --mm: policy_iteration (default for unbounded), "
+                    "interval_iteration, backward_recursion (default for bounded)");
+  solve->add_option("--precision", import.precision,
+                    "with --solver interval_iteration: the precision (default 1e-6)");
   solve->add_option("-o,--output", out_dir,
                     "result directory (summary.json, values.npy, policy.npy); overrides "
                     "output.directory");
   solve->add_flag("-q,--quiet", quiet, "print nothing on success");
 
   auto* check = app.add_subcommand("check", "Validate a spec; print sizes and a memory estimate");
-  check->add_option("spec", spec_file, "problem spec (JSON)")->required();
+  check->add_option("spec", spec_file, "problem spec (JSON)");
+  add_import_options(check);
+
+  std::string export_prefix, export_format = "prism", export_encoding = "auto";
+  auto* exporter = app.add_subcommand(
+      "export",
+      "Write a problem as PRISM/Storm explicit files (with the property) or Matrix Market");
+  exporter->add_option("spec", spec_file, "problem spec (JSON)");
+  add_import_options(exporter);
+  exporter
+      ->add_option("-o,--output", export_prefix,
+                   "file prefix: PREFIX.tra, .lab, .sta, .props (or PREFIX.mtx, "
+                   "PREFIX.groups.mtx)")
+      ->required();
+  exporter->add_option("--to", export_format, "prism, storm or matrix_market")
+      ->check(CLI::IsMember({"prism", "storm", "matrix_market"}));
+  exporter
+      ->add_option("--encoding", export_encoding,
+                   "how covering functions become an MDP (docs/interchange.md): auto, labels, "
+                   "absorbing, time_expanded")
+      ->check(CLI::IsMember({"auto", "labels", "absorbing", "time_expanded"}));
 
   auto* simulate = app.add_subcommand(
       "simulate", "Solve, then Monte Carlo the optimal policy from each initial state");
@@ -286,8 +455,14 @@ int main(int argc, char** argv) {
 
   try {
     Host host(plugin_files);
-    if (*solve) return cmd_solve(host, spec_file, out_dir, quiet);
-    if (*check) return cmd_check(host, spec_file);
+    if ((*solve || *check || *exporter) && import.active() && !spec_file.empty()) {
+      std::fprintf(stderr, "reach: give a spec file or --prism/--mm, not both\n");
+      return kUsage;
+    }
+    if (*solve) return cmd_solve(host, spec_file, import, out_dir, quiet);
+    if (*check) return cmd_check(host, spec_file, import);
+    if (*exporter)
+      return cmd_export(host, spec_file, import, export_prefix, export_format, export_encoding);
     if (*simulate) return cmd_simulate(host, spec_file, episodes, seed, finite);
     if (*schema) return cmd_schema(host, all_plugins);
     if (*describe) return cmd_describe(host, all_plugins, markdown, kind, type_name);

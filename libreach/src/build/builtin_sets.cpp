@@ -157,6 +157,35 @@ void register_builtin_sets(Registry& r) {
            return std::make_shared<StateList>(std::move(member));
          })});
   r.add({.kind = TypeKind::Set,
+         .name = "label",
+         .summary = "the states carrying an atomic proposition of an imported model (prism, "
+                    "matrix_market)",
+         .parameters = {{.name = "label",
+                         .type = ParamType::String,
+                         .required = true,
+                         .doc = "a label declared in the model's .lab file"}},
+         .factory = SetFactory([](const JsonNode& node, BuildContext& ctx) -> StateSetPtr {
+           JsonNode name = node.at("label");
+           const ModelDefinition& model = ctx.model();
+           const std::vector<StateId>* states = model.label(name.as_string());
+           if (states == nullptr) {
+             const auto names = model.label_names();
+             if (names.empty())
+               name.fail(
+                   "this model has no labels (label sets are for imported models: "
+                   "prism, matrix_market with a .lab file)");
+             std::string known;
+             for (const auto& n : names)
+               known += (known.empty() ? "" : ", ") + n;
+             name.fail("unknown label '" + name.as_string() + "' (the model declares: " + known +
+                       ")");
+           }
+           std::vector<std::uint8_t> member(static_cast<std::size_t>(model.num_states()), 0);
+           for (StateId s : *states)
+             member[s] = 1;
+           return std::make_shared<StateList>(std::move(member));
+         })});
+  r.add({.kind = TypeKind::Set,
          .name = "covering",
          .summary = "a random set of an explicit model, given by its covering function",
          .parameters = {{.name = "values",

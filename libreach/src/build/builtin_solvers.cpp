@@ -1,5 +1,6 @@
 #include "reach/build/builtin_types.h"
 #include "reach/solve/backward_recursion.h"
+#include "reach/solve/unbounded.h"
 
 namespace reach {
 
@@ -16,12 +17,38 @@ void register_builtin_solvers(Registry& r) {
                          .minimum = 0,
                          .maximum = 1024}},
          .factory = SolverFactory([] { return std::make_shared<const BackwardRecursion>(); })});
+  const Parameter max_iterations{.name = "max_iterations",
+                                 .type = ParamType::Integer,
+                                 .doc = "give up (an error) after this many iterations",
+                                 .default_value = 1'000'000,
+                                 .minimum = 1,
+                                 .maximum = 1e12};
+  r.add({.kind = TypeKind::Solver,
+         .name = "policy_iteration",
+         .summary = "unbounded horizon: Prob0/Prob1 graph analysis, then policy iteration whose "
+                    "evaluations solve (I - P_mu) x = b with UMFPACK (exact up to rounding)",
+         .parameters = {max_iterations},
+         .factory = SolverFactory([] { return std::make_shared<const PolicyIteration>(); })});
+  r.add({.kind = TypeKind::Solver,
+         .name = "interval_iteration",
+         .summary = "unbounded horizon: Prob0/Prob1 graph analysis, end components collapsed, "
+                    "then value iteration from below and above until the bounds are within 2 * "
+                    "precision",
+         .parameters = {{.name = "precision",
+                         .type = ParamType::Number,
+                         .doc = "the reported value is within this of the true one (absolute)",
+                         .default_value = 1e-6,
+                         .minimum = 1e-15,
+                         .maximum = 0.5},
+                        max_iterations},
+         .factory = SolverFactory([] { return std::make_shared<const IntervalIteration>(); })});
 }
 
 }  // namespace detail
 
 void register_builtin_types(Registry& registry) {
   detail::register_builtin_models(registry);
+  detail::register_builtin_imported_models(registry);
   detail::register_builtin_dynamics(registry);
   detail::register_builtin_noise(registry);
   detail::register_builtin_sets(registry);

@@ -172,8 +172,16 @@ BuiltProblem build_problem(const Spec& spec, const Registry& registry,
   d.action_labels = model.actions().labels();
   for (const JsonNode& node : spec.initial_states)
     d.initial_states.push_back(model.initial_state(node));
+  if (spec.initial_states.empty()) d.initial_states = model.default_initial_states();
   d.model = model.describe();
   out.timings.model_seconds = seconds_since(t0);
+
+  if (spec.objective.unbounded) {
+    // N = infinity needs time-invariant sets (their 0/1 values are checked once built).
+    const char* why = "an unbounded horizon needs a time-invariant set; this one changes with k";
+    if (out.safe_set->depends_on_step()) spec.objective.safe->fail(why);
+    if (out.target_set->depends_on_step()) spec.objective.target->fail(why);
+  }
 
   // The memory guard, before anything large is allocated.
   const Index steps = (out.safe_set->depends_on_step() ? N + 1 : 1) +
@@ -237,6 +245,15 @@ BuiltProblem build_problem(const Spec& spec, const Registry& registry,
     }
   } catch (const ModelError& e) {
     spec.objective.node.fail(e.what());
+  }
+  if (spec.objective.unbounded) {
+    try {
+      out.problem = std::make_shared<const ReachAvoidProblem>(out.problem->as_unbounded());
+    } catch (const ModelError& e) {
+      const bool target_bad = std::string(e.what()).find("target") != std::string::npos;
+      const auto& node = target_bad ? spec.objective.target : spec.objective.safe;
+      (node ? *node : spec.objective.node).fail(e.what());
+    }
   }
 
   nlohmann::json& b = d.build;

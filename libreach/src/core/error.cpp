@@ -22,4 +22,28 @@ SpecError::SpecError(std::string file, std::string json_pointer, std::string mes
       json_pointer_(std::move(json_pointer)),
       detail_(std::move(message)) {}
 
+SpecError::SpecError(std::string what, std::string file, std::string json_pointer,
+                     std::string message)
+    : Error(what),
+      file_(std::move(file)),
+      json_pointer_(std::move(json_pointer)),
+      detail_(std::move(message)) {}
+
+namespace {
+std::string format_file_error(const std::string& file, Index line, Index column,
+                              const std::string& message) {
+  // (Built with a stream: GCC 12 warns falsely (-Wrestrict) on chained string operator+.)
+  std::ostringstream out;
+  out << file << ':' << line;
+  if (column > 0) out << ':' << column;
+  out << ": " << message;
+  return out.str();
+}
+}  // namespace
+
+FileFormatError::FileFormatError(std::string file, Index line, Index column, std::string message)
+    : SpecError(format_file_error(file, line, column, message), file, "", message),
+      line_(line),
+      column_(column) {}
+
 }  // namespace reach

@@ -28,12 +28,16 @@ Parameter optimize_parameter() {
           .choices = {"max", "min"}};
 }
 Parameter horizon_parameter() {
-  return {.name = "horizon",
-          .type = ParamType::Integer,
-          .required = true,
-          .doc = "the number of steps N",
-          .minimum = 0,
-          .maximum = 1'000'000};
+  return {
+      .name = "horizon",
+      .type = ParamType::Any,
+      .required = true,
+      .doc =
+          "the number of steps N (0 to 10^6), or \"unbounded\" (N = infinity: "
+          "deterministic, time-invariant sets; solvers policy_iteration, "
+          "interval_iteration)",
+      .json_schema = nlohmann::json::parse(
+          R"json({"oneOf": [{"type": "integer", "minimum": 0, "maximum": 1000000}, {"const": "unbounded"}]})json")};
 }
 Parameter set_parameter(std::string name, std::string doc) {
   return {.name = std::move(name), .type = ParamType::Set, .required = true, .doc = std::move(doc)};
@@ -253,7 +257,16 @@ Spec read_spec(const JsonDocument& document, Registry& registry, PluginLoader* l
                            check_typed_node(registry, spec.plugins, TypeKind::Set, n);
                        });
   spec.objective.direction = objective.at("optimize").as_enum(kDirectionNames);
-  spec.objective.horizon = objective.at("horizon").as_integer(0, 1'000'000);
+  if (JsonNode h = objective.at("horizon"); h.is_string()) {
+    if (h.as_string() != "unbounded")
+      h.fail_expected("an integer number of steps or \"unbounded\"");
+    spec.objective.unbounded = true;
+    spec.objective.horizon = 0;
+  } else if (h.is_number()) {
+    spec.objective.horizon = h.as_integer(0, 1'000'000);
+  } else {
+    h.fail_expected("an integer number of steps or \"unbounded\"");
+  }
   if (auto t = objective.find("target")) spec.objective.target = *t;
   if (auto s = objective.find("safe")) spec.objective.safe = *s;
 
@@ -285,7 +298,8 @@ Spec read_spec(const JsonDocument& document, Registry& registry, PluginLoader* l
 
   // The solver, and its settings read by SolverSettings' own from_json.
   nlohmann::json settings = nlohmann::json::object();
-  std::string solver_name = "backward_recursion";
+  // Finite horizons default to dynamic programming, unbounded ones to policy iteration.
+  std::string solver_name = spec.objective.unbounded ? "policy_iteration" : "backward_recursion";
   std::optional<JsonNode> solver_node = root.find("solver");
   if (solver_node) {
     if (!solver_node->is_object()) solver_node->fail_expected("a solver object");

@@ -44,6 +44,28 @@ ReachAvoidProblem ReachAvoidProblem::safety(std::shared_ptr<const TransitionKern
                            direction, Objective::Safety);
 }
 
+ReachAvoidProblem ReachAvoidProblem::as_unbounded() const {
+  auto check = [&](const CoveringSequence& s, const char* name) {
+    REACH_THROW_UNLESS(
+        s.is_constant(), ModelError,
+        "problem: an unbounded horizon needs a time-invariant " << name << " (it changes with k)");
+    const CoveringFunction& f = s.at(0);
+    for (Index x = 0; x < f.size(); ++x)
+      REACH_THROW_UNLESS(f[x] == 0 || f[x] == 1, ModelError,
+                         "problem: an unbounded horizon needs a deterministic "
+                             << name << ", but state " << x << " is in it with probability "
+                             << round_trip(f[x])
+                             << " (random sets have no covering-function semantics for N = "
+                                "infinity; docs/theory.md)");
+  };
+  check(target_, "target");
+  check(safe_, "safe set");
+  ReachAvoidProblem out = *this;
+  out.horizon_ = 0;
+  out.unbounded_ = true;
+  return out;
+}
+
 void ReachAvoidProblem::validate() const {
   REACH_THROW_UNLESS(kernel_ != nullptr, ModelError, "problem: no transition kernel");
   REACH_THROW_UNLESS(horizon_ >= 0, ModelError, "problem: horizon must be >= 0, got " << horizon_);

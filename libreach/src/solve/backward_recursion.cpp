@@ -86,8 +86,12 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-std::string BackwardRecursion::explain_unsupported(const ReachAvoidProblem&) const {
-  return {};  // every finite ReachAvoidProblem is solvable by the recursion
+std::string BackwardRecursion::explain_unsupported(const ReachAvoidProblem& problem) const {
+  // Every finite ReachAvoidProblem is solvable by the recursion.
+  if (problem.unbounded())
+    return "the horizon is unbounded; dynamic programming needs a finite N (use solver "
+           "policy_iteration or interval_iteration)";
+  return {};
 }
 
 SolveResult BackwardRecursion::solve(const ReachAvoidProblem& problem,

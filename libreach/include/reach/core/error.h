@@ -2,6 +2,8 @@
 //
 // reach::Error               base; what() is the full message
 //   SpecError                a problem file is wrong: file, JSON pointer, what was expected
+//     FileFormatError        a model file (PRISM .tra/.lab/.sta, Matrix Market) is wrong: file,
+//                            line, column, what was expected
 //   ModelError               a model violates a mathematical requirement (row sum > 1, p_K > p_K')
 //   UnsupportedError         a solver or feature cannot handle the given problem
 //   PluginError              a plugin failed to load or register
@@ -14,6 +16,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "reach/core/types.h"
 
 namespace reach {
 
@@ -57,10 +61,27 @@ class SpecError : public Error {
   /// The message without file and pointer (what was expected, what was found).
   const std::string& detail() const { return detail_; }
 
+ protected:
+  /// For subclasses that place the error otherwise (what() is `what`).
+  SpecError(std::string what, std::string file, std::string json_pointer, std::string message);
+
  private:
   std::string file_;
   std::string json_pointer_;
   std::string detail_;
+};
+
+/// A malformed model file. what() reads "FILE:LINE:COLUMN: MESSAGE" (the compiler convention);
+/// json_pointer() is empty. Line and column count from 1; column 0 means the whole line.
+class FileFormatError : public SpecError {
+ public:
+  FileFormatError(std::string file, Index line, Index column, std::string message);
+  Index line() const { return line_; }
+  Index column() const { return column_; }
+
+ private:
+  Index line_;
+  Index column_;
 };
 
 }  // namespace reach

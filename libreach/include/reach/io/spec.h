@@ -44,6 +44,7 @@ struct ObjectiveSpec {
   ObjectiveKind kind = ObjectiveKind::ReachAvoid;
   Direction direction = Direction::Sup;
   Index horizon = 0;
+  bool unbounded = false;          ///< "horizon": "unbounded" (then horizon is 0)
   std::optional<JsonNode> target;  ///< a set node (reach, reach_avoid)
   std::optional<JsonNode> safe;    ///< a set node (reach_avoid, safety)
   JsonNode node;                   ///< /objective (blamed for a target outside the safe set)
@@ -62,9 +63,10 @@ struct Spec {
   std::vector<JsonNode> initial_states;                      ///< "report/initial_states"
   /// Plugin sections ("NAME": {...}), one per plugin that registers a section type.
   std::vector<std::pair<std::string, JsonNode>> sections;
-  const TypeEntry* solver = nullptr;  ///< "solver/type" (default "backward_recursion")
-  SolverSettings settings;            ///< "solver" and "output" (what to store)
-  std::string output_directory;       ///< "output/directory" (the CLI's -o overrides it)
+  /// "solver/type" (default "backward_recursion"; "policy_iteration" for unbounded horizons)
+  const TypeEntry* solver = nullptr;
+  SolverSettings settings;       ///< "solver" and "output" (what to store)
+  std::string output_directory;  ///< "output/directory" (the CLI's -o overrides it)
 };
 
 /// Reads and checks a spec. With a loader, plugins the spec names are loaded into its registry

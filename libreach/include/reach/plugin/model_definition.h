@@ -58,6 +58,14 @@ class ModelDefinition {
   virtual nlohmann::json describe() const = 0;
   /// The continuous model behind a grid abstraction (simulation, plugins), or null.
   virtual const GridModel* grid_model() const { return nullptr; }
+  /// The states carrying the atomic proposition `name` (ascending), or null if the model has
+  /// no such label. Imported models (PRISM, Storm, Matrix Market) have labels.
+  virtual const std::vector<StateId>* label(std::string_view /*name*/) const { return nullptr; }
+  /// The declared labels, for messages.
+  virtual std::vector<std::string> label_names() const { return {}; }
+  /// Where V_0 is reported when the spec lists no initial states (imported models: the states
+  /// labelled "init").
+  virtual std::vector<InitialState> default_initial_states() const { return {}; }
 };
 
 }  // namespace reach

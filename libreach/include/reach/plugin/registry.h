@@ -36,7 +36,7 @@ namespace reach {
 
 /// Version of the registry and factory interfaces. A plugin built against another version is
 /// refused (its entry point returns its own version, and registers nothing).
-inline constexpr int kPluginAbiVersion = 2;
+inline constexpr int kPluginAbiVersion = 3;
 
 enum class TypeKind { Model, Dynamics, NoiseDistribution, Set, Solver, Section };
 inline constexpr std::pair<std::string_view, TypeKind> kTypeKindNames[] = {

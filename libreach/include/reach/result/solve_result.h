@@ -23,6 +23,21 @@ struct SolveDiagnostics {
   Index clamped_values = 0;      ///< how many computed values were clamped by more than 0
 };
 
+/// How an unbounded-horizon solve went (solve/unbounded.h); empty method for finite horizons.
+struct UnboundedReport {
+  std::string method;    ///< "policy_iteration" or "interval_iteration"
+  Index iterations = 0;  ///< policy improvements, or value sweeps
+  /// Interval iteration: half the largest gap between the upper and lower bound (the reported
+  /// midpoint is within it of the true value). Policy iteration: the largest Bellman residual
+  /// |x - opt_a P_a x| of the final solution (the linear solve is exact up to rounding).
+  Real precision = 0;
+  Index states_zero = 0;     ///< value 0 found by graph analysis (Prob0)
+  Index states_one = 0;      ///< value 1 found by graph analysis (Prob1)
+  Index states_maybe = 0;    ///< left for the numerical method
+  Index end_components = 0;  ///< maximal end components among them (collapsed for sup)
+  double graph_seconds = 0;
+};
+
 struct SolveTimings {
   double total_seconds = 0;
   std::vector<double> stage_seconds;  ///< stage_seconds[k] = time to compute V_k from V_{k+1}
@@ -34,7 +49,8 @@ struct SolveResult {
   Policy policy;  ///< empty if SolverSettings::store_policy was false
   SolveDiagnostics diagnostics;
   SolveTimings timings;
-  std::string solver;  ///< name of the solver that produced it
+  std::string solver;         ///< name of the solver that produced it
+  UnboundedReport unbounded;  ///< filled by the unbounded-horizon solvers
 };
 
 std::string to_string(SolveStatus status);

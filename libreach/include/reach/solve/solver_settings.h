@@ -14,6 +14,11 @@ struct SolverSettings {
   bool store_policy = true;
   /// Worker threads for a sweep (0 = all hardware threads). Results do not depend on it.
   int threads = 1;
+  /// Unbounded horizons, interval iteration: stop when the bounds are within 2 * precision
+  /// (absolute), and report their midpoint.
+  Real precision = 1e-6;
+  /// Unbounded horizons: the most iterations (policy improvements, or value sweeps).
+  Index max_iterations = 1'000'000;
 };
 
 void to_json(nlohmann::json& j, const SolverSettings& s);

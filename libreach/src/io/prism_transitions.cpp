@@ -1,0 +1,590 @@
+// Reading PRISM's and Storm's .tra files (io/prism_explicit.h), built for 10^6-10^8 states.
+//
+// Two parallel passes over chunks cut at choice boundaries:
+//   pass 1 counts each chunk's lines and choices, so every chunk knows where its entries go;
+//   pass 2 parses each chunk straight into the final CSR arrays and checks it.
+// A chunk is read into a per-thread buffer with pread, so memory is the kernel plus one chunk
+// per thread, whatever the file's size. Errors are collected per chunk and the first in file
+// order is thrown, so a message does not depend on the number of threads.
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include "explicit_files.h"
+#include "reach/core/error.h"
+#include "reach/core/format.h"
+#include "text_parsing.h"
+
+namespace reach::detail {
+
+namespace {
+
+using text::Line;
+using text::LineReader;
+
+// (state, choice) of a transition line; choice is 0 for DTMCs.
+struct Key {
+  Index state = -1;
+  Index choice = -1;
+  bool operator==(const Key&) const = default;
+};
+
+struct Chunk {
+  Index begin = 0, end = 0;  // byte range
+  Index first_line = 0;      // 1-based line number of its first line
+  // Pass 1:
+  Index lines = 0;    // text lines
+  Index entries = 0;  // transition lines
+  Index rows = 0;     // choices
+  Key first_key, last_key;
+  // Offsets (prefix sums):
+  Index entry_offset = 0, row_offset = 0;
+  // Pass 2:
+  Index max_choice = -1;
+  Real largest_deviation = 0;
+  std::vector<std::string> names;       // action names met, in order
+  std::vector<std::uint32_t> row_name;  // per row of the chunk, index into names (or -1)
+  bool any_name = false, any_unnamed = false;
+  Line first_unnamed_line{}, first_named_line{};
+  std::exception_ptr error;
+};
+
+struct TraLayout {
+  ExplicitFormat format = ExplicitFormat::Prism;
+  LabelledModelKind kind = LabelledModelKind::Mdp;
+  // PRISM header counts (-1 for Storm) and the columns they were at.
+  Index header_states = -1, header_choices = -1, header_entries = -1;
+  Index col_states = 0, col_choices = 0, col_entries = 0;
+  Index body_begin = 0;  // byte offset of the first body line
+  Index body_line = 1;   // its line number
+};
+
+bool is_space(char c) {
+  return c == ' ' || c == '\t' || c == '\r';
+}
+
+// Reads the first line and tells PRISM (counts) from Storm (a model type word).
+TraLayout read_header(const InputFile& file, ExplicitFormat requested) {
+  std::vector<char> buf;
+  file.read(0, std::min<Index>(file.size(), 4096), buf);
+  LineReader reader(buf.data(), buf.data() + buf.size(), 1, file.path());
+  Line line;
+  if (!reader.next(line) || line.begin == line.end)
+    throw FileFormatError(
+        file.path(), 1, 0,
+        "the file is empty: expected a header line (\"n c m\" for PRISM, \"mdp\" for Storm)");
+  if (!line.terminated && buf.size() < static_cast<std::size_t>(file.size()))
+    throw FileFormatError(file.path(), 1, 0,
+                          "the first line is longer than 4096 bytes: expected a header");
+  TraLayout out;
+  text::Tokens tok(line, file.path());
+  auto word = tok.peek_word();
+  const bool storm = !word.empty() && std::isalpha(static_cast<unsigned char>(word[0]));
+  if (storm) {
+    if (requested == ExplicitFormat::Prism)
+      tok.fail_here("expected PRISM's header \"states choices transitions\", got '" +
+                    std::string(word) + "' (a Storm file? use format storm or auto)");
+    out.format = ExplicitFormat::Storm;
+    if (word == "mdp")
+      out.kind = LabelledModelKind::Mdp;
+    else if (word == "dtmc")
+      out.kind = LabelledModelKind::Dtmc;
+    else if (word == "ctmc" || word == "ma" || word == "ctmdp")
+      tok.fail_here("model type '" + std::string(word) +
+                    "' is continuous-time; only mdp and dtmc are supported");
+    else
+      tok.fail_here("expected the model type mdp or dtmc, got '" + std::string(word) + "'");
+    tok.take_word();
+    tok.expect_end("after the model type");
+  } else {
+    if (requested == ExplicitFormat::Storm)
+      tok.fail_here("expected Storm's model type line (mdp or dtmc)");
+    out.format = ExplicitFormat::Prism;
+    out.col_states = tok.column();
+    out.header_states = tok.take_index("the number of states");
+    out.col_choices = tok.column();
+    const Index second = tok.take_index("the number of choices (MDP) or transitions (DTMC)");
+    if (tok.at_end()) {
+      out.kind = LabelledModelKind::Dtmc;
+      out.col_entries = out.col_choices;
+      out.header_entries = second;
+      out.header_choices = out.header_states;
+    } else {
+      out.kind = LabelledModelKind::Mdp;
+      out.header_choices = second;
+      out.col_entries = tok.column();
+      out.header_entries = tok.take_index("the number of transitions");
+      tok.expect_end("after the header \"states choices transitions\"");
+    }
+    if (out.header_states < 1)
+      throw FileFormatError(file.path(), 1, out.col_states, "expected at least 1 state");
+    if (out.header_states > kMaxStates)
+      throw FileFormatError(
+          file.path(), 1, out.col_states,
+          "more states than 32-bit state ids address (" + std::to_string(kMaxStates) + ")");
+  }
+  out.body_begin = static_cast<Index>(line.next - buf.data());  // just past the newline
+  out.body_line = 2;
+  return out;
+}
+
+// The key of a line without checking it (pass 1 and chunk cuts); nullopt for blank or
+// malformed lines (pass 2 reports those).
+std::optional<Key> peek_key(const Line& line, LabelledModelKind kind) {
+  const char* p = line.begin;
+  const char* e = line.end;
+  auto uint_at = [&](Index& v) {
+    while (p < e && is_space(*p))
+      ++p;
+    auto r = std::from_chars(p, e, v);
+    if (r.ec != std::errc() || v < 0) return false;
+    p = r.ptr;
+    return true;
+  };
+  Key k;
+  if (!uint_at(k.state)) return std::nullopt;
+  k.choice = 0;
+  if (kind == LabelledModelKind::Mdp && !uint_at(k.choice)) return std::nullopt;
+  return k;
+}
+
+bool is_blank(const Line& line) {
+  for (const char* p = line.begin; p < line.end; ++p)
+    if (!is_space(*p)) return false;
+  return true;
+}
+
+// Chunk boundaries: about every `chunk_bytes`, moved forward to the first line that starts a
+// new choice, so every choice lies in one chunk. (A malformed line also ends a chunk: pass 2
+// reports it.)
+std::vector<Chunk> cut_chunks(const InputFile& file, const TraLayout& layout, Index chunk_bytes) {
+  std::vector<Index> cuts{layout.body_begin};
+  std::vector<char> buf;
+  Index pos = layout.body_begin + chunk_bytes;
+  while (pos < file.size()) {
+    Index window = std::max<Index>(Index{1} << 16, chunk_bytes / 16);
+    Index cut = -1;
+    for (;;) {
+      file.read(pos, window, buf);
+      const bool eof = pos + static_cast<Index>(buf.size()) >= file.size();
+      const char* b = buf.data();
+      const char* nl = static_cast<const char*>(std::memchr(b, '\n', buf.size()));
+      bool partial = nl == nullptr;
+      if (nl != nullptr) {
+        // From the first whole line on, the first line whose key differs from the line before.
+        LineReader reader(nl + 1, b + buf.size(), 0, file.path());
+        std::optional<Key> previous;
+        Line line;
+        while (reader.next(line)) {
+          if (!line.terminated && !eof) {
+            partial = true;
+            break;
+          }
+          auto key = peek_key(line, layout.kind);
+          if (!key && is_blank(line)) continue;
+          if (!key || (previous && !(*key == *previous))) {
+            cut = pos + static_cast<Index>(line.begin - b);
+            break;
+          }
+          previous = key;
+        }
+        if (cut >= 0) break;
+        partial = true;
+      }
+      if (eof || !partial) break;
+      window *= 2;  // one choice longer than the window: look further
+    }
+    if (cut < 0) break;  // the rest of the file is one choice
+    cuts.push_back(cut);
+    pos = cut + chunk_bytes;
+  }
+  cuts.push_back(file.size());
+  std::vector<Chunk> chunks;
+  for (std::size_t i = 0; i + 1 < cuts.size(); ++i)
+    if (cuts[i + 1] > cuts[i]) {
+      Chunk c;
+      c.begin = cuts[i];
+      c.end = cuts[i + 1];
+      chunks.push_back(std::move(c));
+    }
+  return chunks;
+}
+
+// Runs body(i) for i in [0, n) on `threads` threads, each with its own buffer.
+template <class Body>
+void parallel_chunks(std::size_t n, int threads, Body&& body) {
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    std::vector<char> buffer;
+    for (std::size_t i; (i = next.fetch_add(1)) < n;)
+      body(i, buffer);
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t)
+    pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool)
+    t.join();
+}
+
+void count_chunk(const InputFile& file, const TraLayout& layout, Chunk& c, std::vector<char>& buf) {
+  file.read(c.begin, c.end - c.begin, buf);
+  LineReader reader(buf.data(), buf.data() + buf.size(), 0, file.path());
+  Line line;
+  std::optional<Key> previous;
+  while (reader.next(line)) {
+    ++c.lines;
+    if (is_blank(line)) continue;
+    ++c.entries;
+    auto key = peek_key(line, layout.kind);
+    if (!key || !previous || !(*key == *previous)) {
+      ++c.rows;
+      if (c.rows == 1) c.first_key = key.value_or(Key{});
+    }
+    previous = key.value_or(Key{-2, -2});
+    c.last_key = *previous;
+  }
+}
+
+struct KernelArrays {
+  Index num_states = 0;
+  std::vector<Index> row_group_start;
+  std::vector<ActionId> row_action;
+  std::vector<Index> row_start;
+  std::vector<StateId> column;
+  std::vector<Real> value;
+};
+
+struct Entry {
+  StateId column;
+  Real value;
+  Index line;
+  Index col;
+};
+
+void parse_chunk(const InputFile& file, const TraLayout& layout, const ExplicitImportOptions& opt,
+                 Key previous_key, Chunk& c, KernelArrays& k, std::vector<char>& buf) {
+  file.read(c.begin, c.end - c.begin, buf);
+  LineReader reader(buf.data(), buf.data() + buf.size(), c.first_line, file.path());
+  const bool mdp = layout.kind == LabelledModelKind::Mdp;
+  const bool storm = layout.format == ExplicitFormat::Storm;
+  const Index n = k.num_states;
+  Index e = c.entry_offset;
+  Index r = c.row_offset - 1;  // current row
+  Key key_now = previous_key;  // key of the current row
+  Index row_line = 0;          // first line of the current row
+  std::vector<Entry> row;      // entries of the current row (sorted at its end)
+  row.reserve(64);
+  std::map<std::string, std::uint32_t, std::less<>> name_ids;
+  std::optional<std::string_view> row_name;  // name of the current row's first line
+  Index row_name_col = 0;
+
+  auto finish_row = [&]() {
+    if (row.empty()) return;
+    std::sort(row.begin(), row.end(),
+              [](const Entry& a, const Entry& b) { return a.column < b.column; });
+    Real sum = 0;
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i > 0 && row[i].column == row[i - 1].column) {
+        const auto& [first, second] = std::minmax(row[i - 1].line, row[i].line);
+        throw FileFormatError(file.path(), second, 0,
+                              "duplicate transition: state " + std::to_string(key_now.state) +
+                                  (mdp ? ", choice " + std::to_string(key_now.choice) : "") +
+                                  " to state " + std::to_string(row[i].column) +
+                                  " is given twice (also at line " + std::to_string(first) + ")");
+      }
+      sum += row[i].value;
+    }
+    const Real deviation = std::abs(sum - 1);
+    if (!(deviation <= opt.sum_tolerance)) {
+      std::ostringstream msg;
+      msg << "the probabilities of state " << key_now.state;
+      if (mdp) msg << ", choice " << key_now.choice;
+      msg << " (lines " << row_line << "-" << row_line + static_cast<Index>(row.size()) - 1
+          << ") sum to " << round_trip(sum) << ", expected 1 (within "
+          << round_trip(opt.sum_tolerance) << "; set sum_tolerance or normalize)";
+      throw FileFormatError(file.path(), row_line, 0, msg.str());
+    }
+    if (!(sum <= 1 + kRowSumTolerance) && !opt.normalize) {
+      std::ostringstream msg;
+      msg << "the probabilities of state " << key_now.state;
+      if (mdp) msg << ", choice " << key_now.choice;
+      msg << " sum to " << round_trip(sum) << ", more than 1 + " << round_trip(kRowSumTolerance)
+          << " (within the tolerance, but a probability cannot exceed 1: use normalize)";
+      throw FileFormatError(file.path(), row_line, 0, msg.str());
+    }
+    c.largest_deviation = std::max(c.largest_deviation, deviation);
+    const Real scale = opt.normalize ? 1 / sum : 1;
+    for (const auto& x : row) {
+      k.column[static_cast<std::size_t>(e)] = x.column;
+      k.value[static_cast<std::size_t>(e)] = x.value * scale;
+      ++e;
+    }
+    row.clear();
+  };
+
+  Line line;
+  while (reader.next(line)) {
+    if (is_blank(line)) continue;
+    text::Tokens tok(line, file.path());
+    Key key;
+    const Index state_col = tok.column();
+    key.state = tok.take_index("a source state");
+    key.choice = 0;
+    Index choice_col = state_col;
+    if (mdp) {
+      choice_col = tok.column();
+      key.choice = tok.take_index("a choice index");
+    }
+    if (key.state >= n)
+      throw FileFormatError(file.path(), line.number, state_col,
+                            "state " + std::to_string(key.state) + " does not exist (" +
+                                (storm ? "" : "the header declares ") + std::to_string(n) +
+                                " states)");
+    const Index target_col = tok.column();
+    const Index target = tok.take_index("a target state");
+    if (target >= n)
+      throw FileFormatError(
+          file.path(), line.number, target_col,
+          "target state " + std::to_string(target) + " does not exist (" + std::to_string(n) +
+              " states" +
+              (storm ? ", the highest with transitions of its own is " + std::to_string(n - 1)
+                     : " declared in the header") +
+              ")");
+    const Index p_col = tok.column();
+    const Real p = tok.take_real("a probability");
+    if (!(p > 0 && p <= 1))
+      throw FileFormatError(file.path(), line.number, p_col,
+                            "expected a probability in (0, 1], got " + tok.last_token());
+    std::optional<std::string_view> name;
+    Index name_col = 0;
+    if (!tok.at_end()) {
+      name_col = tok.column();
+      name = tok.take_word();
+      if (!storm) tok.expect_end("after the action name");
+    }
+
+    if (!(key == key_now)) {
+      // A new choice: it must follow the previous one (same state, next choice; or the next
+      // state, choice 0).
+      finish_row();
+      const bool next_choice =
+          mdp && key.state == key_now.state && key.choice == key_now.choice + 1;
+      const bool next_state = key.state == key_now.state + 1 && key.choice == 0;
+      if (!next_choice && !next_state) {
+        std::string expected =
+            key_now.state < 0
+                ? std::string("the first line to be state 0") + (mdp ? ", choice 0" : "")
+                : (mdp ? "state " + std::to_string(key_now.state) + ", choice " +
+                             std::to_string(key_now.choice) + " or " +
+                             std::to_string(key_now.choice + 1) + ", or state " +
+                             std::to_string(key_now.state + 1) + ", choice 0"
+                       : "state " + std::to_string(key_now.state) + " or " +
+                             std::to_string(key_now.state + 1));
+        std::string why;
+        if (key.state > key_now.state + 1 || (key_now.state < 0 && key.state > 0))
+          why = "; state " + std::to_string(key_now.state + 1) +
+                " has no transitions (every state needs a choice: give absorbing states a "
+                "self-loop)";
+        else if (key.state < key_now.state ||
+                 (key.state == key_now.state && key.choice <= key_now.choice))
+          why = "; lines must be sorted by state, then choice, and each choice given once";
+        else if (mdp && key.state == key_now.state + 1 && key.choice != 0)
+          why = "; choices of a state count from 0";
+        else if (mdp)
+          why = "; choice " + std::to_string(key_now.choice + 1) + " is missing";
+        throw FileFormatError(file.path(), line.number,
+                              mdp && key.state == key_now.state ? choice_col : state_col,
+                              "expected " + expected + ", got state " + std::to_string(key.state) +
+                                  (mdp ? ", choice " + std::to_string(key.choice) : "") + why);
+      }
+      ++r;
+      if (key.choice == 0) k.row_group_start[static_cast<std::size_t>(key.state)] = r;
+      k.row_start[static_cast<std::size_t>(r)] = e;
+      k.row_action[static_cast<std::size_t>(r)] = static_cast<ActionId>(key.choice);
+      c.max_choice = std::max(c.max_choice, key.choice);
+      key_now = key;
+      row_line = line.number;
+      row_name = name;
+      row_name_col = name_col;
+      std::uint32_t id = static_cast<std::uint32_t>(-1);
+      if (name && !storm) {
+        auto [it, inserted] =
+            name_ids.try_emplace(std::string(*name), static_cast<std::uint32_t>(c.names.size()));
+        if (inserted) c.names.emplace_back(*name);
+        id = it->second;
+        if (!c.any_name) c.first_named_line = line;
+        c.any_name = true;
+      } else if (!storm) {
+        if (!c.any_unnamed) c.first_unnamed_line = line;
+        c.any_unnamed = true;
+      }
+      c.row_name.push_back(id);
+    } else if (!storm && name != row_name) {
+      throw FileFormatError(file.path(), line.number, name ? name_col : 0,
+                            "the action of state " + std::to_string(key.state) + ", choice " +
+                                std::to_string(key.choice) + " is " +
+                                (name ? "'" + std::string(*name) + "'" : "not named") +
+                                " here but " +
+                                (row_name ? "'" + std::string(*row_name) + "'" : "not named") +
+                                " at line " + std::to_string(row_line) +
+                                (row_name ? ", column " + std::to_string(row_name_col) : "") +
+                                " (a choice has one action)");
+    }
+    if (row.size() >= 1u << 24)
+      throw FileFormatError(file.path(), line.number, 0, "a choice with more than 2^24 successors");
+    row.push_back({static_cast<StateId>(target), p, line.number, target_col});
+  }
+  finish_row();
+  c.last_key = key_now;
+}
+
+void throw_first(std::vector<Chunk>& chunks) {
+  for (auto& c : chunks)
+    if (c.error) std::rethrow_exception(c.error);
+}
+
+int thread_count(int requested) {
+  if (requested > 0) return requested;
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+KernelArrays read_transitions(const InputFile& file, const TraLayout& layout,
+                              const ExplicitImportOptions& opt, LabelledModel& model,
+                              ExplicitImportReport& report) {
+  const int threads = thread_count(opt.threads);
+  report.threads = threads;
+  auto chunks = cut_chunks(file, layout, std::max<Index>(opt.chunk_bytes, 1024));
+  parallel_chunks(chunks.size(), threads, [&](std::size_t i, std::vector<char>& buf) {
+    try {
+      count_chunk(file, layout, chunks[i], buf);
+    } catch (...) {
+      chunks[i].error = std::current_exception();
+    }
+  });
+  throw_first(chunks);
+  Index lines = layout.body_line, entries = 0, rows = 0;
+  Key last_key;
+  for (auto& c : chunks) {
+    c.first_line = lines;
+    c.entry_offset = entries;
+    c.row_offset = rows;
+    lines += c.lines;
+    entries += c.entries;
+    rows += c.rows;
+    if (c.rows > 0) last_key = c.last_key;
+  }
+  const bool storm = layout.format == ExplicitFormat::Storm;
+  if (entries == 0)
+    throw FileFormatError(file.path(), layout.body_line, 0,
+                          "expected transitions after the header, found none");
+  KernelArrays k;
+  // Storm gives no counts: the states are those with choices (checked to be 0..n-1).
+  k.num_states = storm ? last_key.state + 1 : layout.header_states;
+  if (k.num_states < 1 || k.num_states > kMaxStates)
+    throw FileFormatError(file.path(), lines - 1, 0,
+                          "the last line's source state is not a valid state index");
+  k.row_group_start.assign(static_cast<std::size_t>(k.num_states) + 1, -1);
+  k.row_action.resize(static_cast<std::size_t>(rows));
+  k.row_start.resize(static_cast<std::size_t>(rows) + 1);
+  k.column.resize(static_cast<std::size_t>(entries));
+  k.value.resize(static_cast<std::size_t>(entries));
+
+  std::vector<Key> previous(chunks.size());
+  for (std::size_t i = 1; i < chunks.size(); ++i)
+    previous[i] = chunks[i - 1].rows > 0 ? chunks[i - 1].last_key : previous[i - 1];
+  parallel_chunks(chunks.size(), threads, [&](std::size_t i, std::vector<char>& buf) {
+    try {
+      parse_chunk(file, layout, opt, previous[i], chunks[i], k, buf);
+    } catch (...) {
+      chunks[i].error = std::current_exception();
+    }
+  });
+  throw_first(chunks);
+
+  // The body against itself and the header.
+  if (last_key.state + 1 < k.num_states)
+    throw FileFormatError(file.path(), lines - 1, 0,
+                          "state " + std::to_string(last_key.state + 1) +
+                              " has no transitions (the header declares " +
+                              std::to_string(k.num_states) +
+                              " states; every state needs a choice: give absorbing states a "
+                              "self-loop)");
+  if (!storm) {
+    if (layout.header_entries != entries)
+      throw FileFormatError(file.path(), 1, layout.col_entries,
+                            "the header declares " + std::to_string(layout.header_entries) +
+                                " transitions, the file has " + std::to_string(entries));
+    if (layout.kind == LabelledModelKind::Mdp && layout.header_choices != rows)
+      throw FileFormatError(file.path(), 1, layout.col_choices,
+                            "the header declares " + std::to_string(layout.header_choices) +
+                                " choices, the file has " + std::to_string(rows));
+  }
+  k.row_group_start.back() = rows;
+  k.row_start.back() = entries;
+
+  // Action names: merge the chunks' tables (PRISM's dialect; Storm ignores the text).
+  bool any_name = false, any_unnamed = false;
+  const Chunk* named = nullptr;
+  const Chunk* unnamed = nullptr;
+  for (const auto& c : chunks) {
+    if (c.any_name && !named) named = &c;
+    if (c.any_unnamed && !unnamed) unnamed = &c;
+    any_name |= c.any_name;
+    any_unnamed |= c.any_unnamed;
+  }
+  if (any_name && any_unnamed) {
+    // Either every choice names its action or none does (an unnamed one would need a name).
+    const Line& l = unnamed->first_unnamed_line;
+    throw FileFormatError(file.path(), l.number, 0,
+                          "this choice has no action name, but line " +
+                              std::to_string(named->first_named_line.number) +
+                              " names one: name every choice's action or none");
+  }
+  if (any_name) {
+    std::map<std::string, std::uint32_t, std::less<>> global;
+    model.row_action_name.resize(static_cast<std::size_t>(rows));
+    for (const auto& c : chunks) {
+      std::vector<std::uint32_t> remap(c.names.size());
+      for (std::size_t j = 0; j < c.names.size(); ++j) {
+        auto [it, inserted] =
+            global.try_emplace(c.names[j], static_cast<std::uint32_t>(model.action_names.size()));
+        if (inserted) model.action_names.push_back(c.names[j]);
+        remap[j] = it->second;
+      }
+      for (std::size_t j = 0; j < c.row_name.size(); ++j)
+        model.row_action_name[static_cast<std::size_t>(c.row_offset) + j] = remap[c.row_name[j]];
+    }
+  }
+  for (const auto& c : chunks)
+    report.largest_sum_deviation = std::max(report.largest_sum_deviation, c.largest_deviation);
+  return k;
+}
+
+}  // namespace
+
+void read_transitions_file(const InputFile& tra, ExplicitFormat format,
+                           const ExplicitImportOptions& options, LabelledModel& model,
+                           ExplicitImportReport& report) {
+  report.bytes = tra.size();
+  const TraLayout layout = read_header(tra, format);
+  report.format = layout.format;
+  model.kind = layout.kind;
+  KernelArrays k = read_transitions(tra, layout, options, model, report);
+  Index max_choice = 0;
+  for (ActionId a : k.row_action)
+    max_choice = std::max<Index>(max_choice, a);
+  model.kernel = std::make_shared<const TransitionKernel>(TransitionKernel::from_csr(
+      k.num_states, max_choice + 1, std::move(k.row_group_start), std::move(k.row_action),
+      std::move(k.row_start), std::move(k.column), std::move(k.value)));
+}
+
+}  // namespace reach::detail

@@ -1,0 +1,55 @@
+// Internals of the unbounded solvers: the kernel seen backwards, and the graph analysis.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "reach/core/error.h"
+#include "reach/solve/unbounded.h"
+
+namespace reach::detail {
+
+// The kernel's rows seen backwards: for each state y, the rows with an entry to y.
+struct ReverseGraph {
+  std::vector<Index> start;          // n + 1
+  std::vector<std::uint32_t> rows;   // nnz
+  std::vector<std::uint32_t> owner;  // per row: its state
+  std::vector<char> leaks;           // per row: deficit > kRowSumTolerance
+
+  explicit ReverseGraph(const TransitionKernel& k) {
+    const Index n = k.num_states();
+    REACH_THROW_UNLESS(k.num_rows() < (Index{1} << 32), UnsupportedError,
+                       "unbounded solvers: more than 2^32 rows");
+    start.assign(static_cast<std::size_t>(n) + 1, 0);
+    const auto cols = k.columns();
+    for (StateId c : cols)
+      ++start[c + 1];
+    for (Index s = 0; s < n; ++s)
+      start[static_cast<std::size_t>(s) + 1] += start[static_cast<std::size_t>(s)];
+    rows.resize(cols.size());
+    owner.resize(static_cast<std::size_t>(k.num_rows()));
+    leaks.resize(static_cast<std::size_t>(k.num_rows()));
+    std::vector<Index> fill(start.begin(), start.end() - 1);
+    for (Index s = 0; s < n; ++s)
+      for (Index r = k.group_begin(s); r < k.group_end(s); ++r) {
+        owner[static_cast<std::size_t>(r)] = static_cast<std::uint32_t>(s);
+        leaks[static_cast<std::size_t>(r)] = 1 - k.row_sum(r) > kRowSumTolerance;
+        for (Index e = k.row_begin(r); e < k.row_end(r); ++e)
+          rows[static_cast<std::size_t>(fill[cols[static_cast<std::size_t>(e)]]++)] =
+              static_cast<std::uint32_t>(r);
+      }
+  }
+  template <class F>
+  void for_each_predecessor_row(Index y, F&& f) const {
+    for (Index i = start[static_cast<std::size_t>(y)]; i < start[static_cast<std::size_t>(y) + 1];
+         ++i)
+      f(static_cast<Index>(rows[static_cast<std::size_t>(i)]));
+  }
+};
+
+/// The graph analysis on a prepared reverse graph (analyse_unbounded_reach builds one).
+ReachGraphAnalysis analyse(const TransitionKernel& k, const ReverseGraph& g,
+                           std::span<const char> b, std::span<const char> a, Direction d,
+                           bool sink_is_target);
+
+}  // namespace reach::detail

@@ -1,0 +1,579 @@
+// Unbounded-horizon reach-avoid and safety (solve/unbounded.h).
+//
+// Notation: b = target, a = region (may continue), T = the kernel's rows. The deficit of a row
+// leads to a virtual sink that is failure, or the target when `sink_is_target` (safety is
+// solved as 1 - the opposite optimum of reaching its complement, where leaving the model is
+// reaching the complement).
+#include "reach/solve/unbounded.h"
+
+#include <suitesparse/umfpack.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <string>
+
+#include "reach/core/error.h"
+#include "reverse_graph.h"
+
+namespace reach {
+
+namespace {
+
+using detail::ReverseGraph;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// The numerical part, shared by both methods: x = 1 on One, 0 on Zero, opt over rows of
+// q(r) = sum_y P(y|r) x(y) (+ the deficit if the sink is the target) on Maybe.
+struct ReachSystem {
+  const TransitionKernel& k;
+  const ReachGraphAnalysis& ga;
+  bool sup;
+  bool sink_is_target;
+  std::vector<Index> maybe;  // the Maybe states, ascending
+
+  Real q(Index r, const std::vector<Real>& x) const {
+    Real sum = 0, mass = 0;
+    const auto cols = k.columns();
+    const auto vals = k.values();
+    for (Index e = k.row_begin(r); e < k.row_end(r); ++e) {
+      sum += vals[static_cast<std::size_t>(e)] * x[cols[static_cast<std::size_t>(e)]];
+      mass += vals[static_cast<std::size_t>(e)];
+    }
+    if (sink_is_target) sum += std::max<Real>(0, 1 - mass);
+    return sum;
+  }
+  bool better(Real candidate, Real incumbent, Real eps) const {
+    return sup ? candidate > incumbent + eps : candidate < incumbent - eps;
+  }
+  std::vector<Real> initial_values() const {
+    std::vector<Real> x(static_cast<std::size_t>(k.num_states()), 0);
+    for (Index s = 0; s < k.num_states(); ++s)
+      if (ga.value_class[static_cast<std::size_t>(s)] == ReachValueClass::One)
+        x[static_cast<std::size_t>(s)] = 1;
+    return x;
+  }
+  Real residual(const std::vector<Real>& x) const {
+    Real worst = 0;
+    for (Index s : maybe) {
+      Real best = sup ? -1 : 2;
+      for (Index r = k.group_begin(s); r < k.group_end(s); ++r) {
+        const Real v = q(r, x);
+        best = sup ? std::max(best, v) : std::min(best, v);
+      }
+      worst = std::max(worst, std::abs(best - x[static_cast<std::size_t>(s)]));
+    }
+    return worst;
+  }
+};
+
+// UMFPACK's status codes as text.
+std::string umfpack_message(long status) {
+  switch (status) {
+    case UMFPACK_WARNING_singular_matrix:
+      return "the matrix is singular";
+    case UMFPACK_ERROR_out_of_memory:
+      return "out of memory";
+    case UMFPACK_ERROR_invalid_matrix:
+      return "invalid matrix";
+    default:
+      return "status " + std::to_string(status);
+  }
+}
+
+// Solves (I - P_mu) x = b on the Maybe states with UMFPACK; x is updated there.
+void evaluate(const ReachSystem& sys, const std::vector<Index>& row_of, std::vector<Real>& x) {
+  const auto& k = sys.k;
+  const Index m = static_cast<Index>(sys.maybe.size());
+  std::vector<Index> local(static_cast<std::size_t>(k.num_states()), -1);
+  for (Index i = 0; i < m; ++i)
+    local[static_cast<std::size_t>(sys.maybe[static_cast<std::size_t>(i)])] = i;
+  // Row i of A = I - P_mu in CSR, which UMFPACK reads as the CSC of A^T: solve A^T^T x = b.
+  std::vector<SuiteSparse_long> ap{0}, ai;
+  std::vector<Real> ax, rhs(static_cast<std::size_t>(m), 0);
+  const auto cols = k.columns();
+  const auto vals = k.values();
+  for (Index i = 0; i < m; ++i) {
+    const Index s = sys.maybe[static_cast<std::size_t>(i)];
+    const Index r = row_of[static_cast<std::size_t>(s)];
+    Real diagonal = 1, b = 0, mass = 0;
+    bool placed = false;
+    auto place_diagonal = [&] {
+      ai.push_back(i);
+      ax.push_back(0);  // filled below
+      placed = true;
+    };
+    std::size_t diagonal_at = 0;
+    for (Index e = k.row_begin(r); e < k.row_end(r); ++e) {
+      const StateId y = cols[static_cast<std::size_t>(e)];
+      const Real p = vals[static_cast<std::size_t>(e)];
+      mass += p;
+      const Index j = local[y];
+      if (j < 0) {
+        b += p * x[y];  // 1 on One, 0 on Zero
+        continue;
+      }
+      if (!placed && j >= i) {
+        diagonal_at = ai.size();
+        place_diagonal();
+      }
+      if (j == i) {
+        diagonal -= p;
+      } else {
+        ai.push_back(j);
+        ax.push_back(-p);
+      }
+    }
+    if (!placed) {
+      diagonal_at = ai.size();
+      place_diagonal();
+    }
+    ax[diagonal_at] = diagonal;
+    if (sys.sink_is_target) b += std::max<Real>(0, 1 - mass);
+    rhs[static_cast<std::size_t>(i)] = b;
+    ap.push_back(static_cast<SuiteSparse_long>(ai.size()));
+  }
+  double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
+  umfpack_dl_defaults(control);
+  void* symbolic = nullptr;
+  void* numeric = nullptr;
+  long status =
+      umfpack_dl_symbolic(m, m, ap.data(), ai.data(), ax.data(), &symbolic, control, info);
+  if (status == UMFPACK_OK)
+    status = umfpack_dl_numeric(ap.data(), ai.data(), ax.data(), symbolic, &numeric, control, info);
+  std::vector<Real> solution(static_cast<std::size_t>(m), 0);
+  if (status == UMFPACK_OK)
+    status = umfpack_dl_solve(UMFPACK_At, ap.data(), ai.data(), ax.data(), solution.data(),
+                              rhs.data(), numeric, control, info);
+  umfpack_dl_free_symbolic(&symbolic);
+  umfpack_dl_free_numeric(&numeric);
+  REACH_THROW_UNLESS(status == UMFPACK_OK, ModelError,
+                     "policy iteration: UMFPACK could not solve the policy's equations ("
+                         << umfpack_message(status) << ", " << m << " unknowns)");
+  for (Index i = 0; i < m; ++i)
+    x[static_cast<std::size_t>(sys.maybe[static_cast<std::size_t>(i)])] =
+        std::clamp(solution[static_cast<std::size_t>(i)], Real{0}, Real{1});
+}
+
+// Maximal end components among the Maybe states (for sup): class id per state (-1: in none)
+// and per row whether it stays inside its state's component.
+struct EndComponents {
+  std::vector<Index> component;  // per state
+  std::vector<char> internal;    // per row
+  Index count = 0;
+};
+
+// Strongly connected components of the Maybe states over the active rows (iterative Tarjan).
+Index strongly_connected(const TransitionKernel& k, const std::vector<char>& alive,
+                         const std::vector<char>& active, std::vector<Index>& scc) {
+  const Index n = k.num_states();
+  const auto cols = k.columns();
+  std::vector<Index> index(static_cast<std::size_t>(n), -1), low(static_cast<std::size_t>(n), 0);
+  std::vector<char> on_stack(static_cast<std::size_t>(n), 0);
+  std::vector<Index> stack;
+  struct Frame {
+    Index state, row, entry;
+  };
+  std::vector<Frame> call;
+  Index counter = 0, components = 0;
+  scc.assign(static_cast<std::size_t>(n), -1);
+  for (Index root = 0; root < n; ++root) {
+    if (!alive[static_cast<std::size_t>(root)] || index[static_cast<std::size_t>(root)] >= 0)
+      continue;
+    auto enter = [&](Index s) {
+      index[static_cast<std::size_t>(s)] = low[static_cast<std::size_t>(s)] = counter++;
+      stack.push_back(s);
+      on_stack[static_cast<std::size_t>(s)] = 1;
+      call.push_back({s, k.group_begin(s), -1});
+    };
+    enter(root);
+    while (!call.empty()) {
+      Frame& f = call.back();
+      bool descended = false;
+      while (f.row < k.group_end(f.state)) {
+        if (!active[static_cast<std::size_t>(f.row)]) {
+          ++f.row;
+          f.entry = -1;
+          continue;
+        }
+        if (f.entry < 0) f.entry = k.row_begin(f.row);
+        if (f.entry >= k.row_end(f.row)) {
+          ++f.row;
+          f.entry = -1;
+          continue;
+        }
+        const Index y = cols[static_cast<std::size_t>(f.entry++)];
+        if (!alive[static_cast<std::size_t>(y)]) continue;
+        if (index[static_cast<std::size_t>(y)] < 0) {
+          enter(y);
+          descended = true;
+          break;
+        }
+        if (on_stack[static_cast<std::size_t>(y)])
+          low[static_cast<std::size_t>(f.state)] =
+              std::min(low[static_cast<std::size_t>(f.state)], index[static_cast<std::size_t>(y)]);
+      }
+      if (descended) continue;
+      const Index s = f.state;
+      call.pop_back();
+      if (!call.empty())
+        low[static_cast<std::size_t>(call.back().state)] = std::min(
+            low[static_cast<std::size_t>(call.back().state)], low[static_cast<std::size_t>(s)]);
+      if (low[static_cast<std::size_t>(s)] == index[static_cast<std::size_t>(s)]) {
+        Index y;
+        do {
+          y = stack.back();
+          stack.pop_back();
+          on_stack[static_cast<std::size_t>(y)] = 0;
+          scc[static_cast<std::size_t>(y)] = components;
+        } while (y != s);
+        ++components;
+      }
+    }
+  }
+  return components;
+}
+
+EndComponents maximal_end_components(const ReachSystem& sys) {
+  const auto& k = sys.k;
+  const Index n = k.num_states();
+  const auto cols = k.columns();
+  std::vector<char> alive(static_cast<std::size_t>(n), 0);
+  std::vector<char> active(static_cast<std::size_t>(k.num_rows()), 0);
+  for (Index s : sys.maybe)
+    alive[static_cast<std::size_t>(s)] = 1;
+  // Rows that may stay among the Maybe states: no deficit, every successor a Maybe state.
+  for (Index s : sys.maybe)
+    for (Index r = k.group_begin(s); r < k.group_end(s); ++r) {
+      bool stays = 1 - k.row_sum(r) <= kRowSumTolerance;
+      for (Index e = k.row_begin(r); stays && e < k.row_end(r); ++e)
+        stays = alive[cols[static_cast<std::size_t>(e)]] != 0;
+      active[static_cast<std::size_t>(r)] = stays;
+    }
+  std::vector<Index> scc;
+  for (bool changed = true; changed;) {
+    changed = false;
+    strongly_connected(k, alive, active, scc);
+    for (Index s : sys.maybe) {
+      if (!alive[static_cast<std::size_t>(s)]) continue;
+      bool any = false;
+      for (Index r = k.group_begin(s); r < k.group_end(s); ++r) {
+        if (!active[static_cast<std::size_t>(r)]) continue;
+        bool inside = true;
+        for (Index e = k.row_begin(r); inside && e < k.row_end(r); ++e) {
+          const StateId y = cols[static_cast<std::size_t>(e)];
+          inside = alive[y] && scc[y] == scc[static_cast<std::size_t>(s)];
+        }
+        if (!inside) {
+          active[static_cast<std::size_t>(r)] = 0;
+          changed = true;
+        } else {
+          any = true;
+        }
+      }
+      if (!any) {
+        alive[static_cast<std::size_t>(s)] = 0;
+        changed = true;
+      }
+    }
+  }
+  EndComponents ec;
+  ec.component.assign(static_cast<std::size_t>(n), -1);
+  ec.internal = std::move(active);
+  std::vector<Index> renumber;
+  Index components = strongly_connected(k, alive, ec.internal, scc);
+  renumber.assign(static_cast<std::size_t>(components), -1);
+  for (Index s : sys.maybe)
+    if (alive[static_cast<std::size_t>(s)]) {
+      Index& c = renumber[static_cast<std::size_t>(scc[static_cast<std::size_t>(s)])];
+      if (c < 0) c = ec.count++;
+      ec.component[static_cast<std::size_t>(s)] = c;
+    }
+  return ec;
+}
+
+struct Prepared {
+  const TransitionKernel& kernel;
+  std::vector<char> target, region;
+  Direction direction;
+  bool sink_is_target;
+  bool complement;  // safety: value = 1 - x, solved with the opposite direction
+};
+
+Prepared prepare(const ReachAvoidProblem& p) {
+  const Index n = p.num_states();
+  Prepared out{p.kernel(),
+               std::vector<char>(static_cast<std::size_t>(n)),
+               std::vector<char>(static_cast<std::size_t>(n)),
+               p.direction(),
+               false,
+               false};
+  const auto& K = p.target().at(0);
+  const auto& S = p.safe().at(0);
+  if (p.objective() == Objective::Safety) {
+    // P(G S) = 1 - (opposite) P(F not S), where leaving the model is reaching not S.
+    for (Index s = 0; s < n; ++s) {
+      out.target[static_cast<std::size_t>(s)] = S[s] == 0;
+      out.region[static_cast<std::size_t>(s)] = S[s] == 1;
+    }
+    out.direction = p.direction() == Direction::Sup ? Direction::Inf : Direction::Sup;
+    out.sink_is_target = true;
+    out.complement = true;
+  } else {
+    for (Index s = 0; s < n; ++s) {
+      out.target[static_cast<std::size_t>(s)] = K[s] == 1;
+      out.region[static_cast<std::size_t>(s)] = S[s] == 1 && K[s] != 1;
+    }
+  }
+  return out;
+}
+
+std::string check_unbounded(const ReachAvoidProblem& p) {
+  if (!p.unbounded())
+    return "the horizon is finite; use solver backward_recursion (unbounded solvers need "
+           "\"horizon\": \"unbounded\")";
+  return {};
+}
+
+// Fills values, policy and report from the final x and the per-state rows.
+SolveResult finish(const ReachAvoidProblem& problem, const Prepared& prep, const ReachSystem& sys,
+                   const std::vector<Real>& x, const std::vector<Index>& row_of,
+                   const SolverSettings& settings, const char* method) {
+  const auto& k = problem.kernel();
+  const Index n = k.num_states();
+  SolveResult result;
+  result.solver = method;
+  result.value = ValueFunction(n, 0, true);
+  auto v = result.value.stage(0);
+  for (Index s = 0; s < n; ++s)
+    v[static_cast<std::size_t>(s)] =
+        prep.complement ? 1 - x[static_cast<std::size_t>(s)] : x[static_cast<std::size_t>(s)];
+  if (settings.store_policy) {
+    result.policy = Policy(n, 1);
+    for (Index s = 0; s < n; ++s) {
+      Index r = row_of[static_cast<std::size_t>(s)];
+      if (r < 0) r = sys.ga.witness_row[static_cast<std::size_t>(s)];
+      if (r < 0) r = k.group_begin(s);
+      result.policy(0, s) = k.row_action(r);
+    }
+  }
+  result.diagnostics.kernel_deficit = k.deficit();
+  result.unbounded.method = method;
+  result.unbounded.states_zero = sys.ga.zero;
+  result.unbounded.states_one = sys.ga.one;
+  result.unbounded.states_maybe = sys.ga.maybe;
+  return result;
+}
+
+}  // namespace
+
+std::string PolicyIteration::explain_unsupported(const ReachAvoidProblem& p) const {
+  return check_unbounded(p);
+}
+std::string IntervalIteration::explain_unsupported(const ReachAvoidProblem& p) const {
+  return check_unbounded(p);
+}
+
+SolveResult PolicyIteration::solve(const ReachAvoidProblem& problem, const SolverSettings& settings,
+                                   const ProgressObserver& observer) const {
+  if (auto why = explain_unsupported(problem); !why.empty()) throw UnsupportedError(why);
+  const auto t0 = Clock::now();
+  const Prepared prep = prepare(problem);
+  const auto& k = prep.kernel;
+  const Index n = k.num_states();
+  ReverseGraph g(k);
+  const ReachGraphAnalysis ga =
+      detail::analyse(k, g, prep.target, prep.region, prep.direction, prep.sink_is_target);
+  const double graph_seconds = seconds_since(t0);
+  ReachSystem sys{k, ga, prep.direction == Direction::Sup, prep.sink_is_target, {}};
+  for (Index s = 0; s < n; ++s)
+    if (ga.value_class[static_cast<std::size_t>(s)] == ReachValueClass::Maybe)
+      sys.maybe.push_back(s);
+
+  std::vector<Real> x = sys.initial_values();
+  std::vector<Index> row_of(static_cast<std::size_t>(n), -1);
+  // The first policy: sup, the attractor (positive probability of reaching the target from
+  // every Maybe state, so I - P_mu is nonsingular); inf, greedy on x (every policy is proper).
+  for (Index s : sys.maybe) {
+    Index r = sys.sup ? ga.witness_row[static_cast<std::size_t>(s)] : -1;
+    if (r < 0) {
+      r = k.group_begin(s);
+      Real best = sys.q(r, x);
+      for (Index c = r + 1; c < k.group_end(s); ++c)
+        if (Real v = sys.q(c, x); sys.better(v, best, 0)) best = v, r = c;
+    }
+    row_of[static_cast<std::size_t>(s)] = r;
+  }
+  // A switch must gain more than this: rounding must not make two equal rows alternate.
+  constexpr Real kImprovement = 1e-12;
+  Index iterations = 0;
+  for (; !sys.maybe.empty();) {
+    evaluate(sys, row_of, x);
+    ++iterations;
+    if (observer && !observer({0, 0})) {
+      SolveResult r;
+      r.status = SolveStatus::Cancelled;
+      r.solver = name();
+      return r;
+    }
+    bool changed = false;
+    for (Index s : sys.maybe) {
+      Index& current = row_of[static_cast<std::size_t>(s)];
+      Real best = sys.q(current, x);
+      for (Index r = k.group_begin(s); r < k.group_end(s); ++r)
+        if (Real v = sys.q(r, x); sys.better(v, best, kImprovement)) {
+          best = v;
+          current = r;
+          changed = true;
+        }
+    }
+    if (!changed) break;
+    REACH_THROW_UNLESS(iterations < settings.max_iterations, UnsupportedError,
+                       "policy iteration: no fixed point after "
+                           << iterations << " improvements (max_iterations)");
+  }
+  SolveResult result = finish(problem, prep, sys, x, row_of, settings, "policy_iteration");
+  result.unbounded.iterations = iterations;
+  result.unbounded.precision = sys.residual(x);
+  result.unbounded.graph_seconds = graph_seconds;
+  result.timings.total_seconds = seconds_since(t0);
+  return result;
+}
+
+SolveResult IntervalIteration::solve(const ReachAvoidProblem& problem,
+                                     const SolverSettings& settings,
+                                     const ProgressObserver& observer) const {
+  if (auto why = explain_unsupported(problem); !why.empty()) throw UnsupportedError(why);
+  REACH_THROW_UNLESS(settings.precision > 0, ModelError,
+                     "interval iteration: precision must be > 0, got " << settings.precision);
+  const auto t0 = Clock::now();
+  const Prepared prep = prepare(problem);
+  const auto& k = prep.kernel;
+  const Index n = k.num_states();
+  ReverseGraph g(k);
+  const ReachGraphAnalysis ga =
+      detail::analyse(k, g, prep.target, prep.region, prep.direction, prep.sink_is_target);
+  ReachSystem sys{k, ga, prep.direction == Direction::Sup, prep.sink_is_target, {}};
+  for (Index s = 0; s < n; ++s)
+    if (ga.value_class[static_cast<std::size_t>(s)] == ReachValueClass::Maybe)
+      sys.maybe.push_back(s);
+  // For sup the upper bound converges only on the quotient by the maximal end components:
+  // a component's value is the best of its rows that leave it.
+  EndComponents ec;
+  if (sys.sup) {
+    ec = maximal_end_components(sys);
+  } else {
+    ec.component.assign(static_cast<std::size_t>(n), -1);
+  }
+  const double graph_seconds = seconds_since(t0);
+
+  std::vector<Real> lower = sys.initial_values(), upper = lower;
+  for (Index s : sys.maybe)
+    upper[static_cast<std::size_t>(s)] = 1;
+  std::vector<Real> component_best(static_cast<std::size_t>(ec.count));
+  auto sweep = [&](std::vector<Real>& x) {
+    std::fill(component_best.begin(), component_best.end(), sys.sup ? Real{0} : Real{1});
+    for (Index s : sys.maybe) {
+      const Index c = ec.component[static_cast<std::size_t>(s)];
+      Real best = sys.sup ? 0 : 1;
+      for (Index r = k.group_begin(s); r < k.group_end(s); ++r) {
+        if (c >= 0 && ec.internal[static_cast<std::size_t>(r)]) continue;
+        const Real v = sys.q(r, x);
+        best = sys.sup ? std::max(best, v) : std::min(best, v);
+      }
+      if (c < 0)
+        x[static_cast<std::size_t>(s)] = best;  // Gauss-Seidel: sound for both bounds
+      else
+        component_best[static_cast<std::size_t>(c)] =
+            std::max(component_best[static_cast<std::size_t>(c)], best);
+    }
+    for (Index s : sys.maybe)
+      if (const Index c = ec.component[static_cast<std::size_t>(s)]; c >= 0)
+        x[static_cast<std::size_t>(s)] = component_best[static_cast<std::size_t>(c)];
+  };
+  Index iterations = 0;
+  Real gap = sys.maybe.empty() ? 0 : 1;
+  while (gap > 2 * settings.precision) {
+    REACH_THROW_UNLESS(iterations < settings.max_iterations, UnsupportedError,
+                       "interval iteration: the bounds are still "
+                           << gap << " apart after " << iterations << " sweeps (max_iterations)");
+    sweep(lower);
+    sweep(upper);
+    ++iterations;
+    gap = 0;
+    for (Index s : sys.maybe)
+      gap = std::max(gap, upper[static_cast<std::size_t>(s)] - lower[static_cast<std::size_t>(s)]);
+    if (observer && iterations % 64 == 0 && !observer({0, 0})) {
+      SolveResult r;
+      r.status = SolveStatus::Cancelled;
+      r.solver = name();
+      return r;
+    }
+  }
+  std::vector<Real> x(static_cast<std::size_t>(n));
+  for (Index s = 0; s < n; ++s)
+    x[static_cast<std::size_t>(s)] =
+        (lower[static_cast<std::size_t>(s)] + upper[static_cast<std::size_t>(s)]) / 2;
+
+  // The policy: inf, greedy on x; sup, greedy among the near-optimal rows, choosing by a
+  // backward search from the target so that no state is left circling in an end component.
+  std::vector<Index> row_of(static_cast<std::size_t>(n), -1);
+  const Real slack = 2 * settings.precision + 1e-12;
+  std::vector<Real> best(static_cast<std::size_t>(n), 0);
+  for (Index s : sys.maybe) {
+    Index arg = k.group_begin(s);
+    Real b = sys.q(arg, x);
+    for (Index r = arg + 1; r < k.group_end(s); ++r)
+      if (Real v = sys.q(r, x); sys.better(v, b, 0)) b = v, arg = r;
+    row_of[static_cast<std::size_t>(s)] = arg;
+    best[static_cast<std::size_t>(s)] = b;
+  }
+  if (sys.sup && !sys.maybe.empty()) {
+    std::vector<char> done(static_cast<std::size_t>(n), 0);
+    std::deque<Index> queue;
+    for (Index s = 0; s < n; ++s)
+      if (ga.value_class[static_cast<std::size_t>(s)] == ReachValueClass::One) {
+        done[static_cast<std::size_t>(s)] = 1;
+        queue.push_back(s);
+      }
+    for (Index s : sys.maybe)
+      if (prep.sink_is_target)
+        for (Index r = k.group_begin(s); r < k.group_end(s); ++r)
+          if (g.leaks[static_cast<std::size_t>(r)] &&
+              sys.q(r, x) >= best[static_cast<std::size_t>(s)] - slack &&
+              !done[static_cast<std::size_t>(s)]) {
+            done[static_cast<std::size_t>(s)] = 1;
+            row_of[static_cast<std::size_t>(s)] = r;
+            queue.push_back(s);
+          }
+    while (!queue.empty()) {
+      const Index y = queue.front();
+      queue.pop_front();
+      g.for_each_predecessor_row(y, [&](Index r) {
+        const Index s = g.owner[static_cast<std::size_t>(r)];
+        if (done[static_cast<std::size_t>(s)] ||
+            ga.value_class[static_cast<std::size_t>(s)] != ReachValueClass::Maybe)
+          return;
+        if (sys.q(r, x) < best[static_cast<std::size_t>(s)] - slack) return;
+        done[static_cast<std::size_t>(s)] = 1;
+        row_of[static_cast<std::size_t>(s)] = r;
+        queue.push_back(s);
+      });
+    }
+  }
+  SolveResult result = finish(problem, prep, sys, x, row_of, settings, "interval_iteration");
+  result.unbounded.iterations = iterations;
+  result.unbounded.precision = gap / 2;
+  result.unbounded.end_components = ec.count;
+  result.unbounded.graph_seconds = graph_seconds;
+  result.timings.total_seconds = seconds_since(t0);
+  return result;
+}
+
+}  // namespace reach
