@@ -26,6 +26,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+template <class T>
+void append(std::string& out, T v) {
+  char tmp[32];
+  auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
+  out.append(tmp, r.ptr);
+}
+
 // Writes n states x 9 choices x 3-5 successors with probabilities that sum to 1 exactly as
 // written (shortest round-trip decimals of k / 2^s fractions would be too regular, so the last
 // successor takes 1 - the sum of the others, printed with 17 digits).
@@ -50,8 +57,12 @@ void generate(const fs::path& path, long n, unsigned seed) {
         double sum = 0;
         for (int i = 0; i < succ; ++i) {
           target[i] = (s + 1 + static_cast<long>(g() % 1000) * (i + 1)) % n;
-          for (int j = 0; j < i; ++j)
-            if (target[j] == target[i]) target[i] = (target[i] + 1 + i) % n;
+          for (bool repeated = true; repeated;) {
+            repeated = false;
+            for (int j = 0; j < i; ++j)
+              repeated |= target[j] == target[i];
+            if (repeated) target[i] = (target[i] + 1) % n;
+          }
           if (i + 1 < succ) {
             p[i] = 0.05 + 0.15 * static_cast<double>(g() % 1000) / 1000.0;
             sum += p[i];
@@ -65,17 +76,14 @@ void generate(const fs::path& path, long n, unsigned seed) {
           continue;
         }
         for (int i = 0; i < succ; ++i) {
-          char line[96];
-          char* q = line;
-          q = std::to_chars(q, line + sizeof line, s).ptr;
-          *q++ = ' ';
-          q = std::to_chars(q, line + sizeof line, c).ptr;
-          *q++ = ' ';
-          q = std::to_chars(q, line + sizeof line, target[i]).ptr;
-          *q++ = ' ';
-          q = std::to_chars(q, line + sizeof line, p[i]).ptr;
-          *q++ = '\n';
-          buf.append(line, q);
+          append(buf, s);
+          buf += ' ';
+          append(buf, c);
+          buf += ' ';
+          append(buf, target[i]);
+          buf += ' ';
+          append(buf, p[i]);
+          buf += '\n';
         }
         if (buf.size() > (1u << 22) - 256) {
           std::fwrite(buf.data(), 1, buf.size(), f);

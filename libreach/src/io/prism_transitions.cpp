@@ -14,9 +14,14 @@
 #include <cstring>
 #include <exception>
 #include <map>
+#include <new>
+#include <memory>
+#include <span>
 #include <optional>
 #include <sstream>
 #include <thread>
+
+#include <sys/mman.h>
 
 #include "explicit_files.h"
 #include "reach/core/error.h"
@@ -254,13 +259,41 @@ void count_chunk(const InputFile& file, const TraLayout& layout, Chunk& c, std::
   }
 }
 
+// The CSR arrays, allocated without being zeroed: pass 2 writes every element, and the pages
+// are first touched by the threads that fill them (zeroing 10^8 entries serially took longer
+// than parsing them). The kernel reads them in place (TransitionKernel::from_csr_view).
+template <class T>
+struct Buffer {
+  struct Unmap {
+    std::size_t bytes;
+    void operator()(T* p) const { ::munmap(p, bytes); }
+  };
+  std::unique_ptr<T[], Unmap> data{nullptr, Unmap{0}};
+  std::size_t size = 0;
+  // Anonymous pages, asked to be huge: a 10^8-entry kernel is 3 * 10^5 faults of 4 KiB pages
+  // (a third of the import time on a virtual machine) but 600 of 2 MiB ones.
+  void allocate(std::size_t n) {
+    const std::size_t bytes = std::max<std::size_t>(n, 1) * sizeof(T);
+    void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+    ::madvise(p, bytes, MADV_HUGEPAGE);  // advice only: without it, ordinary pages
+#endif
+    data = std::unique_ptr<T[], Unmap>(static_cast<T*>(p), Unmap{bytes});
+    size = n;
+  }
+  T& operator[](std::size_t i) { return data[i]; }
+  T& back() { return data[size - 1]; }
+  std::span<const T> span() const { return {data.get(), size}; }
+};
+
 struct KernelArrays {
   Index num_states = 0;
-  std::vector<Index> row_group_start;
-  std::vector<ActionId> row_action;
-  std::vector<Index> row_start;
-  std::vector<StateId> column;
-  std::vector<Real> value;
+  Buffer<Index> row_group_start;
+  Buffer<ActionId> row_action;
+  Buffer<Index> row_start;
+  Buffer<StateId> column;
+  Buffer<Real> value;
 };
 
 struct Entry {
@@ -289,8 +322,15 @@ void parse_chunk(const InputFile& file, const TraLayout& layout, const ExplicitI
 
   auto finish_row = [&]() {
     if (row.empty()) return;
-    std::sort(row.begin(), row.end(),
-              [](const Entry& a, const Entry& b) { return a.column < b.column; });
+    // Rows are short (a handful of successors): insertion sort, std::sort for long ones.
+    if (row.size() <= 32) {
+      for (std::size_t i = 1; i < row.size(); ++i)
+        for (std::size_t j = i; j > 0 && row[j].column < row[j - 1].column; --j)
+          std::swap(row[j], row[j - 1]);
+    } else {
+      std::sort(row.begin(), row.end(),
+                [](const Entry& a, const Entry& b) { return a.column < b.column; });
+    }
     Real sum = 0;
     for (std::size_t i = 0; i < row.size(); ++i) {
       if (i > 0 && row[i].column == row[i - 1].column) {
@@ -492,11 +532,11 @@ KernelArrays read_transitions(const InputFile& file, const TraLayout& layout,
   if (k.num_states < 1 || k.num_states > kMaxStates)
     throw FileFormatError(file.path(), lines - 1, 0,
                           "the last line's source state is not a valid state index");
-  k.row_group_start.assign(static_cast<std::size_t>(k.num_states) + 1, -1);
-  k.row_action.resize(static_cast<std::size_t>(rows));
-  k.row_start.resize(static_cast<std::size_t>(rows) + 1);
-  k.column.resize(static_cast<std::size_t>(entries));
-  k.value.resize(static_cast<std::size_t>(entries));
+  k.row_group_start.allocate(static_cast<std::size_t>(k.num_states) + 1);
+  k.row_action.allocate(static_cast<std::size_t>(rows));
+  k.row_start.allocate(static_cast<std::size_t>(rows) + 1);
+  k.column.allocate(static_cast<std::size_t>(entries));
+  k.value.allocate(static_cast<std::size_t>(entries));
 
   std::vector<Key> previous(chunks.size());
   for (std::size_t i = 1; i < chunks.size(); ++i)
@@ -578,13 +618,13 @@ void read_transitions_file(const InputFile& tra, ExplicitFormat format,
   const TraLayout layout = read_header(tra, format);
   report.format = layout.format;
   model.kind = layout.kind;
-  KernelArrays k = read_transitions(tra, layout, options, model, report);
+  auto k = std::make_shared<KernelArrays>(read_transitions(tra, layout, options, model, report));
   Index max_choice = 0;
-  for (ActionId a : k.row_action)
+  for (ActionId a : k->row_action.span())
     max_choice = std::max<Index>(max_choice, a);
-  model.kernel = std::make_shared<const TransitionKernel>(TransitionKernel::from_csr(
-      k.num_states, max_choice + 1, std::move(k.row_group_start), std::move(k.row_action),
-      std::move(k.row_start), std::move(k.column), std::move(k.value)));
+  model.kernel = std::make_shared<const TransitionKernel>(TransitionKernel::from_csr_view(
+      k->num_states, max_choice + 1, k->row_group_start.span(), k->row_action.span(),
+      k->row_start.span(), k->column.span(), k->value.span(), k));
 }
 
 }  // namespace reach::detail
