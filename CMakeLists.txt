@@ -104,4 +104,5 @@ configure_file(cmake/reach.pc.in ${CMAKE_CURRENT_BINARY_DIR}/reach.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/reach.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 # The shipped examples (reach.examples_dir() in Python finds them here).
 install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/reach/examples
-        FILES_MATCHING PATTERN "*.json" PATTERN "*.py")
+        FILES_MATCHING PATTERN "*.json" PATTERN "*.py" PATTERN "*.tra" PATTERN "*.lab"
+                       PATTERN "*.sta")

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets with clang under ASan + UBSan and runs the spec target for
-# SECONDS (default 60), starting from a seed corpus of every example and every malformed spec in
+# SECONDS (default 60), then the model-file target (tests/fuzz/fuzz_explicit.cpp) for a third
+# as long. The spec target starts from a seed corpus of every example and every malformed spec in
 # tests/spec_errors/. Exits non-zero if the fuzzer finds a crash, a leak, a sanitizer report, an
 # escaped exception or a timeout; the input is left in build-fuzz/findings/ to be turned into a
 # regression fixture (tests/fuzz/regressions/, replayed by the tests).
@@ -12,7 +13,7 @@ seconds=${1:-60}
 shift || true
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREACH_FUZZ=ON \
   -DREACH_BUILD_TESTS=OFF -DREACH_BUILD_CLI=OFF -DREACH_BUILD_BENCH=OFF >/dev/null
-cmake --build build-fuzz -j2 --target fuzz_spec
+cmake --build build-fuzz -j2 --target fuzz_spec fuzz_explicit
 mkdir -p build-fuzz/corpus build-fuzz/seeds build-fuzz/findings
 find examples plugins/example tests/spec_errors tests/fuzz/regressions -name '*.json' \
   -exec cp {} build-fuzz/seeds/ \; 2>/dev/null || true
@@ -25,3 +26,21 @@ ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stac
   ./build-fuzz/tests/fuzz/fuzz_spec build-fuzz/corpus build-fuzz/seeds \
   -dict=build-fuzz/spec.dict -max_total_time="$seconds" -timeout=20 -rss_limit_mb=4096 \
   -max_len=65536 -artifact_prefix=build-fuzz/findings/ -print_final_stats=1 "$@"
+
+# The model-file readers (PRISM/Storm explicit, Matrix Market, properties) for a third as long,
+# seeded with the interchange fixtures: each seed is NAME.tra, then NAME.lab and NAME.sta after
+# lines "---" (the target's input format, tests/fuzz/fuzz_explicit.cpp).
+mkdir -p build-fuzz/corpus-explicit build-fuzz/seeds-explicit
+for tra in tests/interchange/fixtures/*.tra tests/interchange/bad/*.tra; do
+  base=${tra%.tra}
+  {
+    cat "$tra"
+    if [ -f "$base.lab" ] || [ -f "$base.sta" ]; then printf -- '---\n'; cat "$base.lab" 2>/dev/null || true; fi
+    if [ -f "$base.sta" ]; then printf -- '---\n'; cat "$base.sta"; fi
+  } > "build-fuzz/seeds-explicit/$(basename "$base")"
+done
+printf 'Pmax=? [ "safe" U<=9 "target" ]\n' > build-fuzz/seeds-explicit/property
+ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ./build-fuzz/tests/fuzz/fuzz_explicit build-fuzz/corpus-explicit build-fuzz/seeds-explicit \
+  -max_total_time="$(( (seconds + 2) / 3 ))" -timeout=20 -rss_limit_mb=4096 -max_len=16384 \
+  -artifact_prefix=build-fuzz/findings/explicit- -print_final_stats=1 "$@"

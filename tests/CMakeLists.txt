@@ -127,6 +127,32 @@ if(TARGET reach_cli)
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;describe;set;box" -DEXPECT_CODE=0
             "-DEXPECT_STDOUT=set \"box\" \\(builtin\\).*bounds: an object, required" -P ${run})
   # A bad spec exits with code 3 and names file and pointer on stderr.
+  # Imported models, as a tool author types them (values by hand: tests/interchange).
+  set(fx ${PROJECT_SOURCE_DIR}/tests/interchange/fixtures)
+  add_test(NAME cli.solve_prism_bounded
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/tiny.tra;${fx}/tiny.lab;--property;Pmax=? [ \"safe\" U<=9 \"target\" ]"
+            -DEXPECT_CODE=0 "-DEXPECT_STDOUT=horizon N = 9.*V_0.0. = 0\\.6678493750   mu_0 = b"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.solve_prism_unbounded
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/tiny.tra;${fx}/tiny.lab;--property;Pmin=? [ \"safe\" U \"target\" ];--solver;interval_iteration;--precision;1e-10"
+            -DEXPECT_CODE=0 "-DEXPECT_STDOUT=horizon N = unbounded.*V_0.0. = 0\\.1000000000.*interval_iteration: [0-9]+ iterations"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.prism_format_error_exit_code
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${PROJECT_SOURCE_DIR}/tests/interchange/bad/missing_state.tra;--property;Pmax=? [ F<=3 \"init\" ]"
+            -DEXPECT_CODE=3 "-DEXPECT_STDERR=missing_state.tra:3:1: expected state 0, choice 0 or 1"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.property_error_exit_code
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/tiny.tra;${fx}/tiny.lab;--property;Pmax=? [ F<=3 goal ]"
+            -DEXPECT_CODE=3 "-DEXPECT_STDERR=--property:1:15: expected a state formula"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.prism_unknown_label
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/tiny.tra;${fx}/tiny.lab;--property;Pmax=? [ F \"goal\" ]"
+            -DEXPECT_CODE=3 "-DEXPECT_STDERR=unknown label 'goal' (the model declares: init, safe, target)"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.export_corridor
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;export;${ex}/corridor.json;-o;${CMAKE_CURRENT_BINARY_DIR}/export/corridor"
+            -DEXPECT_CODE=0 "-DEXPECT_STDOUT=labels encoding: 4 states, 6 choices, 8 transitions.*property: Pmax=\\? \\[ \"safe\" U<=2 \"target\" \\]"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
   add_test(NAME cli.spec_error_exit_code
     COMMAND ${CMAKE_COMMAND} -DREACH=$<TARGET_FILE:reach_cli>
             -DSPEC=${PROJECT_SOURCE_DIR}/tests/spec_errors/negative_horizon.json

@@ -121,8 +121,9 @@ void print_values(const reach::LoadedProblem& p, const reach::SolveResult& resul
   const auto& d = p.built.description;
   for (const auto& s : d.initial_states) {
     std::printf("V_0(%s) = %.10f", s.label.c_str(), v0[static_cast<std::size_t>(s.state)]);
-    if (p.built.horizon > 0 && !result.policy.data().empty())
-      std::printf("   mu_0 = %s", d.action_labels[result.policy(0, s.state)].c_str());
+    if ((p.built.horizon > 0 || p.spec.objective.unbounded) && !result.policy.data().empty())
+      std::printf(p.spec.objective.unbounded ? "   mu = %s" : "   mu_0 = %s",
+                  d.action_labels[result.policy(0, s.state)].c_str());
     std::printf("\n");
   }
   if (const auto& u = result.unbounded; !u.method.empty()) {
@@ -265,12 +266,20 @@ int cmd_simulate(Host& host, const std::string& file, reach::Index episodes, std
 }
 
 int cmd_export(Host& host, const std::string& file, const ImportRequest& import,
-               const std::string& prefix, const std::string& format, const std::string& encoding) {
+               const std::string& prefix, const std::string& format, const std::string& encoding,
+               reach::Index only_initial) {
   auto p = load(host, file, import, build_options(true));
   const auto& b = p.built;
   std::vector<reach::Index> initial;
   for (const auto& s : b.description.initial_states)
     initial.push_back(s.state);
+  if (only_initial >= 0) {
+    if (only_initial >= b.problem->num_states())
+      throw reach::SpecError("--initial-state", "",
+                             "state " + std::to_string(only_initial) + " does not exist (" +
+                                 std::to_string(b.problem->num_states()) + " states)");
+    initial = {only_initial};
+  }
   if (format == "matrix_market") {
     const std::string matrix = prefix + ".mtx", groups = prefix + ".groups.mtx";
     reach::write_matrix_market(b.problem->kernel(), matrix, groups);
@@ -407,6 +416,7 @@ int main(int argc, char** argv) {
   add_import_options(check);
 
   std::string export_prefix, export_format = "prism", export_encoding = "auto";
+  reach::Index export_initial = -1;
   auto* exporter = app.add_subcommand(
       "export",
       "Write a problem as PRISM/Storm explicit files (with the property) or Matrix Market");
@@ -424,6 +434,9 @@ int main(int argc, char** argv) {
                    "how covering functions become an MDP (docs/interchange.md): auto, labels, "
                    "absorbing, time_expanded")
       ->check(CLI::IsMember({"auto", "labels", "absorbing", "time_expanded"}));
+  exporter->add_option("--initial-state", export_initial,
+                       "label only this state (an index) \"init\", instead of the spec's report "
+                       "states (PRISM prints the value of one initial state)");
 
   auto* simulate = app.add_subcommand(
       "simulate", "Solve, then Monte Carlo the optimal policy from each initial state");
@@ -462,7 +475,8 @@ int main(int argc, char** argv) {
     if (*solve) return cmd_solve(host, spec_file, import, out_dir, quiet);
     if (*check) return cmd_check(host, spec_file, import);
     if (*exporter)
-      return cmd_export(host, spec_file, import, export_prefix, export_format, export_encoding);
+      return cmd_export(host, spec_file, import, export_prefix, export_format, export_encoding,
+                        export_initial);
     if (*simulate) return cmd_simulate(host, spec_file, episodes, seed, finite);
     if (*schema) return cmd_schema(host, all_plugins);
     if (*describe) return cmd_describe(host, all_plugins, markdown, kind, type_name);

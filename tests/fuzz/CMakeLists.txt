@@ -3,3 +3,6 @@
 add_executable(fuzz_spec fuzz_spec.cpp)
 target_link_libraries(fuzz_spec PRIVATE reach::reach reach::surveillance reach_build_flags)
 target_link_options(fuzz_spec PRIVATE -fsanitize=fuzzer)
+add_executable(fuzz_explicit fuzz_explicit.cpp)
+target_link_libraries(fuzz_explicit PRIVATE reach::reach reach_build_flags)
+target_link_options(fuzz_explicit PRIVATE -fsanitize=fuzzer)

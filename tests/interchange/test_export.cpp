@@ -35,6 +35,7 @@ SolveResult solve_exported(const fs::path& prefix, const std::string& property) 
 }
 
 std::vector<PrismEncoding> encodings_for(const ReachAvoidProblem& p) {
+  if (p.unbounded()) return {PrismEncoding::Labels};
   std::vector<PrismEncoding> out{PrismEncoding::TimeExpanded};
   if (p.target().is_constant() && p.safe().is_constant()) out.push_back(PrismEncoding::Absorbing);
   try {
@@ -76,8 +77,11 @@ TEST_CASE("Every example exported and imported back has the same V_0 to 1e-12",
       const PrismEncoded e =
           export_prism(problem, loaded.built.description.action_labels, initial, prefix, enc);
       const SolveResult back = solve_exported(prefix, e.property);
+      // Unbounded examples solved by interval iteration are within its precision of the exact
+      // value; the exported one is solved by policy iteration (the import's default).
+      const Real margin = 1e-12 + original.unbounded.precision;
       for (Index s : initial)
-        CHECK(back.value(0, s) == Approx(original.value(0, s)).margin(1e-12));
+        CHECK(back.value(0, s) == Approx(original.value(0, s)).margin(margin));
       // The optimal first action is the same wherever it matters (values differ by > 1e-9).
       ++checked;
     }

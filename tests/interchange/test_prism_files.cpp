@@ -300,3 +300,29 @@ TEST_CASE("Written files read back to the same model, bit for bit", "[interchang
   CHECK(!fs::exists(dir / "blocked.tra.part"));
   fs::remove_all(dir);
 }
+
+TEST_CASE("The interchange examples give their values by hand and closed form",
+          "[interchange][examples]") {
+  auto v0 = [](const char* name) {
+    auto loaded = test::load_file(test::source_path(std::string("examples/interchange/") + name));
+    auto r = reach::solve(loaded);
+    std::vector<Real> out;
+    for (const auto& s : loaded.built.description.initial_states)
+      out.push_back(r.value(0, s.state));
+    return std::make_pair(out, r);
+  };
+  // 1068559/1600000 by hand (exact fractions), as in the bounded-property test above.
+  CHECK(v0("tiny_prism.json").first.at(0) == Approx(1068559.0 / 1600000).margin(1e-15));
+  // Pmin [ "safe" U "target" ] = 0.5 * 0.2 (state 0 plays a, state 1 plays b).
+  auto [tiny, r] = v0("tiny_unbounded.json");
+  CHECK(tiny.at(0) == Approx(0.1).margin(1e-15));
+  CHECK(r.policy(0, 0) == 0u);
+  CHECK(r.policy(0, 1) == 1u);
+  // Gambler's ruin, bold (0.55) everywhere: (1 - r^i) / (1 - r^10), r = 0.45 / 0.55.
+  auto [gambler, g] = v0("gambler_unbounded.json");
+  const Real q = 0.45 / 0.55;
+  const std::vector<Index> at{1, 5, 9};
+  for (std::size_t i = 0; i < at.size(); ++i)
+    CHECK(gambler.at(i) == Approx((1 - std::pow(q, at[i])) / (1 - std::pow(q, 10))).margin(1e-10));
+  CHECK(g.unbounded.precision <= 1e-10);
+}

@@ -31,7 +31,10 @@ nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescr
   j["spec_file"] = provenance.spec_file;
   j["objective"] = description.objective;
   j["optimize"] = std::string(to_string(problem.direction()));
-  j["horizon"] = problem.horizon();
+  if (problem.unbounded())
+    j["horizon"] = "unbounded";
+  else
+    j["horizon"] = problem.horizon();
   j["status"] = to_string(result.status);
   j["solver"] = result.solver;
   j["model"] = {{"type", description.model_type},    {"states", kernel.num_states()},
@@ -49,7 +52,7 @@ nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescr
         e["cell_center"] = s.cell_center;
         if (!s.mode_name.empty()) e["mode"] = s.mode_name;
       }
-      if (!result.policy.data().empty() && problem.horizon() > 0) {
+      if (!result.policy.data().empty() && (problem.horizon() > 0 || problem.unbounded())) {
         const ActionId a = result.policy(0, s.state);
         e["action0"] =
             a < description.action_labels.size() ? json(description.action_labels[a]) : json(a);
@@ -60,6 +63,21 @@ nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescr
     auto [lo, hi] = std::minmax_element(v0.begin(), v0.end());
     j["V0_range"] = {*lo, *hi};
   }
+  if (const auto& u = result.unbounded; !u.method.empty())
+    j["unbounded"] = {{"method", u.method},
+                      {"iterations", u.iterations},
+                      {"precision", u.precision},
+                      {"precision_meaning", u.method == "policy_iteration"
+                                                ? "largest Bellman residual of the solution"
+                                                : "half the gap between the upper and lower "
+                                                  "bounds: V0 is within it of the true value"},
+                      {"graph_analysis",
+                       {{"states_zero", u.states_zero},
+                        {"states_one", u.states_one},
+                        {"states_left", u.states_maybe},
+                        {"end_components", u.end_components},
+                        {"seconds", u.graph_seconds}}},
+                      {"policy", "stationary: policy.npy has one row"}};
   if (!description.model.empty()) j["grid"] = description.model;
   for (const auto& [key, value] : description.build.items())
     j[key] = value;

@@ -34,6 +34,9 @@ bool run_episode(const ReachAvoidProblem& problem, const Policy& policy, Index x
 
 SimulationResult simulate(const ReachAvoidProblem& problem, const Policy& policy,
                           Index initial_state, const SimulationSettings& settings) {
+  REACH_THROW_UNLESS(!problem.unbounded(), UnsupportedError,
+                     "simulation needs a finite horizon (episodes of N steps); this problem's "
+                     "horizon is unbounded");
   const Index n = problem.num_states();
   const Index N = problem.horizon();
   REACH_THROW_UNLESS(

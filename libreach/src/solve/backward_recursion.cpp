@@ -165,6 +165,8 @@ SolveResult solve(const ReachAvoidProblem& problem, const SolverSettings& settin
 }
 
 ValueFunction evaluate_policy(const ReachAvoidProblem& problem, const Policy& policy) {
+  REACH_THROW_UNLESS(!problem.unbounded(), UnsupportedError,
+                     "evaluate_policy: the horizon is unbounded (a finite N is needed)");
   const TransitionKernel& kernel = problem.kernel();
   const Index n = problem.num_states();
   const Index N = problem.horizon();
