@@ -2,9 +2,10 @@
 # Install dependencies, build with warnings as errors, and run the whole test suite; then the
 # same tests under AddressSanitizer + UndefinedBehaviorSanitizer; then build a consumer project
 # against the installed package, and the example plugin built out of tree against it and run by
-# the installed reach; then a 60-second fuzzing run of the spec path (clang, libFuzzer, ASan +
-# UBSan; scripts/fuzz.sh). The Python suite (pytest) runs inside the release ctest; the C API is
-# also compiled as a plain C99 program against the installed package through pkg-config, and the
+# the installed reach; then fuzzing (clang, libFuzzer, ASan + UBSan; scripts/fuzz.sh): the spec
+# path for 60 s, the model-file readers for 20 s. Where PRISM or Storm is on PATH,
+# scripts/crosscheck-prism.sh compares their values with libreach's. The Python suite (pytest)
+# runs inside the release ctest; the C API is also compiled as a plain C99 program against the installed package through pkg-config, and the
 # installed Python module is imported from the prefix. Set REACH_SKIP_SANITIZE=1 to skip the
 # sanitizer pass and the fuzzing.
 # (The sanitizer pass leaves out the tests labelled heavy: a 10^8-nonzero kernel.)
@@ -28,6 +29,9 @@ echo "== release build, -Werror =="
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DREACH_WERROR=ON -DPython3_EXECUTABLE=/usr/bin/python3
 cmake --build build -j"$jobs"
 run_ctest --test-dir build -j"$jobs" --output-on-failure
+
+echo "== cross-check with PRISM or Storm, where installed (scripts/crosscheck-prism.sh) =="
+bash scripts/crosscheck-prism.sh build
 
 if [ "${REACH_SKIP_SANITIZE:-0}" != 1 ]; then
   echo "== ASan + UBSan build =="
