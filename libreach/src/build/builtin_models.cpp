@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "indexed_states.h"
 #include "reach/build/builtin_types.h"
 #include "reach/core/error.h"
 #include "reach/core/format.h"
@@ -432,28 +433,9 @@ class ExplicitModelDefinition final : public ModelDefinition {
   const ActionSpace& actions() const override { return m_.actions; }
   const SetSpace& set_space() const override { return space_; }
   CoveringSequence covering(const StateSet& set, Index horizon) const override {
-    // State s is the point x = (s) for the set types of explicit models.
-    auto at_step = [&](Index k) {
-      std::vector<Real> values(static_cast<std::size_t>(num_states()));
-      for (Index s = 0; s < num_states(); ++s) {
-        const Real x = static_cast<Real>(s);
-        values[static_cast<std::size_t>(s)] = set.covering(&x, 0, k);
-      }
-      return CoveringFunction::dense(std::move(values));
-    };
-    if (!set.depends_on_step()) return CoveringSequence::constant(at_step(0));
-    std::vector<CoveringFunction> steps;
-    for (Index k = 0; k <= horizon; ++k)
-      steps.push_back(at_step(k));
-    return CoveringSequence::time_indexed(std::move(steps));
+    return covering_by_state_index(set, num_states(), horizon);
   }
-  NonzeroEstimate estimate_nonzeros() const override {
-    NonzeroEstimate e;
-    e.nonzeros = static_cast<double>(m_.kernel->num_nonzeros());
-    e.rows = static_cast<double>(m_.kernel->num_rows());
-    e.exact = true;
-    return e;
-  }
+  NonzeroEstimate estimate_nonzeros() const override { return exact_nonzeros(*m_.kernel); }
   BuiltKernel build_kernel(const std::function<void(double)>&) const override {
     BuiltKernel k;
     k.kernel = m_.kernel;

@@ -334,6 +334,27 @@ Prepared prepare(const ReachAvoidProblem& p) {
   return out;
 }
 
+// A problem prepared for both methods: the reach form, its reverse graph, the graph analysis.
+struct Analysed {
+  Prepared prep;
+  ReverseGraph graph;
+  ReachGraphAnalysis ga;
+
+  explicit Analysed(const ReachAvoidProblem& p)
+      : prep(prepare(p)),
+        graph(prep.kernel),
+        ga(detail::analyse(prep.kernel, graph, prep.target, prep.region, prep.direction,
+                           prep.sink_is_target)) {}
+  /// The numerical system on the Maybe states (refers to this object).
+  ReachSystem system() const {
+    ReachSystem sys{prep.kernel, ga, prep.direction == Direction::Sup, prep.sink_is_target, {}};
+    for (Index s = 0; s < prep.kernel.num_states(); ++s)
+      if (ga.value_class[static_cast<std::size_t>(s)] == ReachValueClass::Maybe)
+        sys.maybe.push_back(s);
+    return sys;
+  }
+};
+
 std::string check_unbounded(const ReachAvoidProblem& p) {
   if (!p.unbounded())
     return "the horizon is finite; use solver backward_recursion (unbounded solvers need "
@@ -384,17 +405,13 @@ SolveResult PolicyIteration::solve(const ReachAvoidProblem& problem, const Solve
                                    const ProgressObserver& observer) const {
   if (auto why = explain_unsupported(problem); !why.empty()) throw UnsupportedError(why);
   const auto t0 = Clock::now();
-  const Prepared prep = prepare(problem);
+  const Analysed analysed(problem);
+  const Prepared& prep = analysed.prep;
+  const ReachGraphAnalysis& ga = analysed.ga;
   const auto& k = prep.kernel;
   const Index n = k.num_states();
-  ReverseGraph g(k);
-  const ReachGraphAnalysis ga =
-      detail::analyse(k, g, prep.target, prep.region, prep.direction, prep.sink_is_target);
+  ReachSystem sys = analysed.system();
   const double graph_seconds = seconds_since(t0);
-  ReachSystem sys{k, ga, prep.direction == Direction::Sup, prep.sink_is_target, {}};
-  for (Index s = 0; s < n; ++s)
-    if (ga.value_class[static_cast<std::size_t>(s)] == ReachValueClass::Maybe)
-      sys.maybe.push_back(s);
 
   std::vector<Real> x = sys.initial_values();
   std::vector<Index> row_of(static_cast<std::size_t>(n), -1);
@@ -453,16 +470,13 @@ SolveResult IntervalIteration::solve(const ReachAvoidProblem& problem,
   REACH_THROW_UNLESS(settings.precision > 0, ModelError,
                      "interval iteration: precision must be > 0, got " << settings.precision);
   const auto t0 = Clock::now();
-  const Prepared prep = prepare(problem);
+  const Analysed analysed(problem);
+  const Prepared& prep = analysed.prep;
+  const ReachGraphAnalysis& ga = analysed.ga;
   const auto& k = prep.kernel;
   const Index n = k.num_states();
-  ReverseGraph g(k);
-  const ReachGraphAnalysis ga =
-      detail::analyse(k, g, prep.target, prep.region, prep.direction, prep.sink_is_target);
-  ReachSystem sys{k, ga, prep.direction == Direction::Sup, prep.sink_is_target, {}};
-  for (Index s = 0; s < n; ++s)
-    if (ga.value_class[static_cast<std::size_t>(s)] == ReachValueClass::Maybe)
-      sys.maybe.push_back(s);
+  ReachSystem sys = analysed.system();
+  const ReverseGraph& g = analysed.graph;
   // For sup the upper bound converges only on the quotient by the maximal end components:
   // a component's value is the best of its rows that leave it.
   EndComponents ec;
