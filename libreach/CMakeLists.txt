@@ -32,6 +32,7 @@ add_library(reach
   src/solve/backward_recursion.cpp
   src/solve/unbounded.cpp
   src/solve/graph_analysis.cpp
+  src/solve/end_components.cpp
   src/sim/monte_carlo.cpp
   src/sim/continuous_simulation.cpp
   src/io/npy.cpp
@@ -47,6 +48,7 @@ add_library(reach
   src/io/result_writer.cpp
   src/io/prism_explicit.cpp
   src/io/prism_transitions.cpp
+  src/io/prism_chunks.cpp
   src/io/prism_writer.cpp
   src/io/prism_export.cpp
   src/io/matrix_market.cpp

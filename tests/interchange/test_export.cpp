@@ -34,16 +34,16 @@ SolveResult solve_exported(const fs::path& prefix, const std::string& property) 
   return reach::solve(loaded);
 }
 
+// The encodings that can express `p` (encode_for_prism refuses the others).
 std::vector<PrismEncoding> encodings_for(const ReachAvoidProblem& p) {
-  if (p.unbounded()) return {PrismEncoding::Labels};
-  std::vector<PrismEncoding> out{PrismEncoding::TimeExpanded};
-  if (p.target().is_constant() && p.safe().is_constant()) out.push_back(PrismEncoding::Absorbing);
-  try {
-    encode_for_prism(
-        p, std::vector<std::string>(static_cast<std::size_t>(p.kernel().num_actions()), "a"), {},
-        PrismEncoding::Labels);
-    out.push_back(PrismEncoding::Labels);
-  } catch (const UnsupportedError&) {
+  std::vector<PrismEncoding> out;
+  const std::vector<std::string> labels(static_cast<std::size_t>(p.kernel().num_actions()), "a");
+  for (auto e : {PrismEncoding::Labels, PrismEncoding::Absorbing, PrismEncoding::TimeExpanded}) {
+    try {
+      encode_for_prism(p, labels, {}, e);
+      out.push_back(e);
+    } catch (const UnsupportedError&) {
+    }
   }
   return out;
 }

@@ -24,11 +24,6 @@ CoveringSequence indicator(Index n, const std::vector<Index>& members) {
   return CoveringSequence::constant(CoveringFunction::dense(std::move(v)));
 }
 
-CoveringSequence mask_set(const std::vector<char>& m) {
-  std::vector<Real> v(m.begin(), m.end());
-  return CoveringSequence::constant(CoveringFunction::dense(std::move(v)));
-}
-
 SolverSettings precise(Real precision = 1e-12) {
   SolverSettings s;
   s.precision = precision;
@@ -211,18 +206,27 @@ TEST_CASE(
       }
     auto k = std::make_shared<const TransitionKernel>(b.build());
     const Index n = k->num_states();
-    std::vector<char> target(static_cast<std::size_t>(n)), safe(static_cast<std::size_t>(n));
+    // Deterministic sets in two trials of three, random ones (time-invariant) in the third.
+    const bool random_sets = trial % 3 == 1;
+    std::vector<Real> target(static_cast<std::size_t>(n)), safe(static_cast<std::size_t>(n));
     for (Index s = 0; s < n; ++s) {
-      target[static_cast<std::size_t>(s)] = u(g) < 0.15;
-      safe[static_cast<std::size_t>(s)] = target[static_cast<std::size_t>(s)] || u(g) < 0.8;
+      auto& t = target[static_cast<std::size_t>(s)];
+      auto& c = safe[static_cast<std::size_t>(s)];
+      t = u(g) < 0.15 ? (random_sets ? u(g) : 1.0) : 0.0;
+      c = u(g) < 0.8 ? (random_sets ? 0.7 + 0.3 * u(g) : 1.0) : 0.0;
+      c = std::max(c, t);
     }
     for (Direction d : {Direction::Sup, Direction::Inf}) {
       for (bool safety : {false, true}) {
-        INFO("trial " << trial << (safety ? " safety" : " reach-avoid")
+        INFO("trial " << trial << (random_sets ? " random sets" : "")
+                      << (safety ? " safety" : " reach-avoid")
                       << (d == Direction::Sup ? " sup" : " inf"));
         auto make = [&](Index N) {
-          return safety ? ReachAvoidProblem::safety(k, mask_set(safe), N, d)
-                        : ReachAvoidProblem(k, mask_set(target), mask_set(safe), N, d);
+          auto set = [](const std::vector<Real>& v) {
+            return CoveringSequence::constant(CoveringFunction::dense(v));
+          };
+          return safety ? ReachAvoidProblem::safety(k, set(safe), N, d)
+                        : ReachAvoidProblem(k, set(target), set(safe), N, d);
         };
         auto unbounded = make(0).as_unbounded();
         auto pi = PolicyIteration().solve(unbounded, {});
@@ -248,6 +252,37 @@ TEST_CASE(
   }
 }
 
+TEST_CASE("Random time-invariant sets, drawn afresh at each step, over an unbounded horizon",
+          "[solve][unbounded][random_sets]") {
+  // a -> b; b -> a or goal (1/2 each); a is safe with probability 0.9 at each visit.
+  // x_a = 0.9 x_b, x_b = 1/2 + x_a / 2: x_a = 0.45 / 0.55 = 9/11 (by hand).
+  KernelBuilder b(3, 1);
+  b.add(0, 0, 1, 1);
+  b.add(1, 0, 0, 0.5);
+  b.add(1, 0, 2, 0.5);
+  b.add(2, 0, 2, 1);
+  auto k = std::make_shared<const TransitionKernel>(b.build());
+  auto safe = CoveringSequence::constant(CoveringFunction::dense({0.9, 1, 1}));
+  auto problem = ReachAvoidProblem(k, indicator(3, {2}), safe, 0, Direction::Sup).as_unbounded();
+  auto pi = PolicyIteration().solve(problem, {});
+  auto ii = IntervalIteration().solve(problem, precise());
+  CHECK(pi.value(0, 0) == Approx(9.0 / 11).margin(1e-15));
+  CHECK(ii.value(0, 0) == Approx(9.0 / 11).margin(1e-12));
+  CHECK(pi.value.num_states() == 3);  // the goal and fail states added inside are not reported
+  // Safety of the same random set with a safe exit: a stays (1/2) or leaves to the absorbing,
+  // surely safe c (1/2): s_a = 0.9 (s_a / 2 + 1/2) = 9/11.
+  KernelBuilder c(2, 1);
+  c.add(0, 0, 0, 0.5);
+  c.add(0, 0, 1, 0.5);
+  c.add(1, 0, 1, 1);
+  auto kc = std::make_shared<const TransitionKernel>(c.build());
+  auto s = ReachAvoidProblem::safety(
+               kc, CoveringSequence::constant(CoveringFunction::dense({0.9, 1})), 0, Direction::Inf)
+               .as_unbounded();
+  CHECK(PolicyIteration().solve(s, {}).value(0, 0) == Approx(9.0 / 11).margin(1e-15));
+  CHECK(IntervalIteration().solve(s, precise()).value(0, 0) == Approx(9.0 / 11).margin(1e-12));
+}
+
 TEST_CASE("Finite horizons approach the gambler's closed form as N grows", "[solve][unbounded]") {
   const Index M = 10;
   auto k = gambler(M, {0.45});
@@ -263,16 +298,16 @@ TEST_CASE("Finite horizons approach the gambler's closed form as N grows", "[sol
   CHECK(previous == Approx(ruin(5, M, 0.45)).margin(1e-12));
 }
 
-TEST_CASE("Unbounded problems need deterministic, time-invariant sets and their own solvers",
+TEST_CASE("Unbounded problems need time-invariant sets and their own solvers",
           "[solve][unbounded][errors]") {
   auto k = gambler(4, {0.5});
-  std::vector<Real> half(5, 0.5);
-  CHECK_THROWS_WITH(
-      ReachAvoidProblem::reach(k, CoveringSequence::constant(CoveringFunction::dense(half)), 0,
-                               Direction::Sup)
-          .as_unbounded(),
-      Contains("an unbounded horizon needs a deterministic target, but state 0 is in it with "
-               "probability 0.5"));
+  std::vector<CoveringFunction> steps;
+  for (int j = 0; j < 3; ++j)
+    steps.push_back(CoveringFunction::dense(std::vector<Real>(5, j == 2 ? 1.0 : 0.0)));
+  CHECK_THROWS_WITH(ReachAvoidProblem::reach(k, CoveringSequence::time_indexed(std::move(steps)), 2,
+                                             Direction::Sup)
+                        .as_unbounded(),
+                    Contains("an unbounded horizon needs a time-invariant target"));
   auto unbounded = ReachAvoidProblem::reach(k, indicator(5, {4}), 0, Direction::Sup).as_unbounded();
   CHECK_THROWS_WITH(BackwardRecursion().solve(unbounded, {}), Contains("the horizon is unbounded"));
   auto finite = ReachAvoidProblem::reach(k, indicator(5, {4}), 3, Direction::Sup);
@@ -287,7 +322,7 @@ TEST_CASE("Unbounded problems need deterministic, time-invariant sets and their 
       Contains("interval iteration: the bounds are still"));
 }
 
-TEST_CASE("Specs say \"horizon\": \"unbounded\"; random sets are refused there",
+TEST_CASE("Specs say \"horizon\": \"unbounded\"; sets that change with k are refused there",
           "[solve][unbounded][spec]") {
   nlohmann::json spec = nlohmann::json::parse(R"({
     "model": {"type": "explicit", "states": ["a", "goal", "trap"], "actions": ["try"],
@@ -309,10 +344,15 @@ TEST_CASE("Specs say \"horizon\": \"unbounded\"; random sets are refused there",
   CHECK_THROWS_WITH(reach::solve(test::load_json(spec, "unbounded-spec")),
                     Contains("the horizon is unbounded"));
   spec.erase("solver");
+  // A random target (goal with 1/2 at each step) is drawn afresh at every step: from goal it is
+  // reached surely in the end, so V(a) = 1/4 + V(a)/2 = 1/2 again.
   spec["objective"]["target"] = {{"type", "covering"}, {"values", {{"goal", 0.5}}}};
+  CHECK(reach::solve(test::load_json(spec, "unbounded-spec")).value(0, 0) ==
+        Approx(0.5).margin(1e-15));
+  spec["objective"]["target"] = {{"type", "time_indexed"},
+                                 {"steps", {{{"type", "states"}, {"states", {"goal"}}}}}};
   CHECK_THROWS_WITH(test::load_json(spec, "unbounded-spec"),
-                    Contains("unbounded-spec: at /objective/target: problem: an unbounded horizon "
-                             "needs a deterministic target"));
+                    Contains("an unbounded horizon needs a time-invariant set"));
   spec["objective"]["horizon"] = "forever";
   CHECK_THROWS_WITH(test::load_json(spec, "unbounded-spec"), Contains("/objective/horizon"));
 }

@@ -182,7 +182,6 @@ void register_builtin_imported_models(Registry& r) {
                nlohmann::json facts = {
                    {"transitions_file", files.transitions.string()},
                    {"format", report.format == ExplicitFormat::Storm ? "storm" : "prism"},
-                   {"import_seconds", report.seconds},
                    {"largest_sum_deviation", report.largest_sum_deviation}};
                return std::make_shared<ImportedModelDefinition>("prism", std::move(m), facts);
              })});

@@ -99,8 +99,9 @@ PrismEncoded encode_for_prism(const ReachAvoidProblem& p,
     encoding = crisp && constant ? PrismEncoding::Labels
                : constant        ? PrismEncoding::Absorbing
                                  : PrismEncoding::TimeExpanded;
-  if (p.unbounded() && encoding != PrismEncoding::Labels)
-    throw UnsupportedError("an unbounded problem is exported with the labels encoding only");
+  if (p.unbounded() && encoding == PrismEncoding::TimeExpanded)
+    throw UnsupportedError(
+        "an unbounded problem has time-invariant sets: use the labels or absorbing encoding");
   if (encoding == PrismEncoding::Labels && !(crisp && constant))
     throw UnsupportedError(
         "the labels encoding needs deterministic, time-invariant sets; use absorbing (random "

@@ -45,21 +45,14 @@ ReachAvoidProblem ReachAvoidProblem::safety(std::shared_ptr<const TransitionKern
 }
 
 ReachAvoidProblem ReachAvoidProblem::as_unbounded() const {
-  auto check = [&](const CoveringSequence& s, const char* name) {
-    REACH_THROW_UNLESS(
-        s.is_constant(), ModelError,
-        "problem: an unbounded horizon needs a time-invariant " << name << " (it changes with k)");
-    const CoveringFunction& f = s.at(0);
-    for (Index x = 0; x < f.size(); ++x)
-      REACH_THROW_UNLESS(f[x] == 0 || f[x] == 1, ModelError,
-                         "problem: an unbounded horizon needs a deterministic "
-                             << name << ", but state " << x << " is in it with probability "
-                             << round_trip(f[x])
-                             << " (random sets have no covering-function semantics for N = "
-                                "infinity; docs/theory.md)");
-  };
-  check(target_, "target");
-  check(safe_, "safe set");
+  // Random sets are fine (drawn afresh at each step); sets that change with k are not: they
+  // have no stationary optimum in general.
+  REACH_THROW_UNLESS(target_.is_constant(), ModelError,
+                     "problem: an unbounded horizon needs a time-invariant target (it changes "
+                     "with k)");
+  REACH_THROW_UNLESS(safe_.is_constant(), ModelError,
+                     "problem: an unbounded horizon needs a time-invariant safe set (it changes "
+                     "with k)");
   ReachAvoidProblem out = *this;
   out.horizon_ = 0;
   out.unbounded_ = true;

@@ -47,6 +47,18 @@ struct ReverseGraph {
   }
 };
 
+// Maximal end components among the Maybe states (for sup): class id per state (-1: in none)
+// and per row whether it stays inside its state's component.
+struct EndComponents {
+  std::vector<Index> component;  // per state
+  std::vector<char> internal;    // per row
+  Index count = 0;
+};
+
+/// The maximal end components among `maybe` (ascending states): collapsed for sup by interval
+/// iteration, whose upper bound would otherwise stay at 1 inside them (end_components.cpp).
+EndComponents maximal_end_components(const TransitionKernel& k, const std::vector<Index>& maybe);
+
 /// The graph analysis on a prepared reverse graph (analyse_unbounded_reach builds one).
 ReachGraphAnalysis analyse(const TransitionKernel& k, const ReverseGraph& g,
                            std::span<const char> b, std::span<const char> a, Direction d,

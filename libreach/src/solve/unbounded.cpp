@@ -13,6 +13,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <memory>
 #include <string>
 
 #include "reach/core/error.h"
@@ -161,161 +162,92 @@ void evaluate(const ReachSystem& sys, const std::vector<Index>& row_of, std::vec
         std::clamp(solution[static_cast<std::size_t>(i)], Real{0}, Real{1});
 }
 
-// Maximal end components among the Maybe states (for sup): class id per state (-1: in none)
-// and per row whether it stays inside its state's component.
-struct EndComponents {
-  std::vector<Index> component;  // per state
-  std::vector<char> internal;    // per row
-  Index count = 0;
-};
-
-// Strongly connected components of the Maybe states over the active rows (iterative Tarjan).
-Index strongly_connected(const TransitionKernel& k, const std::vector<char>& alive,
-                         const std::vector<char>& active, std::vector<Index>& scc) {
-  const Index n = k.num_states();
-  const auto cols = k.columns();
-  std::vector<Index> index(static_cast<std::size_t>(n), -1), low(static_cast<std::size_t>(n), 0);
-  std::vector<char> on_stack(static_cast<std::size_t>(n), 0);
-  std::vector<Index> stack;
-  struct Frame {
-    Index state, row, entry;
-  };
-  std::vector<Frame> call;
-  Index counter = 0, components = 0;
-  scc.assign(static_cast<std::size_t>(n), -1);
-  for (Index root = 0; root < n; ++root) {
-    if (!alive[static_cast<std::size_t>(root)] || index[static_cast<std::size_t>(root)] >= 0)
-      continue;
-    auto enter = [&](Index s) {
-      index[static_cast<std::size_t>(s)] = low[static_cast<std::size_t>(s)] = counter++;
-      stack.push_back(s);
-      on_stack[static_cast<std::size_t>(s)] = 1;
-      call.push_back({s, k.group_begin(s), -1});
-    };
-    enter(root);
-    while (!call.empty()) {
-      Frame& f = call.back();
-      bool descended = false;
-      while (f.row < k.group_end(f.state)) {
-        if (!active[static_cast<std::size_t>(f.row)]) {
-          ++f.row;
-          f.entry = -1;
-          continue;
-        }
-        if (f.entry < 0) f.entry = k.row_begin(f.row);
-        if (f.entry >= k.row_end(f.row)) {
-          ++f.row;
-          f.entry = -1;
-          continue;
-        }
-        const Index y = cols[static_cast<std::size_t>(f.entry++)];
-        if (!alive[static_cast<std::size_t>(y)]) continue;
-        if (index[static_cast<std::size_t>(y)] < 0) {
-          enter(y);
-          descended = true;
-          break;
-        }
-        if (on_stack[static_cast<std::size_t>(y)])
-          low[static_cast<std::size_t>(f.state)] =
-              std::min(low[static_cast<std::size_t>(f.state)], index[static_cast<std::size_t>(y)]);
-      }
-      if (descended) continue;
-      const Index s = f.state;
-      call.pop_back();
-      if (!call.empty())
-        low[static_cast<std::size_t>(call.back().state)] = std::min(
-            low[static_cast<std::size_t>(call.back().state)], low[static_cast<std::size_t>(s)]);
-      if (low[static_cast<std::size_t>(s)] == index[static_cast<std::size_t>(s)]) {
-        Index y;
-        do {
-          y = stack.back();
-          stack.pop_back();
-          on_stack[static_cast<std::size_t>(y)] = 0;
-          scc[static_cast<std::size_t>(y)] = components;
-        } while (y != s);
-        ++components;
-      }
-    }
-  }
-  return components;
-}
-
-EndComponents maximal_end_components(const ReachSystem& sys) {
-  const auto& k = sys.k;
-  const Index n = k.num_states();
-  const auto cols = k.columns();
-  std::vector<char> alive(static_cast<std::size_t>(n), 0);
-  std::vector<char> active(static_cast<std::size_t>(k.num_rows()), 0);
-  for (Index s : sys.maybe)
-    alive[static_cast<std::size_t>(s)] = 1;
-  // Rows that may stay among the Maybe states: no deficit, every successor a Maybe state.
-  for (Index s : sys.maybe)
-    for (Index r = k.group_begin(s); r < k.group_end(s); ++r) {
-      bool stays = 1 - k.row_sum(r) <= kRowSumTolerance;
-      for (Index e = k.row_begin(r); stays && e < k.row_end(r); ++e)
-        stays = alive[cols[static_cast<std::size_t>(e)]] != 0;
-      active[static_cast<std::size_t>(r)] = stays;
-    }
-  std::vector<Index> scc;
-  for (bool changed = true; changed;) {
-    changed = false;
-    strongly_connected(k, alive, active, scc);
-    for (Index s : sys.maybe) {
-      if (!alive[static_cast<std::size_t>(s)]) continue;
-      bool any = false;
-      for (Index r = k.group_begin(s); r < k.group_end(s); ++r) {
-        if (!active[static_cast<std::size_t>(r)]) continue;
-        bool inside = true;
-        for (Index e = k.row_begin(r); inside && e < k.row_end(r); ++e) {
-          const StateId y = cols[static_cast<std::size_t>(e)];
-          inside = alive[y] && scc[y] == scc[static_cast<std::size_t>(s)];
-        }
-        if (!inside) {
-          active[static_cast<std::size_t>(r)] = 0;
-          changed = true;
-        } else {
-          any = true;
-        }
-      }
-      if (!any) {
-        alive[static_cast<std::size_t>(s)] = 0;
-        changed = true;
-      }
-    }
-  }
-  EndComponents ec;
-  ec.component.assign(static_cast<std::size_t>(n), -1);
-  ec.internal = std::move(active);
-  std::vector<Index> renumber;
-  Index components = strongly_connected(k, alive, ec.internal, scc);
-  renumber.assign(static_cast<std::size_t>(components), -1);
-  for (Index s : sys.maybe)
-    if (alive[static_cast<std::size_t>(s)]) {
-      Index& c = renumber[static_cast<std::size_t>(scc[static_cast<std::size_t>(s)])];
-      if (c < 0) c = ec.count++;
-      ec.component[static_cast<std::size_t>(s)] = c;
-    }
-  return ec;
-}
-
 struct Prepared {
-  const TransitionKernel& kernel;
+  std::shared_ptr<const TransitionKernel> augmented;  // random sets: the kernel with goal/fail
+  const TransitionKernel* kernel;                     // the kernel solved on
   std::vector<char> target, region;
   Direction direction;
   bool sink_is_target;
   bool complement;  // safety: value = 1 - x, solved with the opposite direction
 };
 
-Prepared prepare(const ReachAvoidProblem& p) {
-  const Index n = p.num_states();
-  Prepared out{p.kernel(),
-               std::vector<char>(static_cast<std::size_t>(n)),
-               std::vector<char>(static_cast<std::size_t>(n)),
-               p.direction(),
-               false,
-               false};
+bool deterministic(const CoveringFunction& f) {
+  for (Index x = 0; x < f.size(); ++x)
+    if (f[x] != 0 && f[x] != 1) return false;
+  return true;
+}
+
+// Random time-invariant sets, drawn afresh at every step: the kernel with two absorbing states,
+// goal (n) and fail (n + 1). From x under a: goal with p_K(x), fail with 1 - p_K'(x) and the
+// row's lost mass, y with (p_K'(x) - p_K(x)) Q(y | x, a) (safety: K = nothing, K' = S, and
+// "goal" is never entered). The limit of V^N_0 is the unbounded reach of goal (docs/theory.md).
+// States 0..n-1 keep their rows' indices, so the policy maps back as it is.
+std::shared_ptr<const TransitionKernel> with_goal_and_fail(const ReachAvoidProblem& p) {
+  const auto& k = p.kernel();
+  const Index n = k.num_states();
+  const bool safety = p.objective() == Objective::Safety;
   const auto& K = p.target().at(0);
   const auto& S = p.safe().at(0);
+  std::vector<Index> group(k.row_group_start().begin(), k.row_group_start().end());
+  std::vector<ActionId> action(k.row_actions().begin(), k.row_actions().end());
+  std::vector<Index> row{0};
+  std::vector<StateId> column;
+  std::vector<Real> value;
+  const StateId goal = static_cast<StateId>(n), fail = static_cast<StateId>(n + 1);
+  for (Index x = 0; x < n; ++x) {
+    const Real in_target = safety ? 0 : K[x];
+    const Real go_on = std::max<Real>(0, S[x] - in_target);
+    for (Index r = k.group_begin(x); r < k.group_end(x); ++r) {
+      Real mass = 0;
+      for (Index e = k.row_begin(r); e < k.row_end(r); ++e) {
+        const Real q = k.values()[static_cast<std::size_t>(e)];
+        mass += q;
+        if (go_on * q > 0) {
+          column.push_back(k.columns()[static_cast<std::size_t>(e)]);
+          value.push_back(go_on * q);
+        }
+      }
+      if (in_target > 0) column.push_back(goal), value.push_back(in_target);
+      if (Real f = (1 - S[x]) + go_on * std::max<Real>(0, 1 - mass); f > 0)
+        column.push_back(fail), value.push_back(f);
+      row.push_back(static_cast<Index>(value.size()));
+    }
+  }
+  for (StateId absorbing : {goal, fail}) {
+    action.push_back(0);
+    column.push_back(absorbing);
+    value.push_back(1);
+    row.push_back(static_cast<Index>(value.size()));
+    group.push_back(static_cast<Index>(action.size()));
+  }
+  return std::make_shared<const TransitionKernel>(TransitionKernel::from_csr(
+      n + 2, std::max<Index>(k.num_actions(), 1), std::move(group), std::move(action),
+      std::move(row), std::move(column), std::move(value)));
+}
+
+Prepared prepare(const ReachAvoidProblem& p) {
+  const Index n = p.num_states();
+  const auto& K = p.target().at(0);
+  const auto& S = p.safe().at(0);
+  Prepared out{nullptr, &p.kernel(), {}, {}, p.direction(), false, false};
+  if (!deterministic(K) || !deterministic(S)) {
+    out.augmented = with_goal_and_fail(p);
+    out.kernel = out.augmented.get();
+    out.target.assign(static_cast<std::size_t>(n) + 2, 0);
+    out.region.assign(static_cast<std::size_t>(n) + 2, 1);
+    out.region[static_cast<std::size_t>(n)] = out.region[static_cast<std::size_t>(n) + 1] = 0;
+    if (p.objective() == Objective::Safety) {
+      // P(G S) = 1 - (opposite) P(F fail).
+      out.target[static_cast<std::size_t>(n) + 1] = 1;
+      out.direction = p.direction() == Direction::Sup ? Direction::Inf : Direction::Sup;
+      out.complement = true;
+    } else {
+      out.target[static_cast<std::size_t>(n)] = 1;
+    }
+    return out;
+  }
+  out.target.resize(static_cast<std::size_t>(n));
+  out.region.resize(static_cast<std::size_t>(n));
   if (p.objective() == Objective::Safety) {
     // P(G S) = 1 - (opposite) P(F not S), where leaving the model is reaching not S.
     for (Index s = 0; s < n; ++s) {
@@ -342,13 +274,13 @@ struct Analysed {
 
   explicit Analysed(const ReachAvoidProblem& p)
       : prep(prepare(p)),
-        graph(prep.kernel),
-        ga(detail::analyse(prep.kernel, graph, prep.target, prep.region, prep.direction,
+        graph(*prep.kernel),
+        ga(detail::analyse(*prep.kernel, graph, prep.target, prep.region, prep.direction,
                            prep.sink_is_target)) {}
   /// The numerical system on the Maybe states (refers to this object).
   ReachSystem system() const {
-    ReachSystem sys{prep.kernel, ga, prep.direction == Direction::Sup, prep.sink_is_target, {}};
-    for (Index s = 0; s < prep.kernel.num_states(); ++s)
+    ReachSystem sys{*prep.kernel, ga, prep.direction == Direction::Sup, prep.sink_is_target, {}};
+    for (Index s = 0; s < prep.kernel->num_states(); ++s)
       if (ga.value_class[static_cast<std::size_t>(s)] == ReachValueClass::Maybe)
         sys.maybe.push_back(s);
     return sys;
@@ -366,8 +298,8 @@ std::string check_unbounded(const ReachAvoidProblem& p) {
 SolveResult finish(const ReachAvoidProblem& problem, const Prepared& prep, const ReachSystem& sys,
                    const std::vector<Real>& x, const std::vector<Index>& row_of,
                    const SolverSettings& settings, const char* method) {
-  const auto& k = problem.kernel();
-  const Index n = k.num_states();
+  const auto& k = *prep.kernel;          // rows of states 0..n-1 are the problem's rows
+  const Index n = problem.num_states();  // (random sets add goal and fail after them)
   SolveResult result;
   result.solver = method;
   result.value = ValueFunction(n, 0, true);
@@ -384,7 +316,7 @@ SolveResult finish(const ReachAvoidProblem& problem, const Prepared& prep, const
       result.policy(0, s) = k.row_action(r);
     }
   }
-  result.diagnostics.kernel_deficit = k.deficit();
+  result.diagnostics.kernel_deficit = problem.kernel().deficit();
   result.unbounded.method = method;
   result.unbounded.states_zero = sys.ga.zero;
   result.unbounded.states_one = sys.ga.one;
@@ -408,7 +340,7 @@ SolveResult PolicyIteration::solve(const ReachAvoidProblem& problem, const Solve
   const Analysed analysed(problem);
   const Prepared& prep = analysed.prep;
   const ReachGraphAnalysis& ga = analysed.ga;
-  const auto& k = prep.kernel;
+  const auto& k = *prep.kernel;
   const Index n = k.num_states();
   ReachSystem sys = analysed.system();
   const double graph_seconds = seconds_since(t0);
@@ -473,15 +405,15 @@ SolveResult IntervalIteration::solve(const ReachAvoidProblem& problem,
   const Analysed analysed(problem);
   const Prepared& prep = analysed.prep;
   const ReachGraphAnalysis& ga = analysed.ga;
-  const auto& k = prep.kernel;
+  const auto& k = *prep.kernel;
   const Index n = k.num_states();
   ReachSystem sys = analysed.system();
   const ReverseGraph& g = analysed.graph;
   // For sup the upper bound converges only on the quotient by the maximal end components:
   // a component's value is the best of its rows that leave it.
-  EndComponents ec;
+  detail::EndComponents ec;
   if (sys.sup) {
-    ec = maximal_end_components(sys);
+    ec = detail::maximal_end_components(k, sys.maybe);
   } else {
     ec.component.assign(static_cast<std::size_t>(n), -1);
   }

@@ -44,7 +44,8 @@ struct PrismEncoded {
 /// Encodes `problem`. Auto picks labels, absorbing or time_expanded (the smallest exact one).
 /// `action_labels[a]` names action a (made into an identifier); `initial_states` become the
 /// "init" label (state 0 if empty). Throws UnsupportedError if the encoding cannot express the
-/// problem (labels with random sets; anything but labels for an unbounded horizon).
+/// problem (labels with random sets; time_expanded for an unbounded horizon). An unbounded
+/// problem gets an unbounded property (F "goal", G !"fail", "safe" U "target").
 PrismEncoded encode_for_prism(const ReachAvoidProblem& problem,
                               const std::vector<std::string>& action_labels,
                               const std::vector<Index>& initial_states,

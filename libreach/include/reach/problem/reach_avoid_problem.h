@@ -11,10 +11,10 @@
 //   which the complement form would count as success (docs/theory.md).
 //
 // Unbounded horizon (N = infinity, as_unbounded()): P{exists j: x_j in K and x_i in K' for
-// i < j} and P{x_k in S for all k}, for deterministic time-invariant sets only (covering values
-// 0 or 1, constant sequences); the solvers in solve/unbounded.h take it, backward recursion
-// refuses it. horizon() is then 0 and the result holds one value function and one stationary
-// policy (docs/theory.md, "Unbounded horizon").
+// i < j} and P{x_k in S for all k}, for time-invariant sets (constant sequences; random ones are
+// drawn afresh at each step, and the value is the limit of V^N_0); the solvers in
+// solve/unbounded.h take it, backward recursion refuses it. horizon() is then 0 and the result
+// holds one value function and one stationary policy (docs/theory.md, "Unbounded horizon").
 //
 // Constructors validate: matching state counts, horizon >= 0, time-indexed sequences with
 // exactly N+1 steps, and p_K[k] <= p_K'[k] everywhere (a ModelError names k, state and values).
@@ -55,7 +55,7 @@ class ReachAvoidProblem {
   /// True for N = infinity (then horizon() is 0).
   bool unbounded() const { return unbounded_; }
   /// The same objective over an unbounded horizon. Throws ModelError unless the sets are
-  /// constant and every covering value is 0 or 1 (naming a state and value that is not).
+  /// time-invariant (constant sequences).
   ReachAvoidProblem as_unbounded() const;
   Direction direction() const { return direction_; }
   Index num_states() const { return kernel_->num_states(); }
