@@ -1,6 +1,7 @@
 """Errors carry the reach command's messages; solves can be cancelled and interrupted."""
 
 import os
+import re
 import signal
 import subprocess
 import threading
@@ -37,7 +38,11 @@ def test_spec_errors_match_the_reach_command(spec, cli, tmp_path):
         assert expected in message
     assert not (tmp_path / "out").exists()
     if spec.stem not in REGISTRY_DEPENDENT:
-        assert message in cli_run.stderr  # the very text the command prints
+        # The very text the command prints, but for the memory the machine has free at the time
+        # of each run (the memory guard's message quotes it; tests running beside change it).
+        def free_memory_masked(text):
+            return re.sub(r"the [0-9.e+]+ GiB available", "the N GiB available", text)
+        assert free_memory_masked(message) in free_memory_masked(cli_run.stderr)
     if isinstance(info.value, reach.SpecError):
         assert cli_run.returncode == 3
         assert info.value.file == str(spec)
