@@ -34,8 +34,8 @@ Parameter horizon_parameter() {
       .required = true,
       .doc =
           "the number of steps N (0 to 10^6), or \"unbounded\" (N = infinity: "
-          "deterministic, time-invariant sets; solvers policy_iteration, "
-          "interval_iteration)",
+          "time-invariant sets, random ones drawn afresh at each step; solvers "
+          "policy_iteration, interval_iteration)",
       .json_schema = nlohmann::json::parse(
           R"json({"oneOf": [{"type": "integer", "minimum": 0, "maximum": 1000000}, {"const": "unbounded"}]})json")};
 }
