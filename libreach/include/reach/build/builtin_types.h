@@ -3,7 +3,8 @@
 //   model     explicit, grid, prism, matrix_market
 //   dynamics  affine, expression
 //   noise     gaussian, uniform, discrete, none
-//   set       states, covering (explicit models); label (imported models); box, ball, polytope, expression, modes,
+//   set       states, covering (explicit models); label (imported models); box, ball, polytope,
+//   expression, modes,
 //             random_ball (grid models); everything, nothing, union, intersection, complement,
 //             time_indexed, terminal, ref (both)
 //   solver    backward_recursion, policy_iteration, interval_iteration
