@@ -137,6 +137,10 @@ if(TARGET reach_cli)
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/tiny.tra;${fx}/tiny.lab;--property;Pmin=? [ \"safe\" U \"target\" ];--solver;interval_iteration;--precision;1e-10"
             -DEXPECT_CODE=0 "-DEXPECT_STDOUT=horizon N = unbounded.*V_0.0. = 0\\.1000000000.*interval_iteration: [0-9]+ iterations"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.precision_needs_interval_iteration
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/tiny.tra;${fx}/tiny.lab;--property;Pmax=? [ F \"target\" ];--solver;policy_iteration;--precision;1e-9"
+            -DEXPECT_CODE=3 "-DEXPECT_STDERR=--precision is a setting of --solver interval_iteration, not policy_iteration"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
   add_test(NAME cli.prism_format_error_exit_code
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${PROJECT_SOURCE_DIR}/tests/interchange/bad/missing_state.tra;--property;Pmax=? [ F<=3 \"init\" ]"
             -DEXPECT_CODE=3 "-DEXPECT_STDERR=missing_state.tra:3:1: expected state 0, choice 0 or 1"

@@ -183,7 +183,16 @@ reach::JsonDocument import_document(const ImportRequest& r) {
                          {"description", reach::to_string(property) + " on " + source},
                          {"model", model},
                          {"objective", reach::objective_node(property)}};
-  if (!r.solver.empty()) spec["solver"] = {{"type", r.solver}};
+  std::string solver = r.solver;
+  if (r.precision > 0) {
+    // --precision is interval iteration's setting: it chooses that solver if none is named.
+    if (solver.empty()) solver = "interval_iteration";
+    if (solver != "interval_iteration")
+      throw reach::SpecError(
+          "--precision", "",
+          "--precision is a setting of --solver interval_iteration, not " + solver);
+  }
+  if (!solver.empty()) spec["solver"] = {{"type", solver}};
   if (r.precision > 0) spec["solver"]["precision"] = r.precision;
   return reach::JsonDocument::parse(spec.dump(),
                                     "property '" + reach::to_string(property) + "' on " + source);

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <random>
 
 #include "../support/load.h"
 #include "../support/random_models.h"
@@ -281,6 +282,34 @@ TEST_CASE("Random time-invariant sets, drawn afresh at each step, over an unboun
                .as_unbounded();
   CHECK(PolicyIteration().solve(s, {}).value(0, 0) == Approx(9.0 / 11).margin(1e-15));
   CHECK(IntervalIteration().solve(s, precise()).value(0, 0) == Approx(9.0 / 11).margin(1e-12));
+}
+
+TEST_CASE("Policy iteration refuses LU factors that fill in; interval iteration solves the model",
+          "[solve][unbounded]") {
+  // 2*10^4 states, 3 choices of 4 random successors each and 5% to an absorbing failure: the
+  // LU of such an unstructured graph needs about 2*10^12 flops (UMFPACK's estimate).
+  const Index n = 20000;
+  std::mt19937_64 g(5);
+  KernelBuilder b(n, 3);
+  for (Index s = 0; s + 1 < n; ++s)
+    for (ActionId a = 0; a < 3; ++a) {
+      for (int j = 0; j < 4; ++j)
+        b.add(s, a, static_cast<Index>(g() % static_cast<std::uint64_t>(n - 1)), 0.95 / 4);
+      b.add(s, a, n - 1, 0.05);
+    }
+  b.add(n - 1, 0, n - 1, 1);
+  auto k = std::make_shared<const TransitionKernel>(b.build());
+  std::vector<Index> goal;
+  for (Index s = 0; s < 200; ++s)
+    goal.push_back(s * 97);
+  auto problem = ReachAvoidProblem::reach(k, indicator(n, goal), 0, Direction::Sup).as_unbounded();
+  CHECK_THROWS_WITH(
+      PolicyIteration().solve(problem, {}),
+      Contains("fills in too much for a direct solver: use solver interval_iteration"));
+  auto ii = IntervalIteration().solve(problem, precise(1e-9));
+  CHECK(ii.unbounded.precision <= 1e-9);
+  CHECK(ii.value(0, 1) > 0);
+  CHECK(ii.value(0, 1) < 1);
 }
 
 TEST_CASE("Finite horizons approach the gambler's closed form as N grows", "[solve][unbounded]") {

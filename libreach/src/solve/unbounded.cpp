@@ -14,6 +14,7 @@
 #include <deque>
 #include <limits>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include "reach/core/error.h"
@@ -88,6 +89,10 @@ std::string umfpack_message(long status) {
   }
 }
 
+// A factorisation beyond these is refused (UMFPACK's own estimates, before factorising).
+constexpr double kMaxFactorBytes = 4.0 * (1 << 30);
+constexpr double kMaxFactorFlops = 2e11;
+
 // Solves (I - P_mu) x = b on the Maybe states with UMFPACK; x is updated there.
 void evaluate(const ReachSystem& sys, const std::vector<Index>& row_of, std::vector<Real>& x) {
   const auto& k = sys.k;
@@ -146,8 +151,24 @@ void evaluate(const ReachSystem& sys, const std::vector<Index>& row_of, std::vec
   void* numeric = nullptr;
   long status =
       umfpack_dl_symbolic(m, m, ap.data(), ai.data(), ax.data(), &symbolic, control, info);
-  if (status == UMFPACK_OK)
+  // LU factors of unstructured models fill in badly (a random 2*10^4-state MDP would need
+  // about 10^12 flops and gigabytes): refuse before factorising, naming the alternative.
+  if (status == UMFPACK_OK) {
+    const double bytes = info[UMFPACK_NUMERIC_SIZE_ESTIMATE] * sizeof(double);
+    const double flops = info[UMFPACK_FLOPS_ESTIMATE];
+    if (bytes > kMaxFactorBytes || flops > kMaxFactorFlops) {
+      umfpack_dl_free_symbolic(&symbolic);
+      std::ostringstream msg;
+      msg.precision(3);
+      msg << "policy iteration: the LU factors of the policy's equations (" << m
+          << " unknowns) would need about " << bytes / (1 << 30) << " GiB and " << flops
+          << " flops (limits " << kMaxFactorBytes / (1 << 30) << " GiB, " << kMaxFactorFlops
+          << "); the model's graph fills in too much for a direct solver: use solver "
+             "interval_iteration, which needs two value vectors";
+      throw UnsupportedError(msg.str());
+    }
     status = umfpack_dl_numeric(ap.data(), ai.data(), ax.data(), symbolic, &numeric, control, info);
+  }
   std::vector<Real> solution(static_cast<std::size_t>(m), 0);
   if (status == UMFPACK_OK)
     status = umfpack_dl_solve(UMFPACK_At, ap.data(), ai.data(), ax.data(), solution.data(),
