@@ -29,9 +29,15 @@ add_executable(reach_tests
   interchange/test_export.cpp
   interchange/test_property.cpp
   interchange/test_matrix_market.cpp
+  devices/test_pelco_d.cpp
+  devices/test_pelco_d_device.cpp
+  devices/test_onvif_auth.cpp
+  devices/test_onvif_messages.cpp
+  devices/test_onvif_loopback.cpp
+  devices/test_controller.cpp
 )
-target_link_libraries(reach_tests PRIVATE reach::reach reach::surveillance Catch2::Catch2 Boost::headers
-                      reach_build_flags)
+target_link_libraries(reach_tests PRIVATE reach::reach reach::surveillance reach::surveillance_devices
+                      Catch2::Catch2 Boost::headers reach_build_flags)
 target_compile_definitions(reach_tests PRIVATE REACH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            REACH_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/plugins")
 
@@ -56,6 +62,21 @@ catch_discover_tests(reach_tests)
 # Large examples (a 10^8-nonzero kernel): run in the release pass, not under the sanitizers.
 add_test(NAME heavy_examples COMMAND reach_tests "[.heavy]")
 set_tests_properties(heavy_examples PROPERTIES LABELS heavy)
+
+# The camera tools as people use them (loopback and pseudo-terminals only): reach-ptz against
+# the published Pelco-D vectors and its pty simulator; the ONVIF simulator driven by the npm
+# client onvif@0.8.3 (installed into the build tree by the script) and by the C++ client;
+# reach-surveillance run with every way a run can end.
+if(TARGET reach_ptz)
+  add_test(NAME devices.reach_ptz_cli
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/devices/reach_ptz_cli.sh $<TARGET_FILE:reach_ptz>)
+  add_test(NAME devices.onvif_npm_client
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/devices/onvif_npm.sh $<TARGET_FILE:reach_ptz>
+            ${CMAKE_BINARY_DIR}/npm-onvif)
+  add_test(NAME devices.surveillance_run
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/devices/surveillance_run.sh
+            $<TARGET_FILE:reach_surveillance_tool> ${PROJECT_SOURCE_DIR})
+endif()
 
 # The command line, as a user runs it: exit codes and the key lines of output.
 if(TARGET reach_cli)

@@ -64,21 +64,35 @@ Eigen::Vector2d Marginal::sample(std::mt19937_64& rng) const {
 
 std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState& start,
                                        Index horizon, const GroundGrid& grid, Index samples,
-                                       std::uint64_t seed) {
+                                       std::uint64_t seed, CellPosition position,
+                                       StartUncertainty start_sd) {
   m.validate();
   REACH_THROW_UNLESS(samples >= 1, ModelError, "evader: samples must be >= 1");
+  REACH_THROW_UNLESS(grid.nx() >= 1 && grid.ny() >= 1, ModelError,
+                     "evader: the ground grid has no cells");
   // Dense counters per step (the arena grid is small: 253 x 300 cells for the paper's).
   const auto cells = static_cast<std::size_t>(grid.nx() * grid.ny());
   std::vector<std::vector<std::uint32_t>> counts(static_cast<std::size_t>(horizon) + 1,
                                                  std::vector<std::uint32_t>(cells, 0));
   std::vector<Index> outside(static_cast<std::size_t>(horizon) + 1, 0);
   std::vector<Eigen::Vector2d> sums(static_cast<std::size_t>(horizon) + 1, Eigen::Vector2d::Zero());
+  // Per cell and step sums of the samples' positions, only when the cells stand at their means.
+  const bool means = position == CellPosition::SampleMean;
+  std::vector<std::vector<Eigen::Vector2d>> cell_sums(
+      means ? static_cast<std::size_t>(horizon) + 1 : 0,
+      std::vector<Eigen::Vector2d>(means ? cells : 0, Eigen::Vector2d::Zero()));
   std::mt19937_64 rng(seed);
   // The inner loop runs samples x (N + 1) times: grid constants are hoisted out of it.
   const Index nx = grid.nx(), ny = grid.ny();
   const double inv_cell = 1.0 / grid.cell;
   for (Index s = 0; s < samples; ++s) {
     EvaderState e = start;
+    if (start_sd.position_sd > 0 || start_sd.heading_sd > 0) {
+      // Inversion draws, as everywhere in the samplers (portable across standard libraries).
+      e.x += start_sd.position_sd * normal_quantile(uniform_open01(rng));
+      e.y += start_sd.position_sd * normal_quantile(uniform_open01(rng));
+      e.phi += start_sd.heading_sd * normal_quantile(uniform_open01(rng));
+    }
     for (Index k = 0; k <= horizon; ++k) {
       if (k > 0) {
         e = step(m, e, sample_turn_rate(m, rng));
@@ -92,6 +106,9 @@ std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState
       const Index i = std::min(nx - 1, static_cast<Index>((x - grid.x_lo) * inv_cell));
       const Index j = std::min(ny - 1, static_cast<Index>((y - grid.y_lo) * inv_cell));
       ++counts[static_cast<std::size_t>(k)][static_cast<std::size_t>(j * nx + i)];
+      if (means)
+        cell_sums[static_cast<std::size_t>(k)][static_cast<std::size_t>(j * nx + i)] +=
+            Eigen::Vector2d(x, y);
     }
   }
   std::vector<Marginal> out(static_cast<std::size_t>(horizon) + 1);
@@ -108,7 +125,8 @@ std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState
       if (n == 0) continue;
       mk.cells.push_back(static_cast<Index>(cell));
       mk.probability.push_back(static_cast<double>(n) * inv);
-      mk.center.push_back(grid.center(static_cast<Index>(cell)));
+      mk.center.push_back(means ? Eigen::Vector2d(cell_sums[k][cell] / static_cast<double>(n))
+                                : grid.center(static_cast<Index>(cell)));
       mk.lo = mk.lo.cwiseMin(mk.center.back());
       mk.hi = mk.hi.cwiseMax(mk.center.back());
       c += mk.probability.back();
@@ -118,10 +136,19 @@ std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState
   // At k = 0 the start is known exactly (the paper's Table I): the histogram would move it to
   // its cell's centre, which flips visibility for footprints that pass within a cell of it.
   // (For k >= 1 the cells stand for their samples; docs/surveillance.md measures that effect.)
-  if (!out.empty() && out[0].cells.size() == 1) {
-    Marginal& m0 = out[0];
-    m0.center[0] = Eigen::Vector2d(start.x, start.y);
-    m0.lo = m0.hi = m0.center[0];
+  // Likewise at any step where every sample fell in one cell and none outside (step 1 from a
+  // known state is deterministic: x' = x + v sin(phi) dt uses the current heading): the mean of
+  // the samples is the position, which the receding-horizon controller re-solves from.
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    Marginal& mk = out[k];
+    if (mk.cells.size() != 1 || outside[k] != 0) continue;
+    if (k == 0 && (start_sd.position_sd > 0 || start_sd.heading_sd > 0)) {
+      mk.center[0] = mk.mean;
+      mk.lo = mk.hi = mk.center[0];
+      continue;
+    }
+    mk.center[0] = k == 0 ? Eigen::Vector2d(start.x, start.y) : mk.mean;
+    mk.lo = mk.hi = mk.center[0];
   }
   return out;
 }

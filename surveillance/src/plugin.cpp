@@ -154,6 +154,12 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
     if (!(cells <= 1e8))
       arena->fail("the arena grid would have " + round_trip(cells) +
                   " cells (at most 1e8); use a larger \"cell\"");
+    // Cells are counted by rounding (a last partial cell joins its neighbour), so an arena
+    // narrower than half a cell would have none.
+    if (c.arena.nx() < 1 || c.arena.ny() < 1)
+      arena->fail("the arena is narrower than half a \"cell\" along " +
+                  std::string(c.arena.nx() < 1 ? "x" : "y") +
+                  ": it would have no cells; use a smaller \"cell\"");
   }
   if (auto em = section.find("evader_model")) {
     em->require_fields({}, {"speed", "dt", "turn_rate_variance", "turn_rate_bound", "radius"});
@@ -170,12 +176,55 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
     }
   }
   if (auto mg = section.find("marginals")) {
-    mg->require_fields({}, {"samples", "seed"});
+    mg->require_fields({}, {"samples", "seed", "positions", "start_sd"});
+    if (auto v = mg->find("start_sd")) {
+      Eigen::VectorXd sd = read_fixed(*v, 2, "[position sd (m), heading sd (rad)]");
+      if (!(sd(0) >= 0) || !(sd(1) >= 0) || !std::isfinite(sd(0)) || !std::isfinite(sd(1)))
+        v->fail_expected("standard deviations >= 0");
+      c.start_sd = {sd(0), sd(1)};
+    }
+    if (auto v = mg->find("positions"))
+      c.positions =
+          v->as_string() == "sample_means" ? CellPosition::SampleMean : CellPosition::Center;
     if (auto v = mg->find("samples")) c.samples = v->as_integer(1, 100'000'000);
     if (auto v = mg->find("seed")) c.seed = static_cast<std::uint64_t>(v->as_integer(0));
   }
   if (auto v = section.find("simulation"))
     c.simulation = v->as_string();  // one of the choices (checked by the reader)
+  if (auto dev = section.find("device")) {
+    dev->require_fields({}, {"calibration", "max_speed", "min_command_interval"});
+    if (auto cal = dev->find("calibration")) {
+      cal->require_fields({}, {"pan", "tilt", "zoom"});
+      PtzCalibration pc;
+      auto axis = [&](const char* name, AxisCalibration& a) {
+        auto n = cal->find(name);
+        if (!n) return;
+        n->require_fields({}, {"zero", "sign", "scale"});
+        if (auto v = n->find("zero")) a.zero = v->as_real();
+        if (auto v = n->find("sign")) {
+          a.sign = v->as_real();
+          if (a.sign != 1 && a.sign != -1) v->fail_expected("1 or -1");
+        }
+        if (auto v = n->find("scale"))
+          a.scale = read_positive(*v, "a scale (device units per model unit)");
+      };
+      axis("pan", pc.pan);
+      axis("tilt", pc.tilt);
+      axis("zoom", pc.zoom);
+      c.device.calibration = pc;
+    }
+    if (auto v = dev->find("max_speed")) {
+      Eigen::VectorXd m = read_fixed(*v, 3, "[pan, tilt, zoom] speeds (rad/s, rad/s, 1/s)");
+      for (Index i = 0; i < 3; ++i) {
+        if (!(m(i) >= 0) || !std::isfinite(m(i))) v->fail_expected("speeds >= 0");
+        c.device.max_speed[static_cast<std::size_t>(i)] = m(i);
+      }
+    }
+    if (auto v = dev->find("min_command_interval")) {
+      c.device.min_command_interval = v->as_real();
+      if (!(c.device.min_command_interval >= 0)) v->fail_expected("a time >= 0 (s)");
+    }
+  }
   JsonNode evaders = section.at("evaders");
   if (!evaders.is_object() || evaders.raw().empty())
     evaders.fail_expected("an object {name: [x, y, heading]}");
@@ -236,8 +285,13 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
   marginals_.clear();
   for (std::size_t i = 0; i < c.evader_starts.size(); ++i)
     marginals_.push_back(evader_marginals(c.evader_model, c.evader_starts[i], horizon, c.arena,
-                                          c.samples, c.seed + 7919 * i));
+                                          c.samples, c.seed + 7919 * i, c.positions, c.start_sd));
   marginal_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+Index SurveillanceExtension::leaf_of(Index evader) const {
+  const auto i = static_cast<std::size_t>(evader);
+  return i < leaves_.size() ? leaves_[i] : -1;
 }
 
 Index SurveillanceExtension::evader_index(const std::string& name) const {
@@ -280,6 +334,8 @@ StateSetPtr SurveillanceExtension::make_visible(const JsonNode& node, BuildConte
            ")");
   }
   const Index leaf = ctx.random_source("surveillance/evader/" + e.as_string());
+  leaves_.resize(config_.evader_names.size(), -1);
+  leaves_[static_cast<std::size_t>(i)] = leaf;
   return std::make_shared<VisibleSet>(shared_from_this(), i, leaf);
 }
 
@@ -364,7 +420,16 @@ void register_plugin(Registry& registry) {
                          .type = ParamType::Integer,
                          .doc = "seed",
                          .default_value = 1,
-                         .minimum = 0}}},
+                         .minimum = 0},
+                        numbers("start_sd", 2,
+                                "uncertainty of the evaders' starts: [position sd, heading sd] "
+                                "(default exact)"),
+                        {.name = "positions",
+                         .type = ParamType::String,
+                         .doc = "where a histogram cell's mass sits: its center (the paper's) "
+                                "or the mean of its samples",
+                         .default_value = "cell_centers",
+                         .choices = {"cell_centers", "sample_means"}}}},
             {.name = "evaders",
              .type = ParamType::Object,
              .required = true,
@@ -376,6 +441,16 @@ void register_plugin(Registry& registry) {
                                {"items", {{"type", "number"}}},
                                {"minItems", 3},
                                {"maxItems", 3}}}}},
+            {.name = "device",
+             .type = ParamType::Object,
+             .doc = "how reach-surveillance run drives a camera (docs/hardware.md)",
+             .fields = {{.name = "calibration",
+                         .type = ParamType::Object,
+                         .doc = "per axis {zero, sign, scale}: device = zero + sign * scale * "
+                                "model (default: the device type's)",
+                         .json_schema = {{"type", "object"}}},
+                        numbers("max_speed", 3, "[pan, tilt, zoom] speed limits", "rad/s"),
+                        number("min_command_interval", "least time between commands", "s")}},
             {.name = "simulation",
              .type = ParamType::String,
              .doc = "how `reach simulate` moves evaders: the true system, or independent draws "

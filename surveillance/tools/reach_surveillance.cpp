@@ -1,6 +1,8 @@
 // reach-surveillance: the paper's four surveillance tasks end to end (the README's main job).
 //
 //   reach-surveillance table [--examples DIR] [--episodes M] [--seed S] [--out DIR] [--no-sweep]
+//   reach-surveillance run SPEC --device DEVICE --mode open-loop|receding-horizon [...]
+//   reach-surveillance evaluate SPEC [--episodes M] [--seed S]   (both modes, same episodes)
 //
 // For each task spec in DIR (examples/surveillance): solve with libreach, read V_0 at the grid
 // node nearest Table I's x_0 and by bilinear interpolation over (pan, tilt), and run two Monte
@@ -28,6 +30,7 @@
 #include "reach/solve/backward_recursion.h"
 #include "reach/surveillance/plugin.h"
 #include "reach/surveillance/visibility.h"
+#include "run_command.h"
 
 namespace fs = std::filesystem;
 using namespace reach;
@@ -318,12 +321,45 @@ int main(int argc, char** argv) {
   t->add_flag("--no-sweep", no_sweep, "skip the sensor-size sweep");
   auto* acc = app.add_subcommand("accuracy", "Measure the sampling error of the evader marginals");
   acc->add_option("--examples", examples, "directory with the task specs");
+  tools::RunArguments ra;
+  auto* run = app.add_subcommand("run", "Drive a camera with the spec's policy (docs/hardware.md)");
+  run->add_option("spec", ra.spec, "the task spec")->required();
+  run->add_option("--device", ra.device,
+                  "sim | replay:LOG | pelco-d:/dev/ttyUSB0[@baud][#address] | "
+                  "pelco-d-tcp:host:port | onvif://host[:port]");
+  run->add_option("--mode", ra.mode, "open-loop (the paper's) or receding-horizon")
+      ->check(CLI::IsMember({"open-loop", "receding-horizon"}));
+  run->add_option("--observations", ra.observations,
+                  "evader observations: stdin, udp:PORT (loopback) or sim[:SEED]");
+  run->add_option("--log", ra.log, "JSON lines of each step (default: stdout)");
+  run->add_flag("--virtual-time", ra.virtual_time, "no waiting (with --device sim)");
+  run->add_option("--resolve-samples", ra.resolve_samples,
+                  "trajectories per evader for each re-solve (default: the spec's)");
+  run->add_option("--seed", ra.seed, "seed of the simulated camera and evaders");
+  run->add_option("--observation-sd", ra.observation_sd,
+                  "receding horizon: the observations' errors, POSITION_M HEADING_RAD")
+      ->expected(2);
+  run->add_option("--user", ra.user, "ONVIF user (default: $REACH_ONVIF_USER)");
+  run->add_option("--password-file", ra.password_file, "ONVIF password file (mode 600)");
+  tools::EvaluateArguments ea;
+  auto* ev =
+      app.add_subcommand("evaluate", "Success rates of both modes over the same seeded episodes");
+  ev->add_option("spec", ea.spec, "the task spec")->required();
+  ev->add_option("--episodes", ea.episodes, "episodes per mode")->check(CLI::Range(1L, 1000000L));
+  ev->add_option("--seed", ea.seed, "seed");
+  ev->add_option("--resolve-samples", ea.resolve_samples, "trajectories per evader per re-solve");
+  ev->add_option("--json", ea.json_out, "also write the numbers to this file");
+  ev->add_option("--observation-sd", ea.observation_sd,
+                 "receding horizon: the observations' errors, POSITION_M HEADING_RAD")
+      ->expected(2);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
+    if (*run) return tools::run_command(ra);
+    if (*ev) return tools::evaluate_command(ea);
     if (*acc) return accuracy(examples);
     return table(examples, episodes, seed, out, !no_sweep);
   } catch (const SpecError& e) {
@@ -332,6 +368,15 @@ int main(int argc, char** argv) {
   } catch (const ModelError& e) {
     std::cerr << "reach-surveillance: model error: " << e.what() << "\n";
     return 4;
+  } catch (const DeviceError& e) {
+    std::cerr << "reach-surveillance: device error: " << e.what() << "\n";
+    return 8;
+  } catch (const IoError& e) {
+    std::cerr << "reach-surveillance: " << e.what() << "\n";
+    return 6;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "reach-surveillance: " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "reach-surveillance: " << e.what() << "\n";
     return 1;

@@ -10,22 +10,12 @@
 #include "reach/model/transition_kernel.h"
 #include "reach/problem/reach_avoid_problem.h"
 #include "reach/sim/monte_carlo.h"
+#include "reach/sim/verdict.h"
 
 namespace reach::detail {
 
-enum class Verdict { Continue, Success, Failure };
-
-/// The decision at step k of an episode, from x_k's membership of the target and the safe set
-/// (paper Sec. II-A; safety: stay in the safe set for k = 0..N).
-inline Verdict judge(Objective objective, bool in_target, bool in_safe, Index k, Index horizon) {
-  if (objective == Objective::Safety) {
-    if (!in_safe) return Verdict::Failure;
-    return k == horizon ? Verdict::Success : Verdict::Continue;
-  }
-  if (in_target) return Verdict::Success;
-  if (!in_safe || k == horizon) return Verdict::Failure;
-  return Verdict::Continue;
-}
+using reach::judge;  // reach/sim/verdict.h
+using reach::Verdict;
 
 /// SplitMix64 (Steele, Lea, Flood 2014): turns (seed, episode) into well-separated seeds.
 inline std::uint64_t splitmix64(std::uint64_t x) {

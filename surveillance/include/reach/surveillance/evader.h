@@ -62,9 +62,22 @@ struct Marginal {
   std::vector<double> cumulative;  ///< for sample()
 };
 
+/// Where a histogram cell's mass sits: at the cell's center (the paper's histogram), or at the
+/// mean of the samples that fell in it (no rounding of positions to the grid; the receding-
+/// horizon controller's re-solves use it, docs/hardware.md).
+enum class CellPosition { Center, SampleMean };
+
+/// Uncertainty of a start that was measured: each trajectory starts at start + N(0, sd^2) per
+/// coordinate (x and y with `position_sd`, heading with `heading_sd`). Zero: the start is exact.
+struct StartUncertainty {
+  double position_sd = 0, heading_sd = 0;
+};
+
 /// Marginals for steps k = 0..horizon from `samples` trajectories started at `start`.
 std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState& start,
                                        Index horizon, const GroundGrid& grid, Index samples,
-                                       std::uint64_t seed);
+                                       std::uint64_t seed,
+                                       CellPosition position = CellPosition::Center,
+                                       StartUncertainty start_sd = {});
 
 }  // namespace reach::surveillance

@@ -11,22 +11,35 @@
 // complement of it.
 #pragma once
 
+#include <array>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "reach/plugin/author.h"
 #include "reach/surveillance/camera_geometry.h"
+#include "reach/surveillance/devices/ptz_device.h"
 #include "reach/surveillance/evader.h"
 
 namespace reach::surveillance {
 
+/// How `reach-surveillance run` drives a camera (docs/hardware.md): the spec's "device" object.
+struct DeviceSettings {
+  std::optional<PtzCalibration> calibration;       ///< device = zero + sign * scale * model
+  std::array<double, 3> max_speed{1.0, 1.0, 0.0};  ///< rad/s (zoom: factor/s)
+  double min_command_interval = 0;                 ///< s between commands (rate limit)
+};
+
 struct SurveillanceConfig {
+  DeviceSettings device;
   CameraGeometry camera;
   UnicycleModel evader_model;
   GroundGrid arena;
   Index samples = 100000;
+  CellPosition positions = CellPosition::Center;  ///< "marginals": {"positions": ...}
+  StartUncertainty start_sd;                      ///< "marginals": {"start_sd": [m, rad]}
   std::uint64_t seed = 1;
   std::vector<std::string> evader_names;
   std::vector<EvaderState> evader_starts;
@@ -54,6 +67,9 @@ class SurveillanceExtension final : public SectionInstance,
     return marginals_[static_cast<std::size_t>(evader)];
   }
   Index evader_index(const std::string& name) const;
+  /// The random-source id (SetDraw index) of evader i's visibility sets, or -1 if no set uses
+  /// it. A draw of {x, y} at that index places the evader for StateSet::contains().
+  Index leaf_of(Index evader) const;
   /// The footprint of grid point x (pan, tilt and zoom read from the configured axes).
   Footprint footprint_at(const Real* x) const;
   double marginal_seconds() const { return marginal_seconds_; }
@@ -68,6 +84,7 @@ class SurveillanceExtension final : public SectionInstance,
   std::vector<Footprint> node_footprints_;
   Index horizon_ = 0;
   double marginal_seconds_ = 0;
+  mutable std::vector<Index> leaves_;  // per evader, filled as sets are made
 };
 
 /// Registers the plugin "surveillance": its section type and the set type "visible". The

@@ -1,0 +1,102 @@
+// The surveillance controller: solves a spec and drives a camera with its policy, one step every
+// dt (the evader model's sampling time), in one of two modes:
+//   open loop          the paper's experiment: the policy of the initial solve, applied to the
+//                      measured camera state (feedback on the camera, open loop in the evaders);
+//   receding horizon   at each step k, re-solves the spec with the evaders started at their
+//                      latest observations and the horizon N - k, and applies that policy's
+//                      first action at the measured camera state.
+// Each step: read the camera, map it to its grid cell, choose the action, command the device to
+// f(x, u) (the model's dynamics), clamped to the device's limits at a speed of at most its
+// limit, and no more often than min_command_interval. A JSON line per step goes to the log
+// (docs/hardware.md has its fields; the replay device reads it back).
+//
+// Safety: on a device error, a lost connection, or an interruption (SIGINT through
+// `interrupted`), the camera is told to stop and run() returns with the reason; it never throws
+// a DeviceError out of a run. A step that overruns its deadline is logged and counted.
+//
+// Success is judged from the observations (with simulated evaders, the ground truth): the paper's
+// events on the camera's measured state, with the evaders' discs at their observed positions.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "reach/plugin/registry.h"
+#include "reach/surveillance/devices/observations.h"
+#include "reach/surveillance/devices/ptz_device.h"
+#include "reach/surveillance/plugin.h"
+
+namespace reach::surveillance {
+
+enum class ControlMode { OpenLoop, RecedingHorizon };
+ControlMode control_mode_from_string(const std::string& s);
+std::string to_string(ControlMode m);
+
+struct ControllerOptions {
+  ControlMode mode = ControlMode::OpenLoop;
+  /// Steps happen at t0 + k dt in real time, or, with virtual_time, as fast as they can (the
+  /// caller's clock is advanced through `advance_clock`).
+  bool virtual_time = false;
+  std::function<void(double)> advance_clock;  ///< virtual time: called with dt after each step
+  std::function<bool()> interrupted;          ///< polled; true ends the run (camera stopped)
+  /// Trajectories for the marginals of each re-solve (0: the spec's). Fewer are faster.
+  long resolve_samples = 0;
+  /// Receding horizon: the observations' errors (position m, heading rad), as standard
+  /// deviations; the re-solves start the evaders' trajectories spread by them. Not only for
+  /// noisy trackers: with exact starts the re-solved values saturate at 1 for every view that
+  /// sees an evader at all, and the optimum is indifferent between a view that sees it by a
+  /// millimetre and one that centres it; the camera's own noise then loses it (measured in
+  /// docs/hardware.md: track_1 0.80 with exact starts, 1.00 with these defaults).
+  std::array<double, 2> observation_sd{0.03, 0.2};
+  /// Stop when the objective's outcome is decided (Monte Carlo), instead of running N steps.
+  bool stop_at_verdict = false;
+  std::ostream* log = nullptr;  ///< JSON lines
+  std::string spec_name = "spec";
+};
+
+struct RunReport {
+  long steps = 0;                ///< camera states read
+  bool completed = false;        ///< ran to the horizon (or to the verdict)
+  std::string stop_reason;       ///< why it ended early ("" if completed)
+  std::string verdict = "open";  ///< "success" / "failure" of the objective's event, or "open"
+  bool task_success = false;     ///< the paper's success (tracking: the event did not happen)
+  double predicted_initial = 0;  ///< V_0 at the first measured state (task success terms)
+  std::vector<double> solve_ms;  ///< the initial solve, then each re-solve
+  long missed_deadlines = 0;
+  long commands = 0, rate_limited = 0;
+};
+
+class SurveillanceController {
+ public:
+  /// Loads and solves `spec` (a surveillance spec on a pan/tilt(/zoom) grid); throws SpecError
+  /// or ModelError as `reach solve` would.
+  SurveillanceController(nlohmann::json spec, Registry& registry, ControllerOptions options);
+  ~SurveillanceController();
+  SurveillanceController(const SurveillanceController&) = delete;
+  SurveillanceController& operator=(const SurveillanceController&) = delete;
+
+  /// Runs one episode on an open device; leaves it stopped (and open).
+  RunReport run(PtzDevice& device, ObservationSource& observations);
+
+  double dt() const;
+  long horizon() const;
+  /// The evaders' starts of the spec, for simulated evaders.
+  std::map<std::string, EvaderState> evader_starts() const;
+  const UnicycleModel& evader_model() const;
+  /// Model-unit limits of the spec's grid (pan, tilt, zoom) and the spec's device settings.
+  PtzCapabilities grid_capabilities() const;
+  /// The spec's surveillance section (camera, evaders, device settings).
+  const SurveillanceConfig& surveillance_config() const;
+  /// The camera state of the spec's report initial state (Table I's x_0).
+  PtzState initial_camera_state() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace reach::surveillance

@@ -1,0 +1,92 @@
+// Evader observations for the controller: where each evader is, as JSON lines
+//   {"t": 1.25, "evaders": {"e1": [x, y, heading], "e2": [x, y, heading]}}
+// (meters, meters, radians; heading from +y towards +x, as in paper eq. (10)), read from a
+// stream (stdin) or from UDP datagrams on loopback, one line per datagram; or simulated (true
+// trajectories of eq. (10), seeded), which is also how tests and demos know the ground truth.
+#pragma once
+
+#include <atomic>
+#include <istream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "reach/surveillance/evader.h"
+
+namespace reach::surveillance {
+
+struct Observation {
+  double t = 0;
+  std::map<std::string, EvaderState> evaders;
+};
+
+/// Parses one line; throws SpecError-like std::invalid_argument naming what was expected.
+Observation parse_observation(const std::string& line);
+std::string to_json_line(const Observation& o);
+
+class ObservationSource {
+ public:
+  virtual ~ObservationSource() = default;
+  /// The observation to use at step k (time t): the latest one received, or for simulated
+  /// evaders their state at step k. Empty if none has arrived yet.
+  virtual std::optional<Observation> at_step(long k, double t) = 0;
+  /// Messages about malformed input, for the log (drained on read).
+  virtual std::vector<std::string> take_warnings() { return {}; }
+};
+
+/// Lines from a stream, read on a thread of their own (the controller never blocks on them).
+/// The stream must outlive the reader (stdin does); the reader thread is detached, since a read
+/// from a terminal cannot be interrupted, and shares only `Shared` with this object.
+class StreamObservations final : public ObservationSource {
+ public:
+  explicit StreamObservations(std::istream& in);
+  std::optional<Observation> at_step(long k, double t) override;
+  std::vector<std::string> take_warnings() override;
+
+ private:
+  struct Shared {
+    std::mutex mutex;
+    std::optional<Observation> latest;
+    std::vector<std::string> warnings;
+  };
+  std::shared_ptr<Shared> shared_ = std::make_shared<Shared>();
+};
+
+/// Datagrams on 127.0.0.1:port (port 0: any; see port()).
+class UdpObservations final : public ObservationSource {
+ public:
+  explicit UdpObservations(int port);
+  ~UdpObservations() override;
+  int port() const { return port_; }
+  std::optional<Observation> at_step(long k, double t) override;
+  std::vector<std::string> take_warnings() override;
+
+ private:
+  int fd_ = -1, port_ = 0;
+  std::atomic<bool> running_{true};
+  std::mutex mutex_;
+  std::optional<Observation> latest_;
+  std::vector<std::string> warnings_;
+  std::thread thread_;
+};
+
+/// True unicycle trajectories from the given starts, with the model's random turn rates.
+class SimulatedEvaders final : public ObservationSource {
+ public:
+  SimulatedEvaders(UnicycleModel model, std::map<std::string, EvaderState> starts,
+                   std::uint64_t seed);
+  std::optional<Observation> at_step(long k, double t) override;
+
+ private:
+  UnicycleModel model_;
+  std::vector<std::string> names_;
+  std::vector<std::vector<EvaderState>> paths_;  // per evader, per step
+  std::mt19937_64 rng_;
+};
+
+}  // namespace reach::surveillance

@@ -1,0 +1,403 @@
+#include "reach/surveillance/devices/controller.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "reach/build/pipeline.h"
+#include "reach/core/error.h"
+#include "reach/sim/verdict.h"
+#include "reach/surveillance/plugin.h"
+#include "reach/surveillance/visibility.h"
+
+namespace reach::surveillance {
+
+ControlMode control_mode_from_string(const std::string& s) {
+  if (s == "open-loop") return ControlMode::OpenLoop;
+  if (s == "receding-horizon") return ControlMode::RecedingHorizon;
+  throw std::invalid_argument("unknown mode '" + s + "' (open-loop or receding-horizon)");
+}
+
+std::string to_string(ControlMode m) {
+  return m == ControlMode::OpenLoop ? "open-loop" : "receding-horizon";
+}
+
+namespace {
+
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+struct SurveillanceController::Impl {
+  nlohmann::json spec;
+  Registry& registry;
+  ControllerOptions options;
+  double base_solve_ms = 0;  // before `base`: timed_load() sets it while `base` is built
+  LoadedProblem base;
+  SolveResult base_result;
+
+  Impl(nlohmann::json s, Registry& r, ControllerOptions o)
+      : spec(std::move(s)), registry(r), options(std::move(o)), base(timed_load(spec)) {
+    const auto t = now_seconds();
+    base_result = solve(base, base.spec.settings);
+    base_solve_ms += 1e3 * (now_seconds() - t);
+    const GridModel* g = base.built.model->grid_model();
+    if (g == nullptr || g->num_modes() != 1)
+      throw UnsupportedError("the controller needs a single-mode grid model (pan, tilt, zoom)");
+    if (base.built.horizon < 1 || base.built.problem->unbounded())
+      throw UnsupportedError("the controller needs a finite horizon N >= 1");
+    const auto& cfg = ext().config();
+    for (Index i = 0; i < g->grid.dimension(); ++i)
+      if (i != cfg.pan_axis && i != cfg.tilt_axis && i != cfg.zoom_axis)
+        throw UnsupportedError("the controller drives pan, tilt and zoom only; grid axis '" +
+                               g->grid.axis(i).name() + "' is none of them");
+  }
+
+  // Read and build (marginals, covering functions, kernel), timed: the solve time reported
+  // is the whole of it, as for the re-solves.
+  LoadedProblem timed_load(const nlohmann::json& j) {
+    const auto t = now_seconds();
+    LoadedProblem p = load(j);
+    base_solve_ms = 1e3 * (now_seconds() - t);
+    return p;
+  }
+  LoadedProblem load(const nlohmann::json& j) const {
+    JsonDocument doc = JsonDocument::parse(j.dump(), options.spec_name);
+    return load_problem(doc, registry, nullptr, BuildOptions{});
+  }
+  const SurveillanceExtension& ext() const {
+    return base.built.section<SurveillanceExtension>("surveillance");
+  }
+  const GridModel& grid() const { return *base.built.model->grid_model(); }
+};
+
+SurveillanceController::SurveillanceController(nlohmann::json spec, Registry& registry,
+                                               ControllerOptions options)
+    : impl_(std::make_unique<Impl>(std::move(spec), registry, std::move(options))) {}
+
+SurveillanceController::~SurveillanceController() = default;
+
+double SurveillanceController::dt() const {
+  return impl_->ext().config().evader_model.dt;
+}
+long SurveillanceController::horizon() const {
+  return static_cast<long>(impl_->base.built.horizon);
+}
+const UnicycleModel& SurveillanceController::evader_model() const {
+  return impl_->ext().config().evader_model;
+}
+
+std::map<std::string, EvaderState> SurveillanceController::evader_starts() const {
+  const auto& c = impl_->ext().config();
+  std::map<std::string, EvaderState> out;
+  for (std::size_t i = 0; i < c.evader_names.size(); ++i)
+    out[c.evader_names[i]] = c.evader_starts[i];
+  return out;
+}
+
+PtzCapabilities SurveillanceController::grid_capabilities() const {
+  const auto& c = impl_->ext().config();
+  const auto& g = impl_->grid().grid;
+  PtzCapabilities caps;
+  auto set = [&](std::size_t i, Index axis, double fixed) {
+    if (axis < 0) {
+      caps.min[i] = caps.max[i] = fixed;
+      return;
+    }
+    caps.min[i] = g.axis(axis).bound_lo();
+    caps.max[i] = g.axis(axis).bound_hi();
+  };
+  set(0, c.pan_axis, 0);
+  set(1, c.tilt_axis, 0);
+  set(2, c.zoom_axis, c.zoom);
+  caps.max_speed = c.device.max_speed;
+  if (caps.max[2] == caps.min[2]) caps.max_speed[2] = 0;
+  return caps;
+}
+
+const SurveillanceConfig& SurveillanceController::surveillance_config() const {
+  return impl_->ext().config();
+}
+
+PtzState SurveillanceController::initial_camera_state() const {
+  const auto& c = impl_->ext().config();
+  const auto& inits = impl_->base.built.description.initial_states;
+  PtzState s;
+  if (inits.empty()) return s;
+  const auto& p = inits[0].point;
+  s.pan = p[static_cast<std::size_t>(c.pan_axis)];
+  s.tilt = p[static_cast<std::size_t>(c.tilt_axis)];
+  s.zoom = c.zoom_axis >= 0 ? p[static_cast<std::size_t>(c.zoom_axis)] : c.zoom;
+  return s;
+}
+
+RunReport SurveillanceController::run(PtzDevice& device, ObservationSource& observations) {
+  Impl& im = *impl_;
+  const ControllerOptions& opt = im.options;
+  const auto& ext = im.ext();
+  const auto& cfg = ext.config();
+  const GridModel& g = im.grid();
+  const Index N = im.base.built.horizon;
+  const double step_dt = cfg.evader_model.dt;
+  const bool complemented = im.base.built.direction == Direction::Inf;
+  const Objective objective = im.base.built.problem->objective();
+  const PtzCapabilities grid_caps = grid_capabilities();
+  const PtzCapabilities dev_caps = device.capabilities();
+  RunReport report;
+  report.solve_ms.push_back(im.base_solve_ms);
+  auto log = [&](const nlohmann::json& j) {
+    if (opt.log) *opt.log << j.dump() << "\n" << std::flush;
+  };
+  log({{"header",
+        {{"spec", opt.spec_name},
+         {"mode", to_string(opt.mode)},
+         {"device", device.name()},
+         {"dt", step_dt},
+         {"horizon", N},
+         {"virtual_time", opt.virtual_time},
+         {"evaders", cfg.evader_names},
+         {"evader_radius", cfg.evader_model.radius},
+         {"arena",
+          {{"x", {cfg.arena.x_lo, cfg.arena.x_hi}}, {"y", {cfg.arena.y_lo, cfg.arena.y_hi}}}},
+         {"camera_position", {cfg.camera.position.x(), cfg.camera.position.y()}}}}});
+
+  Index max_leaf = -1;
+  for (std::size_t e = 0; e < cfg.evader_names.size(); ++e)
+    max_leaf = std::max(max_leaf, ext.leaf_of(static_cast<Index>(e)));
+  SetDraw draw(static_cast<std::size_t>(max_leaf + 1));
+
+  std::unique_ptr<LoadedProblem> resolved;
+  SolveResult resolved_result;
+  const double t0 = now_seconds();
+  double last_command = -1e300;
+  bool decided = false;
+  for (Index k = 0; k <= N; ++k) {
+    const double t = opt.virtual_time ? static_cast<double>(k) * step_dt : now_seconds() - t0;
+    nlohmann::json line{{"k", k}, {"t", t}};
+    if (opt.interrupted && opt.interrupted()) {
+      report.stop_reason = "interrupted";
+      break;
+    }
+    PtzState st;
+    try {
+      st = device.read_state();
+    } catch (const DeviceError& e) {
+      report.stop_reason = std::string("device error: ") + e.what();
+      break;
+    }
+    ++report.steps;
+    std::vector<Real> x(static_cast<std::size_t>(g.grid.dimension()));
+    x[static_cast<std::size_t>(cfg.pan_axis)] = st.pan;
+    x[static_cast<std::size_t>(cfg.tilt_axis)] = st.tilt;
+    if (cfg.zoom_axis >= 0) x[static_cast<std::size_t>(cfg.zoom_axis)] = st.zoom;
+    std::vector<Real> in_grid = x;
+    if (!g.apply_boundaries(in_grid.data())) {
+      report.stop_reason = "the camera is outside the model's grid";
+      break;
+    }
+    const Index s = g.state_index(0, g.locate(in_grid.data()));
+    line["camera"] = {{"pan", st.pan},
+                      {"tilt", st.tilt},
+                      {"zoom", st.zoom},
+                      {"estimated", st.estimated},
+                      {"moving", st.moving}};
+    line["cell"] = s;
+    {
+      const Footprint f = ext.footprint_at(x.data());
+      nlohmann::json fp = nlohmann::json::array();
+      for (const auto& v : f.vertices)
+        fp.push_back({v.x(), v.y()});
+      line["footprint"] = fp;
+    }
+
+    // Where the evaders are, and what the camera sees of them.
+    std::optional<Observation> obs = observations.at_step(static_cast<long>(k), t);
+    for (auto& w : observations.take_warnings())
+      line["warnings"].push_back(w);
+    bool all_observed = obs.has_value();
+    if (obs) {
+      nlohmann::json ev = nlohmann::json::object(), vis = nlohmann::json::object();
+      for (std::size_t e = 0; e < cfg.evader_names.size(); ++e) {
+        auto it = obs->evaders.find(cfg.evader_names[e]);
+        const Index leaf = ext.leaf_of(static_cast<Index>(e));
+        if (it == obs->evaders.end()) {
+          all_observed = false;
+          continue;
+        }
+        ev[it->first] = {it->second.x, it->second.y, it->second.phi};
+        if (leaf >= 0) draw[static_cast<std::size_t>(leaf)] = {it->second.x, it->second.y};
+        vis[it->first] = disc_meets_footprint(ext.footprint_at(x.data()),
+                                              Eigen::Vector2d(it->second.x, it->second.y),
+                                              cfg.evader_model.radius);
+      }
+      line["evaders"] = ev;
+      line["visible"] = vis;
+    }
+    if (all_observed && !decided) {
+      const bool in_target = im.base.built.target_set->contains(x.data(), 0, k, draw);
+      const bool in_safe = im.base.built.safe_set->contains(x.data(), 0, k, draw);
+      const Verdict v = judge(objective, in_target, in_safe, k, N);
+      if (v != Verdict::Continue) {
+        decided = true;
+        report.verdict = v == Verdict::Success ? "success" : "failure";
+        report.task_success = (v == Verdict::Success) != complemented;
+        line["verdict"] = report.verdict;
+      }
+    }
+
+    // The action: the initial policy, or that of a re-solve from the observations.
+    ActionId action = 0;
+    double value = 0;
+    bool moved_on = k > 0;  // at k = 0 the initial solve is current unless the evaders differ
+    if (!moved_on && obs)
+      for (std::size_t e = 0; e < cfg.evader_names.size(); ++e) {
+        auto it = obs->evaders.find(cfg.evader_names[e]);
+        const EvaderState& s0 = cfg.evader_starts[e];
+        if (it != obs->evaders.end() &&
+            (it->second.x != s0.x || it->second.y != s0.y || it->second.phi != s0.phi))
+          moved_on = true;
+      }
+    if (opt.mode == ControlMode::RecedingHorizon && moved_on && k < N && all_observed) {
+      nlohmann::json j = im.spec;
+      for (const auto& [name, e] : obs->evaders)
+        if (j["surveillance"]["evaders"].contains(name))
+          j["surveillance"]["evaders"][name] = {e.x, e.y, e.phi};
+      j["objective"]["horizon"] = N - k;
+      j["report"]["initial_states"] = nlohmann::json::array({in_grid});
+      // Re-solve from the measured camera state itself, not its cell's center: shift the
+      // node grid of each axis (by less than a step, staying inside its range) so that a node
+      // lies on the measurement. Inputs that are multiples of the step keep the camera on nodes.
+      auto& axes = j["model"]["state"];
+      if (axes.is_array())
+        for (auto& ax : axes) {
+          if (!ax.is_object() || !ax.contains("lo") || !ax.contains("step") || !ax.contains("name"))
+            continue;
+          const Index a = g.grid.dimension() > 0 ? [&] {
+            for (Index i = 0; i < g.grid.dimension(); ++i)
+              if (g.grid.axis(i).name() == ax["name"].get<std::string>()) return i;
+            return Index{-1};
+          }() : Index{-1};
+          const double lo = ax["lo"].get<double>(), width = ax["step"].get<double>();
+          if (a < 0 || !(width > 0) || g.grid.axis(a).size() < 2) continue;
+          const double m = in_grid[static_cast<std::size_t>(a)];
+          const double shifted = m - std::floor((m - lo) / width + 1e-9) * width;
+          if (shifted >= lo && shifted < lo + width) ax["lo"] = shifted;
+        }
+      if (opt.resolve_samples > 0) j["surveillance"]["marginals"]["samples"] = opt.resolve_samples;
+      // Narrow re-solve marginals make the rounding of positions to cell centers decisive.
+      j["surveillance"]["marginals"]["positions"] = "sample_means";
+      if (opt.observation_sd[0] > 0 || opt.observation_sd[1] > 0)
+        j["surveillance"]["marginals"]["start_sd"] = {opt.observation_sd[0], opt.observation_sd[1]};
+
+      j["surveillance"]["marginals"]["seed"] = cfg.seed + 104729 * static_cast<std::uint64_t>(k);
+      const double ts = now_seconds();
+      try {
+        resolved = std::make_unique<LoadedProblem>(im.load(j));
+        resolved_result = solve(*resolved, resolved->spec.settings);
+      } catch (const Error& e) {
+        report.stop_reason = std::string("re-solve failed: ") + e.what();
+        break;
+      }
+      const double ms = 1e3 * (now_seconds() - ts);
+      report.solve_ms.push_back(ms);
+      line["resolve_ms"] = ms;
+      const GridModel& rg = *resolved->built.model->grid_model();
+      std::vector<Real> p = in_grid;
+      rg.apply_boundaries(p.data());
+      const Index rs = rg.state_index(0, rg.locate(p.data()));
+      line["resolve_cell"] = rs;
+      if (k < N) action = resolved_result.policy(0, rs);
+      value = resolved_result.value(0, rs);
+    } else {
+      if (k < N) action = im.base_result.policy(k, s);
+      value = im.base_result.value(k, s);
+    }
+    const double predicted = complemented ? 1 - value : value;
+    line["predicted_success"] = predicted;
+    if (k == 0) report.predicted_initial = predicted;
+
+    if (k == N || (decided && opt.stop_at_verdict)) {
+      log(line);
+      report.completed = true;
+      break;
+    }
+
+    // The command: f(x, u), clamped to the grid's and the device's limits, at a bounded speed.
+    const Eigen::VectorXd u = g.actions.input(action);
+    std::vector<Real> next(x.size());
+    g.modes[0].dynamics->apply(x.data(), u.data(), next.data());
+    double target[3] = {
+        next[static_cast<std::size_t>(cfg.pan_axis)], next[static_cast<std::size_t>(cfg.tilt_axis)],
+        cfg.zoom_axis >= 0 ? next[static_cast<std::size_t>(cfg.zoom_axis)] : st.zoom};
+    double speed = 0;
+    const double current[3] = {st.pan, st.tilt, st.zoom};
+    for (std::size_t i = 0; i < 3; ++i) {
+      target[i] = dev_caps.clamp(static_cast<PtzAxis>(i),
+                                 grid_caps.clamp(static_cast<PtzAxis>(i), target[i]));
+      if (i < 2) speed = std::max(speed, std::abs(target[i] - current[i]) / step_dt);
+    }
+    speed = std::min(speed, std::min(grid_caps.max_speed[0], grid_caps.max_speed[1]));
+    line["action"] = g.actions.label(action);
+    const double now = opt.virtual_time ? t : now_seconds() - t0;
+    if (now - last_command < cfg.device.min_command_interval) {
+      ++report.rate_limited;
+      line["command"] = nullptr;
+      line["rate_limited"] = true;
+    } else {
+      try {
+        device.move_to(target[0], target[1], target[2], speed);
+      } catch (const DeviceError& e) {
+        report.stop_reason = std::string("device error: ") + e.what();
+        log(line);
+        break;
+      }
+      last_command = now;
+      ++report.commands;
+      line["command"] = {
+          {"pan", target[0]}, {"tilt", target[1]}, {"zoom", target[2]}, {"speed", speed}};
+    }
+
+    // Wait for the next step.
+    if (opt.virtual_time) {
+      log(line);
+      if (opt.advance_clock) opt.advance_clock(step_dt);
+      continue;
+    }
+    const double deadline = t0 + static_cast<double>(k + 1) * step_dt;
+    if (now_seconds() > deadline) {
+      ++report.missed_deadlines;
+      line["deadline_missed"] = true;
+      line["late_ms"] = 1e3 * (now_seconds() - deadline);
+    }
+    log(line);
+    while (now_seconds() < deadline) {
+      if (opt.interrupted && opt.interrupted()) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(
+          std::clamp<long>(static_cast<long>(1e3 * (deadline - now_seconds())), 1, 10)));
+    }
+  }
+  // Whatever happened, the camera is told to stop.
+  try {
+    device.stop();
+  } catch (const DeviceError& e) {
+    if (!report.stop_reason.empty()) report.stop_reason += "; ";
+    report.stop_reason += std::string("could not stop the camera: ") + e.what();
+  }
+  nlohmann::json summary{{"steps", report.steps},
+                         {"completed", report.completed},
+                         {"verdict", report.verdict},
+                         {"task_success", report.task_success},
+                         {"predicted_initial", report.predicted_initial},
+                         {"missed_deadlines", report.missed_deadlines},
+                         {"commands", report.commands},
+                         {"rate_limited", report.rate_limited},
+                         {"solve_ms", report.solve_ms}};
+  if (!report.stop_reason.empty()) summary["stop_reason"] = report.stop_reason;
+  log({{"summary", summary}});
+  return report;
+}
+
+}  // namespace reach::surveillance

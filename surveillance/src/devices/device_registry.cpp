@@ -1,0 +1,139 @@
+#include "reach/surveillance/devices/device_registry.h"
+
+#include "reach/surveillance/devices/onvif_client.h"
+#include "reach/surveillance/devices/pelco_d_device.h"
+#include "reach/surveillance/devices/replay_device.h"
+
+namespace reach::surveillance {
+
+void DeviceRegistry::add(const std::string& scheme, std::string usage, DeviceFactory factory) {
+  entries_[scheme] = {std::move(usage), std::move(factory)};
+}
+
+std::string DeviceRegistry::usage() const {
+  std::string s;
+  for (const auto& [k, e] : entries_)
+    s += "  " + e.usage + "\n";
+  return s;
+}
+
+std::unique_ptr<PtzDevice> DeviceRegistry::create(const std::string& device,
+                                                  const DeviceConfig& config) const {
+  const auto colon = device.find(':');
+  const std::string scheme = device.substr(0, colon);
+  const std::string rest = colon == std::string::npos ? "" : device.substr(colon + 1);
+  auto it = entries_.find(scheme);
+  if (it == entries_.end())
+    throw DeviceError("unknown device '" + device + "'; the known forms are:\n" + usage());
+  return it->second.factory(rest, config);
+}
+
+namespace {
+
+int parse_int(const std::string& s, const std::string& what, const std::string& device) {
+  std::size_t used = 0;
+  int v = 0;
+  try {
+    v = std::stoi(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (s.empty() || used != s.size())
+    throw DeviceError("device '" + device + "': " + what + " '" + s + "' is not a number");
+  return v;
+}
+
+// "...#address" -> address (1..255), stripping it from `s`.
+std::uint8_t take_address(std::string& s, const std::string& device) {
+  const auto hash = s.rfind('#');
+  if (hash == std::string::npos) return 1;
+  const int a = parse_int(s.substr(hash + 1), "the address", device);
+  if (a < 1 || a > 255)
+    throw DeviceError("device '" + device + "': the Pelco-D address must be 1..255");
+  s.resize(hash);
+  return static_cast<std::uint8_t>(a);
+}
+
+PelcoDOptions pelco_options(const DeviceConfig& c, std::uint8_t address) {
+  PelcoDOptions o;
+  o.address = address;
+  if (c.calibration) o.calibration = *c.calibration;
+  o.capabilities = c.capabilities;
+  o.timeout = c.timeout;
+  o.retries = c.retries;
+  o.query_zoom = c.capabilities.max[2] > c.capabilities.min[2];
+  return o;
+}
+
+DeviceRegistry make_builtin() {
+  DeviceRegistry r;
+  r.add("sim", "sim                                    the simulated camera",
+        [](const std::string&, const DeviceConfig& c) -> std::unique_ptr<PtzDevice> {
+          SimulatedDeviceOptions o = c.simulation;
+          o.capabilities = c.capabilities;
+          return std::make_unique<SimulatedPtzDevice>(o);
+        });
+  r.add("replay", "replay:LOG.jsonl                       a controller log played back",
+        [](const std::string& rest, const DeviceConfig& c) -> std::unique_ptr<PtzDevice> {
+          return std::make_unique<ReplayPtzDevice>(rest, c.capabilities);
+        });
+  r.add("pelco-d", "pelco-d:/dev/ttyUSB0[@baud][#address]  Pelco-D on a serial port or pty",
+        [](const std::string& rest, const DeviceConfig& c) -> std::unique_ptr<PtzDevice> {
+          std::string s = rest;
+          const std::string device = "pelco-d:" + rest;
+          const std::uint8_t address = take_address(s, device);
+          int baud = 2400;
+          if (const auto at = s.rfind('@'); at != std::string::npos) {
+            baud = parse_int(s.substr(at + 1), "the baud rate", device);
+            s.resize(at);
+          }
+          if (s.empty()) throw DeviceError("device '" + device + "': no serial port path");
+          auto stream = open_serial(s, baud);
+          return std::make_unique<PelcoDDevice>(std::move(stream), pelco_options(c, address),
+                                                device);
+        });
+  r.add("pelco-d-tcp", "pelco-d-tcp:host:port[#address]        Pelco-D through a TCP serial server",
+        [](const std::string& rest, const DeviceConfig& c) -> std::unique_ptr<PtzDevice> {
+          std::string s = rest;
+          const std::string device = "pelco-d-tcp:" + rest;
+          const std::uint8_t address = take_address(s, device);
+          const auto colon = s.rfind(':');
+          if (colon == std::string::npos || colon == 0)
+            throw DeviceError("device '" + device + "': expected host:port");
+          const int port = parse_int(s.substr(colon + 1), "the port", device);
+          auto stream = open_tcp(s.substr(0, colon), port);
+          return std::make_unique<PelcoDDevice>(std::move(stream), pelco_options(c, address),
+                                                device);
+        });
+  r.add("onvif", "onvif://host[:port]                    an ONVIF camera (REACH_ONVIF_USER, ...)",
+        [](const std::string& rest, const DeviceConfig& c) -> std::unique_ptr<PtzDevice> {
+          std::string s = rest;
+          if (s.rfind("//", 0) != 0)
+            throw DeviceError("device 'onvif:" + rest + "': expected onvif://host[:port]");
+          s = s.substr(2);
+          if (const auto slash = s.find('/'); slash != std::string::npos) s.resize(slash);
+          onvif::DeviceOptions o;
+          o.client.port = 80;
+          if (const auto colon = s.rfind(':'); colon != std::string::npos) {
+            o.client.port = parse_int(s.substr(colon + 1), "the port", "onvif:" + rest);
+            s.resize(colon);
+          }
+          if (s.empty()) throw DeviceError("device 'onvif:" + rest + "': no host");
+          o.client.host = s;
+          o.client.credentials = onvif::load_credentials(c.user, c.password_file);
+          o.client.timeout = std::max(c.timeout, std::chrono::milliseconds(1000));
+          if (c.calibration) o.calibration = *c.calibration;
+          o.capabilities = c.capabilities;
+          return std::make_unique<onvif::OnvifPtzDevice>(o);
+        });
+  return r;
+}
+
+}  // namespace
+
+DeviceRegistry& device_registry() {
+  static DeviceRegistry r = make_builtin();
+  return r;
+}
+
+}  // namespace reach::surveillance

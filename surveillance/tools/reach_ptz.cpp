@@ -1,0 +1,335 @@
+// reach-ptz: PTZ camera tools for tests, demos and field use (docs/hardware.md).
+//
+//   reach-ptz pelco-d encode [--address A] COMMAND [ARG]   print a frame as hex bytes
+//   reach-ptz pelco-d decode HEX...                        print a frame as JSON
+//   reach-ptz serve pelco-d --pty [--address A]            a Pelco-D camera simulator on a pty
+//   reach-ptz serve onvif --listen 127.0.0.1:PORT --user NAME --password-file FILE
+//   reach-ptz status DEVICE | move DEVICE --pan DEG --tilt DEG [--zoom Z] | stop DEVICE
+//
+// Exit codes: 0 success, 1 a decoded frame's checksum is wrong, 2 usage, 8 device error.
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "reach/surveillance/devices/device_registry.h"
+#include "reach/surveillance/devices/onvif_auth.h"
+#include "reach/surveillance/devices/onvif_simulator.h"
+#include "reach/surveillance/devices/pelco_d.h"
+#include "reach/surveillance/devices/pelco_d_device.h"
+
+using namespace reach;
+using namespace reach::surveillance;
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) {
+  g_stop = 1;
+}
+
+void wait_for_signal() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  while (!g_stop)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+}
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+long parse_long(const std::string& s, long lo, long hi, const std::string& what) {
+  std::size_t used = 0;
+  long v = 0;
+  try {
+    v = std::stol(s, &used, 0);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != s.size() || s.empty() || v < lo || v > hi)
+    throw UsageError(what + " must be an integer in " + std::to_string(lo) + ".." +
+                     std::to_string(hi) + ", not '" + s + "'");
+  return v;
+}
+
+double parse_double(const std::string& s, const std::string& what) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != s.size() || s.empty() || !std::isfinite(v))
+    throw UsageError(what + " must be a number, not '" + s + "'");
+  return v;
+}
+
+pelco_d::Frame encode_command(std::uint8_t a, const std::string& cmd,
+                              const std::vector<std::string>& args) {
+  using namespace pelco_d;
+  auto need = [&](std::size_t n, const char* form) {
+    if (args.size() != n) throw UsageError(cmd + " takes " + form);
+  };
+  auto speed = [&](long max) {
+    if (args.size() == 1 && args[0] == "turbo" && max == 0x40) return 0x40L;
+    return args.empty() ? 0x20L : parse_long(args[0], 0, max, cmd + "'s speed");
+  };
+  if (cmd == "stop") return need(0, "no argument"), stop(a);
+  if (cmd == "pan-left" || cmd == "pan-right") {
+    if (args.size() > 1) throw UsageError(cmd + " takes [SPEED] (0..63 or turbo; default 32)");
+    return motion(a, cmd == "pan-left" ? kPanLeft : kPanRight,
+                  static_cast<std::uint8_t>(speed(0x40)), 0);
+  }
+  if (cmd == "tilt-up" || cmd == "tilt-down") {
+    if (args.size() > 1) throw UsageError(cmd + " takes [SPEED] (0..63; default 32)");
+    return motion(a, cmd == "tilt-up" ? kTiltUp : kTiltDown, 0,
+                  static_cast<std::uint8_t>(speed(0x3F)));
+  }
+  if (cmd == "zoom-in") return need(0, "no argument"), motion(a, kZoomTele, 0, 0);
+  if (cmd == "zoom-out") return need(0, "no argument"), motion(a, kZoomWide, 0, 0);
+  if (cmd == "set-pan" || cmd == "set-tilt") {
+    need(1, "DEGREES (e.g. 90 or 359.99; hundredths of a degree on the wire)");
+    return extended(a, cmd == "set-pan" ? kSetPan : kSetTilt,
+                    centidegrees(parse_double(args[0], cmd + "'s angle")));
+  }
+  if (cmd == "set-zoom") {
+    need(1, "COUNTS (0 wide .. 65535 tele)");
+    return extended(a, kSetZoom,
+                    static_cast<std::uint16_t>(parse_long(args[0], 0, 65535, "the zoom")));
+  }
+  if (cmd == "query-pan") return need(0, "no argument"), extended(a, kQueryPan, 0);
+  if (cmd == "query-tilt") return need(0, "no argument"), extended(a, kQueryTilt, 0);
+  if (cmd == "query-zoom") return need(0, "no argument"), extended(a, kQueryZoom, 0);
+  if (cmd == "set-preset" || cmd == "clear-preset" || cmd == "go-to-preset") {
+    need(1, "PRESET (1..255)");
+    const std::uint8_t op = cmd == "set-preset"     ? kSetPreset
+                            : cmd == "clear-preset" ? kClearPreset
+                                                    : kGoToPreset;
+    return extended(a, op, static_cast<std::uint16_t>(parse_long(args[0], 1, 255, "the preset")));
+  }
+  throw UsageError("unknown command '" + cmd +
+                   "' (pan-left, pan-right, tilt-up, tilt-down, zoom-in, zoom-out, stop, set-pan, "
+                   "set-tilt, set-zoom, query-pan, query-tilt, query-zoom, set-preset, "
+                   "clear-preset, go-to-preset)");
+}
+
+int decode(const std::vector<std::string>& hex) {
+  std::string all;
+  for (const auto& h : hex)
+    all += h + " ";
+  std::vector<std::uint8_t> bytes;
+  try {
+    bytes = pelco_d::parse_hex(all);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  if (bytes.size() != 7)
+    throw UsageError("a Pelco-D frame has 7 bytes, got " + std::to_string(bytes.size()));
+  auto d = pelco_d::decode(bytes);
+  if (!d) throw UsageError("a Pelco-D frame starts with FF (sync byte)");
+  const auto& f = d->frame;
+  nlohmann::json j{{"address", f.address},
+                   {"command", pelco_d::command_name(f)},
+                   {"command1", f.command1},
+                   {"command2", f.command2},
+                   {"data", {f.data1, f.data2}},
+                   {"checksum", f.checksum},
+                   {"expected_checksum", pelco_d::checksum(f)},
+                   {"checksum_valid", d->checksum_valid}};
+  if (f.command2 & 1) {
+    switch (f.command2) {
+      case pelco_d::kSetPan:
+      case pelco_d::kSetTilt:
+      case pelco_d::kPanResponse:
+      case pelco_d::kTiltResponse:
+        j["centidegrees"] = f.data();
+        j["degrees"] = f.data() / 100.0;
+        break;
+      case pelco_d::kSetZoom:
+      case pelco_d::kZoomResponse:
+        j["zoom"] = f.data();
+        break;
+      case pelco_d::kSetPreset:
+      case pelco_d::kClearPreset:
+      case pelco_d::kGoToPreset:
+        j["preset"] = f.data2;
+        break;
+      default:
+        break;
+    }
+  } else {
+    j["pan_speed"] = f.data1;
+    j["tilt_speed"] = f.data2;
+  }
+  auto warnings = pelco_d::lint(f);
+  if (!warnings.empty()) j["warnings"] = warnings;
+  std::cout << j.dump() << "\n";
+  return d->checksum_valid ? 0 : 1;
+}
+
+int serve_pelco(int address, bool garbage, bool split) {
+  Pty pty = open_pty();
+  PelcoDSimulatorOptions o;
+  o.address = static_cast<std::uint8_t>(address);
+  o.garbage = garbage;
+  o.split_writes = split;
+  // Keep the slave open ourselves, so the master never sees a hang-up between clients.
+  auto keep = open_serial(pty.slave_path, 9600);
+  PelcoDSimulator sim(std::move(pty.master), o);
+  std::cout << pty.slave_path << std::endl;
+  wait_for_signal();
+  sim.stop();
+  std::cerr << "reach-ptz: pelco-d simulator stopped after " << sim.frames_received()
+            << " frames\n";
+  return 0;
+}
+
+int serve_onvif(const std::string& listen, const std::string& user,
+                const std::string& password_file, bool http_digest, double skew) {
+  const auto colon = listen.rfind(':');
+  if (colon == std::string::npos) throw UsageError("--listen takes HOST:PORT (127.0.0.1:8080)");
+  onvif::SimulatorOptions o;
+  o.host = listen.substr(0, colon);
+  o.port = static_cast<int>(parse_long(listen.substr(colon + 1), 0, 65535, "the port"));
+  if (o.host != "127.0.0.1" && o.host != "localhost" && o.host != "::1")
+    throw UsageError("the ONVIF simulator listens on loopback only (127.0.0.1), not " + o.host);
+  if (o.host == "localhost") o.host = "127.0.0.1";
+  o.user = user;
+  o.password = onvif::read_password_file(password_file);
+  o.http_digest = http_digest;
+  o.skew_tolerance_s = skew;
+  onvif::Simulator sim(o);
+  sim.start();
+  std::cout << "http://" << o.host << ":" << sim.port() << "/onvif/device_service" << std::endl;
+  wait_for_signal();
+  sim.stop();
+  std::cerr << "reach-ptz: onvif simulator stopped after " << sim.requests() << " requests ("
+            << sim.refused() << " refused)\n";
+  return 0;
+}
+
+nlohmann::json state_json(const PtzState& s) {
+  // Degrees to 1e-6 (a micro-degree is far below any head's resolution), for people to read.
+  auto deg = [](double rad) { return std::round(rad * 180 / M_PI * 1e6) / 1e6; };
+  return {
+      {"pan_deg", deg(s.pan)}, {"tilt_deg", deg(s.tilt)}, {"zoom", s.zoom},          {"pan", s.pan},
+      {"tilt", s.tilt},        {"moving", s.moving},      {"estimated", s.estimated}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"reach-ptz: PTZ camera tools (Pelco-D, ONVIF, simulators); docs/hardware.md"};
+  app.require_subcommand(1);
+  auto* pelco = app.add_subcommand("pelco-d", "encode and decode Pelco-D frames");
+  pelco->require_subcommand(1);
+  int address = 1;
+  std::string command;
+  std::vector<std::string> args, hex;
+  auto* enc = pelco->add_subcommand("encode", "print a frame as hex bytes");
+  enc->add_option("--address", address, "camera address 1..255")->check(CLI::Range(1, 255));
+  enc->add_option("command", command, "the command (see docs/hardware.md)")->required();
+  enc->add_option("args", args, "speed, angle (degrees), zoom counts or preset");
+  auto* dec = pelco->add_subcommand("decode", "print a frame as JSON (exit 1: bad checksum)");
+  dec->add_option("hex", hex, "7 bytes in hex")->required();
+
+  auto* serve = app.add_subcommand("serve", "run a camera simulator");
+  serve->require_subcommand(1);
+  bool pty = false, garbage = false, split = false, http_digest = false;
+  auto* sp = serve->add_subcommand("pelco-d", "a Pelco-D camera on a pseudo-terminal");
+  sp->add_flag("--pty", pty, "on a new pseudo-terminal (prints its path)")->required();
+  sp->add_option("--address", address, "camera address")->check(CLI::Range(1, 255));
+  sp->add_flag("--garbage", garbage, "prefix every reply with noise bytes (tests)");
+  sp->add_flag("--split", split, "write replies a byte at a time (tests)");
+  std::string listen, user, password_file;
+  double skew = 5;
+  auto* so = serve->add_subcommand("onvif", "an ONVIF PTZ camera on loopback");
+  so->add_option("--listen", listen, "127.0.0.1:PORT (0: any free port)")->required();
+  so->add_option("--user", user, "the user name")->required();
+  so->add_option("--password-file", password_file, "a file only its owner can read")->required();
+  so->add_flag("--http-digest", http_digest, "require HTTP Digest too");
+  so->add_option("--skew", skew, "accepted clock skew of WS-Security timestamps (s)");
+
+  std::string device;
+  double pan = NAN, tilt = NAN, zoom = 1, wait = 10;
+  auto add_device = [&](CLI::App* c) {
+    c->add_option("device", device,
+                  "sim | pelco-d:/dev/ttyUSB0[@baud][#address] | "
+                  "pelco-d-tcp:host:port | onvif://host[:port]")
+        ->required();
+    c->add_option("--user", user, "ONVIF user (default: $REACH_ONVIF_USER)");
+    c->add_option("--password-file", password_file,
+                  "ONVIF password file (default: $REACH_ONVIF_PASSWORD_FILE, then "
+                  "$REACH_ONVIF_PASSWORD)");
+  };
+  auto* status = app.add_subcommand("status", "print the camera's position (JSON)");
+  add_device(status);
+  auto* move = app.add_subcommand("move", "move the camera to a position");
+  add_device(move);
+  move->add_option("--pan", pan, "degrees (the model's convention)")->required();
+  move->add_option("--tilt", tilt, "degrees, positive looking down")->required();
+  move->add_option("--zoom", zoom, "zoom factor");
+  move->add_option("--wait", wait, "seconds to wait at most for the move to end");
+  auto* stop = app.add_subcommand("stop", "stop the camera");
+  add_device(stop);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    if (*enc) {
+      const auto bytes =
+          pelco_d::encode(encode_command(static_cast<std::uint8_t>(address), command, args));
+      std::cout << pelco_d::to_hex(bytes) << "\n";
+      return 0;
+    }
+    if (*dec) return decode(hex);
+    if (*sp) return serve_pelco(address, garbage, split);
+    if (*so) return serve_onvif(listen, user, password_file, http_digest, skew);
+    DeviceConfig config;
+    config.user = user;
+    config.password_file = password_file;
+    config.capabilities.min = {-M_PI, -M_PI / 2, 0};
+    config.capabilities.max = {M_PI, M_PI / 2, 100};
+    auto dev = device_registry().create(device, config);
+    dev->open();
+    if (*status) {
+      std::cout << state_json(dev->read_state()).dump() << "\n";
+    } else if (*move) {
+      dev->move_to(pan * M_PI / 180, tilt * M_PI / 180, zoom);
+      // Wait for the move to end, up to --wait seconds: until the device says it is idle and
+      // the position has settled (Pelco-D heads report no motion status; closing the device
+      // stops the camera, so leaving early would cut the move short).
+      PtzState s = dev->read_state();
+      const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait);
+      while (std::chrono::steady_clock::now() < until) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        const PtzState n = dev->read_state();
+        const bool settled =
+            !n.moving && std::abs(n.pan - s.pan) < 1e-5 && std::abs(n.tilt - s.tilt) < 1e-5;
+        s = n;
+        if (settled) break;
+      }
+      std::cout << state_json(s).dump() << "\n";
+    } else if (*stop) {
+      dev->stop();
+    }
+    dev->close();
+    return 0;
+  } catch (const UsageError& e) {
+    std::cerr << "reach-ptz: " << e.what() << "\n";
+    return 2;
+  } catch (const reach::DeviceError& e) {
+    std::cerr << "reach-ptz: device error: " << e.what() << "\n";
+    return 8;
+  } catch (const std::exception& e) {
+    std::cerr << "reach-ptz: " << e.what() << "\n";
+    return 1;
+  }
+}

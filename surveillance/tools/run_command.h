@@ -1,0 +1,31 @@
+// reach-surveillance run / evaluate: the controller on a camera (docs/hardware.md).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace reach::surveillance::tools {
+
+struct RunArguments {
+  std::string spec, device = "sim", mode = "open-loop", observations = "stdin", log;
+  std::string user, password_file;
+  bool virtual_time = false;
+  long resolve_samples = 0;
+  unsigned long seed = 1;
+  std::vector<double> observation_sd{0.03, 0.2};  ///< receding horizon: [m, rad]
+};
+/// Exit codes: 0 ran to the horizon, 3 spec error, 4 model error, 8 device error (the camera was
+/// told to stop), 130 interrupted (SIGINT; the camera was told to stop).
+int run_command(const RunArguments& a);
+
+struct EvaluateArguments {
+  std::string spec;
+  long episodes = 20, resolve_samples = 20000;
+  unsigned long seed = 1;
+  std::vector<double> observation_sd{0.03, 0.2};
+  std::string json_out;  ///< optional: write the numbers as JSON
+};
+/// Both modes over the same seeded episodes (simulated camera and evaders, virtual time).
+int evaluate_command(const EvaluateArguments& a);
+
+}  // namespace reach::surveillance::tools

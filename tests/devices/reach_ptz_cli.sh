@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# reach-ptz as a person uses it: every documented encode form against the published vectors
+# (../shared/reference/ptz-protocols.md 2.6), decode's JSON and exit codes, usage errors, and
+# the Pelco-D simulator on a pseudo-terminal driven through status/move/stop.
+#   bash tests/devices/reach_ptz_cli.sh REACH_PTZ
+set -euo pipefail
+ptz=$1
+fail() { echo "FAILED: $*" >&2; exit 1; }
+expect() {  # expect "FRAME" ARGS...
+  local want=$1; shift
+  local got
+  got=$("$ptz" pelco-d encode "$@") || fail "encode $*: exit $?"
+  [ "$got" = "$want" ] || fail "encode $*: got '$got', want '$want'"
+}
+expect "FF 01 00 08 00 3F 48" tilt-up 63
+expect "FF 01 00 08 00 20 29" tilt-up             # default speed 0x20
+expect "FF 01 00 10 00 20 31" tilt-down 32
+expect "FF 01 00 04 3F 00 44" pan-left 63
+expect "FF 01 00 04 40 00 45" pan-left turbo
+expect "FF 01 00 02 20 00 23" pan-right 32
+expect "FF 02 00 04 20 00 26" --address 2 pan-left 32
+expect "FF 01 00 00 00 00 01" stop
+expect "FF 01 00 20 00 00 21" zoom-in
+expect "FF 01 00 40 00 00 41" zoom-out
+expect "FF 01 00 4B 23 28 97" set-pan 90
+expect "FF 01 00 4B 8C 9F 77" set-pan 359.99
+expect "FF 01 00 4B 00 00 4C" set-pan 360
+expect "FF 01 00 4D 11 94 F3" set-tilt 45
+expect "FF 01 00 4F 80 00 D0" set-zoom 32768
+expect "FF 01 00 51 00 00 52" query-pan
+expect "FF 01 00 53 00 00 54" query-tilt
+expect "FF 01 00 55 00 00 56" query-zoom
+expect "FF 01 00 07 00 07 0F" go-to-preset 7
+expect "FF 01 00 03 00 07 0B" set-preset 7
+expect "FF 0C 00 05 00 0F 20" --address 12 clear-preset 15
+
+out=$("$ptz" pelco-d decode FF 01 00 59 46 50 F0)
+grep -q '"command":"pan-response"' <<< "$out" || fail "decode pan-response: $out"
+grep -q '"degrees":180.0' <<< "$out" || fail "decode degrees: $out"
+grep -q '"checksum_valid":true' <<< "$out" || fail "decode checksum: $out"
+# A bad checksum (MissionPlanner's off-by-one): JSON with checksum_valid false, exit code 1.
+set +e
+out=$("$ptz" pelco-d decode FF 01 00 08 00 3F 47); code=$?
+set -e
+[ "$code" = 1 ] && grep -q '"checksum_valid":false' <<< "$out" && grep -q '"expected_checksum":72' <<< "$out" ||
+  fail "bad checksum: code $code, $out"
+out=$("$ptz" pelco-d decode FF 01 00 10 20 00 31)
+grep -q 'tilt without tilt speed' <<< "$out" || fail "lint of the published tilt-down vector: $out"
+for bad in "encode warp 3" "encode set-pan" "encode tilt-up 64" "encode --address 0 stop" \
+           "decode FF 01 00" "decode FE 01 00 00 00 00 01" "decode FF 01 00 00 00 00 0G"; do
+  set +e
+  # shellcheck disable=SC2086
+  "$ptz" pelco-d $bad > /dev/null 2>&1; code=$?
+  set -e
+  [ "$code" = 2 ] || fail "'pelco-d $bad' should be a usage error (2), got $code"
+done
+
+# The simulator on a pty, and the device on its other end.
+tmp=$(mktemp -d)
+"$ptz" serve pelco-d --pty > "$tmp/path" 2> "$tmp/err" &
+pid=$!
+trap 'kill $pid 2>/dev/null; wait 2>/dev/null; rm -rf "$tmp"' EXIT
+for _ in $(seq 100); do [ -s "$tmp/path" ] && break; sleep 0.05; done
+dev="pelco-d:$(head -1 "$tmp/path")@9600#1"
+out=$("$ptz" status "$dev")
+grep -q '"pan_deg":-60' <<< "$out" || fail "status: $out"
+out=$("$ptz" move "$dev" --pan -45 --tilt 50)
+out=$("$ptz" status "$dev")
+grep -q '"pan_deg":-45' <<< "$out" && grep -q '"tilt_deg":50' <<< "$out" || fail "after move: $out"
+"$ptz" stop "$dev"
+set +e
+"$ptz" status "pelco-d:/nonexistent/tty" 2> "$tmp/e"; code=$?
+set -e
+[ "$code" = 8 ] && grep -q "cannot open the serial port" "$tmp/e" || fail "missing port: $code $(cat "$tmp/e")"
+echo "reach-ptz: encode, decode and the pty simulator ok"
