@@ -66,7 +66,8 @@ target_link_libraries(reach_surveillance_devices
   PUBLIC reach_surveillance reach::reach
   PRIVATE PkgConfig::CURL PkgConfig::LIBXML2 PkgConfig::HTTPLIB OpenSSL::Crypto Threads::Threads
           reach_build_flags)
-set_target_properties(reach_surveillance_devices PROPERTIES VERSION ${PROJECT_VERSION}
+set_target_properties(reach_surveillance_devices PROPERTIES EXPORT_NAME surveillance_devices
+                      VERSION ${PROJECT_VERSION}
                       SOVERSION ${REACH_SOVERSION})
 install(TARGETS reach_surveillance_devices EXPORT reachTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

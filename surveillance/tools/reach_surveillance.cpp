@@ -334,7 +334,7 @@ int main(int argc, char** argv) {
   run->add_option("--log", ra.log, "JSON lines of each step (default: stdout)");
   run->add_flag("--virtual-time", ra.virtual_time, "no waiting (with --device sim)");
   run->add_option("--resolve-samples", ra.resolve_samples,
-                  "trajectories per evader for each re-solve (default: the spec's)");
+                  "trajectories per evader for each re-solve (default 20000)");
   run->add_option("--seed", ra.seed, "seed of the simulated camera and evaders");
   run->add_option("--observation-sd", ra.observation_sd,
                   "receding horizon: the observations' errors, POSITION_M HEADING_RAD")

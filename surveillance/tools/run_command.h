@@ -10,7 +10,7 @@ struct RunArguments {
   std::string spec, device = "sim", mode = "open-loop", observations = "stdin", log;
   std::string user, password_file;
   bool virtual_time = false;
-  long resolve_samples = 0;
+  long resolve_samples = 20000;  ///< per evader per re-solve (10^5 takes ~3x, over dt for two)
   unsigned long seed = 1;
   std::vector<double> observation_sd{0.03, 0.2};  ///< receding horizon: [m, rad]
 };
