@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # reach-ptz as a person uses it: every documented encode form against the published vectors
-# (../shared/reference/ptz-protocols.md 2.6), decode's JSON and exit codes, usage errors, and
+# (the Pelco-D vectors of test_pelco_d.cpp and their sources), decode's JSON and exit codes, usage errors, and
 # the Pelco-D simulator on a pseudo-terminal driven through status/move/stop.
 #   bash tests/devices/reach_ptz_cli.sh REACH_PTZ
 set -euo pipefail

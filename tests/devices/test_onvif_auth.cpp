@@ -1,7 +1,7 @@
 // ONVIF authentication: the WS-Security PasswordDigest vectors (ONVIF Application Programmer's
 // Guide; a capture of npm onvif@0.8.3) and the HTTP Digest vectors of RFC 2617 section 3.5
-// (MD5) and RFC 7616 section 3.9.1 (SHA-256), all as listed in
-// ../shared/reference/ptz-protocols.md section 3.6 and recomputed there.
+// (MD5) and RFC 7616 section 3.9.1 (SHA-256). The WS-Security vectors are reused by SharpOnvif,
+// IRIS/MnDOT's WSUsernameTokenTest and ArduPilot's AP_ONVIF.cpp; each was recomputed by hand.
 #include <sys/stat.h>
 
 #include <catch2/catch.hpp>

@@ -1,6 +1,7 @@
-// The Pelco-D codec against every published vector of ../shared/reference/ptz-protocols.md
-// (section 2.6; each checksum there was recomputed independently), the known-wrong vectors of
-// public code (2.8), and the stream parser on garbage, split reads and back-to-back frames.
+// The Pelco-D codec against the frames published with Pelco-D code and tutorials (commfront,
+// MissionPlanner's Pelco.cs comments, RogerHardiman/node-ptz-decoder, fparat/pelcodrs, vendor
+// manuals; each checksum recomputed by hand), the known-wrong vectors of public code, and the
+// stream parser on garbage, split reads and back-to-back frames.
 #include <catch2/catch.hpp>
 
 #include "reach/surveillance/devices/pelco_d.h"
