@@ -6,6 +6,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "reach/build/builtin_types.h"
 #include "reach/build/memory_estimate.h"
 #include "reach/core/error.h"
 #include "reach/core/format.h"
@@ -478,6 +479,15 @@ void register_plugin(Registry& registry) {
                       dynamic_cast<SurveillanceExtension&>(ctx.section("surveillance", node));
                   return ext.make_visible(node, ctx);
                 })});
+}
+
+Registry& registry_with_plugin() {
+  static Registry r = [] {
+    Registry reg = builtin_registry();
+    register_plugin(reg);
+    return reg;
+  }();
+  return r;
 }
 
 }  // namespace reach::surveillance

@@ -61,12 +61,7 @@ const std::vector<Sensor> kSensors = {{"1/6\"", 0.0024, 0.0018},     {"1/5\"", 0
                                       {"1/2.5\"", 0.00576, 0.00429}, {"1/2\"", 0.0064, 0.0048}};
 
 Registry& registry() {
-  static Registry r = [] {
-    Registry reg = builtin_registry();
-    register_plugin(reg);
-    return reg;
-  }();
-  return r;
+  return registry_with_plugin();
 }
 
 nlohmann::json read_json(const fs::path& p) {

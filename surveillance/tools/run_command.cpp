@@ -26,12 +26,7 @@ extern "C" void on_sigint(int) {
 }
 
 Registry& registry() {
-  static Registry r = [] {
-    Registry reg = builtin_registry();
-    register_plugin(reg);
-    return reg;
-  }();
-  return r;
+  return registry_with_plugin();
 }
 
 nlohmann::json read_spec(const std::string& path) {

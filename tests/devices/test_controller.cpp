@@ -25,12 +25,7 @@ namespace fs = std::filesystem;
 namespace {
 
 Registry& registry() {
-  static Registry r = [] {
-    Registry reg = builtin_registry();
-    register_plugin(reg);
-    return reg;
-  }();
-  return r;
+  return registry_with_plugin();
 }
 
 nlohmann::json task(const std::string& name, long horizon = 0, long samples = 20000) {

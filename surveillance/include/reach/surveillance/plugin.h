@@ -92,4 +92,8 @@ class SurveillanceExtension final : public SectionInstance,
 /// library (reach-surveillance, the tests) call it directly.
 void register_plugin(Registry& registry);
 
+/// libreach's built-in types plus this plugin's, registered once per process: the registry of
+/// the programs that link the plugin (reach-surveillance, the tests, the benchmarks).
+Registry& registry_with_plugin();
+
 }  // namespace reach::surveillance
