@@ -7,6 +7,7 @@ find_package(SuiteSparse 5 REQUIRED)  # cmake/FindSuiteSparse.cmake: UMFPACK for
 
 add_library(reach
   src/core/error.cpp
+  src/core/memory.cpp
   src/core/normal.cpp
   src/expr/expression.cpp
   src/space/axis.cpp
@@ -20,7 +21,9 @@ add_library(reach
   src/model/gaussian_box.cpp
   src/model/correlated_rows.cpp
   src/model/dynamics.cpp
+  src/model/axis_distribution.cpp
   src/model/grid_model.cpp
+  src/model/factored_kernel.cpp
   src/sets/covering_function.cpp
   src/sets/covering_sequence.cpp
   src/sets/state_set.cpp

@@ -6,6 +6,7 @@ add_executable(reach_tests
   model/test_kernel.cpp
   sets/test_covering.cpp
   solve/test_hand_models.cpp
+  solve/test_fused_sweep.cpp
   solve/test_properties.cpp
   sim/test_monte_carlo.cpp
   io/test_spec_errors.cpp
@@ -14,6 +15,8 @@ add_executable(reach_tests
   io/test_grid_examples.cpp
   model/test_noise.cpp
   model/test_grid_model.cpp
+  model/test_factored_kernel.cpp
+  model/test_parallel_build.cpp
   sets/test_state_set.cpp
   surveillance/test_geometry.cpp
   surveillance/test_evader.cpp
@@ -66,6 +69,11 @@ set_tests_properties(heavy_examples PROPERTIES LABELS heavy)
 # The camera tools as people use them (loopback and pseudo-terminals only): reach-ptz against
 # the published Pelco-D vectors and its pty simulator; the ONVIF simulator driven by the npm
 # client onvif@0.8.3 (installed into the build tree by the script) and by the C++ client;
+# The factored kernel's example against an independent NumPy solve (bench/numpy_cube3d.py).
+add_test(NAME model.factored_numpy
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/model/factored_numpy.sh $<TARGET_FILE:reach_cli>
+          ${PROJECT_SOURCE_DIR})
+
 # reach-surveillance run with every way a run can end.
 if(TARGET reach_ptz)
   add_test(NAME devices.reach_ptz_cli

@@ -19,6 +19,7 @@
 #include "reach/io/prism_export.h"
 #include "reach/io/property.h"
 #include "reach/io/spec_schema.h"
+#include "reach/model/factored_kernel.h"
 #include "reach/plugin/host.h"
 #include "reach/sim/continuous_simulation.h"
 #include "reach/sim/monte_carlo.h"
@@ -83,6 +84,15 @@ void print_header(const reach::LoadedProblem& p) {
 
 void print_kernel(const reach::LoadedProblem& p) {
   const auto& b = p.built;
+  if (const auto* f = b.problem->factored_kernel()) {
+    std::printf(
+        "model: %s, %lld states, %lld actions, factored kernel: %.1f MiB of tables, %.3g "
+        "multiply-adds a sweep, exact (nothing truncated)\n",
+        b.model->type().c_str(), static_cast<long long>(f->num_states()),
+        static_cast<long long>(f->num_actions()), f->table_bytes() / (1024.0 * 1024.0),
+        f->multiply_adds_per_sweep());
+    return;
+  }
   const auto& k = b.problem->kernel();
   std::printf("model: %s, %lld states, %lld actions, %lld rows, %lld nonzeros (%.1f MiB)\n",
               b.model->type().c_str(), static_cast<long long>(k.num_states()),
@@ -215,6 +225,13 @@ int cmd_check(Host& host, const std::string& file, const ImportRequest& import) 
               static_cast<long long>(p.built.model->num_states()),
               static_cast<long long>(p.built.model->actions().size()), m.nonzeros.rows,
               m.nonzeros.exact ? "" : "about ", m.nonzeros.nonzeros);
+  if (m.nonzeros.factored_sweep_seconds > 0 || m.nonzeros.factored)
+    std::printf(
+        "kernel: %s (estimated sweep: sparse %.3g s with %.1f MiB of matrix, factored %.3g s "
+        "with %.1f MiB of tables and workspace)\n",
+        m.nonzeros.factored ? "factored" : "sparse", m.nonzeros.sparse_sweep_seconds,
+        (m.nonzeros.nonzeros * 12 + m.nonzeros.rows * 12) / 1048576.0,
+        m.nonzeros.factored_sweep_seconds, m.nonzeros.factored_bytes / 1048576.0);
   std::printf(
       "memory estimate: %.1f MiB (kernel %.1f MiB, values %.1f MiB, policy %.1f MiB, covering "
       "functions %.1f MiB)\n",

@@ -330,7 +330,7 @@ reach_status reach_problem_num_actions(const reach_problem* problem, int64_t* ou
   return guarded([&] {
     const auto& p = check_handle(problem, kProblemTag, "reach_problem");
     require_out(out, "out");
-    *out = p.problem->kernel().num_actions();
+    *out = p.problem->num_actions();
   });
 }
 

@@ -102,7 +102,7 @@ PYBIND11_MODULE(_reach, m) {
       .def_property_readonly(
           "num_actions",
           [](const Problem& p) {
-            return p.problem ? p.problem->kernel().num_actions()
+            return p.problem ? p.problem->num_actions()
                              : static_cast<Index>(p.loaded->built.model->actions().size());
           })
       .def_property_readonly("horizon",

@@ -2,6 +2,7 @@
 // (x' = f_q(x, u) + w_q abstracted on a grid, model/grid_model.h).
 #include <algorithm>
 #include <cctype>
+#include <chrono>
 #include <iomanip>
 #include <map>
 #include <set>
@@ -11,7 +12,9 @@
 #include "reach/build/builtin_types.h"
 #include "reach/core/error.h"
 #include "reach/core/format.h"
+#include "reach/core/memory.h"
 #include "reach/json/read_helpers.h"
+#include "reach/model/factored_kernel.h"
 #include "reach/model/kernel_builder.h"
 #include "reach/sets/grid_covering.h"
 
@@ -240,9 +243,34 @@ std::string describe_point(const GridModel& model, const std::vector<Real>& x, I
   return s.str();
 }
 
+enum class KernelRequest { Sparse, Factored, Auto };
+
+// The kernel's storage for "kernel": "auto": factored when the explicit matrix would not fit in
+// half the memory; or, when the matrix is truncated at most at the default 1e-12 (so both are
+// the same kernel to a digit no result prints), when its sweep is estimated at least 8 times
+// slower (an estimate off by 2 either way still picks the faster). A coarser truncation is a
+// request for the truncated matrix, whose values differ from the exact ones by the mass dropped.
+NonzeroEstimate plan_kernel(const GridModel& model, KernelRequest request) {
+  NonzeroEstimate e = estimate_nonzeros(model);
+  // Measured on the project machine (docs/performance.md): about 1.2 ns per nonzero for a
+  // sweep of an explicit matrix, 0.6 ns per multiply-add of the factored contraction.
+  e.sparse_sweep_seconds = e.nonzeros * 1.2e-9;
+  if (request == KernelRequest::Sparse || !FactoredKernel::explain_unsupported(model).empty())
+    return e;
+  const FactoredEstimate f = FactoredKernel::estimate(model);
+  e.factored_sweep_seconds = f.multiply_adds * 0.6e-9;
+  const double sparse_bytes = e.nonzeros * 12 + e.rows * 12;
+  e.factored = request == KernelRequest::Factored ||
+               sparse_bytes > 0.5 * available_memory_bytes() ||
+               (model.truncation <= 1e-12 && 8 * e.factored_sweep_seconds < e.sparse_sweep_seconds);
+  e.factored_bytes = f.bytes();
+  return e;
+}
+
 class GridModelDefinition final : public ModelDefinition {
  public:
-  explicit GridModelDefinition(GridModel model) : model_(std::move(model)) {
+  GridModelDefinition(GridModel model, KernelRequest request)
+      : model_(std::move(model)), request_(request) {
     for (const auto& ax : model_.grid.axes())
       space_.axis_names.push_back(ax.name());
     for (const auto& m : model_.modes)
@@ -255,10 +283,18 @@ class GridModelDefinition final : public ModelDefinition {
   CoveringSequence covering(const StateSet& set, Index horizon) const override {
     return covering_on_grid(set, model_, horizon);
   }
-  NonzeroEstimate estimate_nonzeros() const override { return reach::estimate_nonzeros(model_); }
+  NonzeroEstimate estimate_nonzeros() const override { return plan_kernel(model_, request_); }
   BuiltKernel build_kernel(const std::function<void(double)>& progress) const override {
+    if (plan_kernel(model_, request_).factored) {
+      const auto t0 = std::chrono::steady_clock::now();
+      BuiltKernel out;
+      out.factored = std::make_shared<const FactoredKernel>(model_);
+      out.report.seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return out;  // exact: nothing truncated
+    }
     GridKernel k = build_grid_kernel(model_, progress);
-    return {k.kernel, k.report};
+    return {k.kernel, k.report, nullptr};
   }
   InitialState initial_state(const JsonNode& p) const override {
     InitialState s;
@@ -298,6 +334,7 @@ class GridModelDefinition final : public ModelDefinition {
 
  private:
   GridModel model_;
+  KernelRequest request_;
   SetSpace space_;
 };
 
@@ -513,16 +550,34 @@ void register_builtin_models(Registry& r) {
              .doc = "{from mode: {to mode: probability or expression of x and u}}",
              .json_schema = nlohmann::json::parse(
                  R"json({"type": "object", "additionalProperties": {"type": "object", "additionalProperties": {"anyOf": [{"type": "number", "minimum": 0, "maximum": 1}, {"type": "string"}]}}})json")},
+            {.name = "kernel",
+             .type = ParamType::String,
+             .doc = "sparse: an explicit matrix; factored: applied axis by axis, never stored, "
+                    "exact (independent noise only); auto: factored when the matrix would not "
+                    "fit or be far slower",
+             .default_value = "auto",
+             .choices = {"sparse", "factored", "auto"}},
             {.name = "truncation",
              .type = ParamType::Number,
-             .doc = "kernel entries below this are dropped (counted as failure)",
+             .doc = "kernel entries below this are dropped (counted as failure; sparse kernels)",
              .default_value = 1e-12,
              .minimum = 0,
              .maximum = 1,
              .exclusive_maximum = true}},
        .factory = ModelFactory(
            [](const JsonNode& node, BuildContext& ctx) -> std::shared_ptr<const ModelDefinition> {
-             return std::make_shared<GridModelDefinition>(parse_grid_model(node, ctx));
+             GridModel model = parse_grid_model(node, ctx);
+             auto request = KernelRequest::Auto;
+             if (auto k = node.find("kernel")) {
+               const std::string v = k->as_string();
+               request = v == "sparse"     ? KernelRequest::Sparse
+                         : v == "factored" ? KernelRequest::Factored
+                                           : KernelRequest::Auto;
+               if (request == KernelRequest::Factored)
+                 if (auto why = FactoredKernel::explain_unsupported(model); !why.empty())
+                   k->fail("a factored kernel is not possible: " + why);
+             }
+             return std::make_shared<GridModelDefinition>(std::move(model), request);
            })});
 }
 

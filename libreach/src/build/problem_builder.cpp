@@ -228,19 +228,21 @@ BuiltProblem build_problem(const Spec& spec, const Registry& registry,
       spec.objective.safe->fail(why);
   }
 
+  const ProblemKernel kernel =
+      built.factored ? ProblemKernel(built.factored) : ProblemKernel(built.kernel);
   try {
     switch (spec.objective.kind) {
       case ObjectiveKind::Reach:
         out.problem = std::make_shared<const ReachAvoidProblem>(
-            ReachAvoidProblem::reach(built.kernel, std::move(target), N, out.direction));
+            ReachAvoidProblem::reach(kernel, std::move(target), N, out.direction));
         break;
       case ObjectiveKind::ReachAvoid:
-        out.problem = std::make_shared<const ReachAvoidProblem>(built.kernel, std::move(target),
+        out.problem = std::make_shared<const ReachAvoidProblem>(kernel, std::move(target),
                                                                 std::move(safe), N, out.direction);
         break;
       case ObjectiveKind::Safety:
         out.problem = std::make_shared<const ReachAvoidProblem>(
-            ReachAvoidProblem::safety(built.kernel, std::move(safe), N, out.direction));
+            ReachAvoidProblem::safety(kernel, std::move(safe), N, out.direction));
         break;
     }
   } catch (const ModelError& e) {
@@ -259,6 +261,14 @@ BuiltProblem build_problem(const Spec& spec, const Registry& registry,
   nlohmann::json& b = d.build;
   if (model.grid_model() != nullptr) {
     const auto& r = out.kernel_report;
+    const auto& nz = out.memory.nonzeros;
+    b["kernel"] = {
+        {"storage", built.factored ? "factored" : "sparse"},
+        {"estimated_sweep_seconds",
+         {{"sparse", nz.sparse_sweep_seconds}, {"factored", nz.factored_sweep_seconds}}}};
+    if (built.factored)
+      b["kernel"]["meaning"] =
+          "applied axis by axis without storing the matrix; exact: nothing is truncated";
     b["truncation"] = {{"threshold", r.truncation},
                        {"max_row_dropped", r.max_row_dropped},
                        {"total_dropped", r.total_dropped},

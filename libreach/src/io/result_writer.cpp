@@ -8,6 +8,7 @@
 #include "reach/core/error.h"
 #include "reach/io/atomic_directory.h"
 #include "reach/io/npy.h"
+#include "reach/model/factored_kernel.h"
 #include "reach/solve/solver_settings.h"
 
 namespace reach {
@@ -25,7 +26,6 @@ std::string library_version() {
 nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescription& description,
                             const SolveResult& result, const Provenance& provenance) {
   using nlohmann::json;
-  const TransitionKernel& kernel = problem.kernel();
   json j;
   j["name"] = description.name;
   j["spec_file"] = provenance.spec_file;
@@ -37,9 +37,22 @@ nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescr
     j["horizon"] = problem.horizon();
   j["status"] = to_string(result.status);
   j["solver"] = result.solver;
-  j["model"] = {{"type", description.model_type},    {"states", kernel.num_states()},
-                {"actions", kernel.num_actions()},   {"rows", kernel.num_rows()},
-                {"nonzeros", kernel.num_nonzeros()}, {"kernel_bytes", kernel.memory_bytes()}};
+  if (const FactoredKernel* f = problem.factored_kernel()) {
+    // Never stored as a matrix: no nonzeros to count.
+    j["model"] = {{"type", description.model_type},
+                  {"states", f->num_states()},
+                  {"actions", f->num_actions()},
+                  {"rows", f->num_states() * f->num_actions()},
+                  {"nonzeros", nullptr},
+                  {"kernel_bytes", f->table_bytes()},
+                  {"kernel_storage", "factored"}};
+  } else {
+    const TransitionKernel& kernel = problem.kernel();
+    j["model"] = {{"type", description.model_type},    {"states", kernel.num_states()},
+                  {"actions", kernel.num_actions()},   {"rows", kernel.num_rows()},
+                  {"nonzeros", kernel.num_nonzeros()}, {"kernel_bytes", kernel.memory_bytes()},
+                  {"kernel_storage", "sparse"}};
+  }
   j["actions"] = description.action_labels;
   if (result.status == SolveStatus::Solved) {
     auto v0 = result.value.stage(0);

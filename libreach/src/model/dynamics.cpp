@@ -60,4 +60,9 @@ std::unique_ptr<Dynamics> ExpressionDynamics::clone() const {
   return std::make_unique<ExpressionDynamics>(texts_, state_names_, input_names_);
 }
 
+bool ExpressionDynamics::depends_on(Index component, Index axis) const {
+  return components_[static_cast<std::size_t>(component)].uses(
+      state_names_[static_cast<std::size_t>(axis)]);
+}
+
 }  // namespace reach

@@ -3,13 +3,20 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <functional>
 #include <iomanip>
 #include <map>
 #include <memory>
 #include <random>
+#include <span>
 #include <sstream>
 
+#ifdef REACH_HAVE_OPENMP
+#include <omp.h>
+#endif
+
+#include "axis_distribution.h"
 #include "correlated_rows.h"
 #include "reach/core/error.h"
 #include "reach/model/kernel_builder.h"
@@ -18,7 +25,9 @@ namespace reach {
 
 namespace {
 
-using Entry = std::pair<Index, Real>;  // (cell or state, probability)
+using detail::axis_distribution;
+using detail::Entry;
+using detail::sort_and_merge;
 
 std::string describe_point(const Grid& grid, const Real* x) {
   std::ostringstream s;
@@ -27,82 +36,6 @@ std::string describe_point(const Grid& grid, const Real* x) {
     s << (j ? ", " : "") << grid.axis(j).name() << " = " << std::setprecision(6) << x[j];
   s << ")";
   return s.str();
-}
-
-Index wrap(Index i, Index n) {
-  Index r = i % n;
-  return r < 0 ? r + n : r;
-}
-
-void sort_and_merge(std::vector<Entry>& list) {
-  std::sort(list.begin(), list.end(),
-            [](const Entry& a, const Entry& b) { return a.first < b.first; });
-  std::size_t out = 0;
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    if (out > 0 && list[out - 1].first == list[i].first)
-      list[out - 1].second += list[i].second;
-    else
-      list[out++] = list[i];
-  }
-  list.resize(out);
-}
-
-// P(m + w_axis in cell i) for every cell the noise reaches, with the axis's boundary.
-void axis_distribution(const Axis& ax, Boundary b, const Noise& noise, Index axis, Real m,
-                       std::vector<Entry>& out) {
-  out.clear();
-  const Real h = ax.step(), lo = ax.domain_lo();
-  const Index n = ax.size();
-  const Real R = separable_support(noise, axis);
-  // A periodic axis sees the mean modulo its period (so a huge mean stays near the grid).
-  if (b == Boundary::Periodic) {
-    const Real L = ax.domain_hi() - lo;
-    m = lo + std::fmod(std::fmod(m - lo, L) + L, L);
-  }
-  // Cell indices of points far off the grid are clamped before the conversion to an integer
-  // (a double beyond the integer range would be undefined behaviour); such cells hold no mass.
-  auto virtual_cell = [&](Real x) {
-    const Real c = std::floor((x - lo) / h);
-    return static_cast<Index>(
-        std::clamp<Real>(c, -1.0 - static_cast<Real>(n), 2.0 * static_cast<Real>(n)));
-  };
-  Index i0 = virtual_cell(m - R), i1 = virtual_cell(m + R);
-  // The upper edge itself belongs to the last cell (see the absorbing case below).
-  if (i0 == n && m - R <= lo + static_cast<Real>(n) * h) i0 = n - 1;
-  auto cell_prob = [&](Index i, bool open_below, bool open_above) {
-    Real a = open_below ? -INFINITY : lo + static_cast<Real>(i) * h;
-    Real c = open_above ? INFINITY : lo + static_cast<Real>(i + 1) * h;
-    return separable_interval_probability(noise, axis, m, a, c);
-  };
-  switch (b) {
-    case Boundary::Absorb:
-      for (Index i = std::max<Index>(i0, 0); i <= std::min<Index>(i1, n - 1); ++i) {
-        Real p = cell_prob(i, false, false);
-        // The grid's upper edge belongs to the last cell, as in Axis::cell_of (which simulation
-        // uses): a point mass exactly on it stays in the grid.
-        if (i == n - 1) {
-          const Real top = lo + static_cast<Real>(n) * h;
-          p += separable_interval_probability(noise, axis, m, top, std::nextafter(top, INFINITY));
-        }
-        if (p > 0) out.emplace_back(i, p);
-      }
-      return;
-    case Boundary::Saturate:
-      i0 = std::clamp<Index>(i0, 0, n - 1);
-      i1 = std::clamp<Index>(i1, 0, n - 1);
-      for (Index i = i0; i <= i1; ++i) {
-        Real p = cell_prob(i, i == 0, i == n - 1);
-        if (p > 0) out.emplace_back(i, p);
-      }
-      return;
-    case Boundary::Periodic:
-      for (Index i = i0; i <= i1; ++i) {
-        Real p = cell_prob(i, false, false);
-        if (p > 0) out.emplace_back(wrap(i, n), p);
-      }
-      sort_and_merge(out);
-      return;
-  }
 }
 
 // Builds one row's spatial distribution over grid cells (sorted, merged, truncated).
@@ -320,73 +253,198 @@ Index GridModel::locate(const Real* x) const {
   return index;
 }
 
-GridKernel build_grid_kernel(const GridModel& model, const std::function<void(double)>& progress) {
+namespace {
+
+// A copy of the model whose expressions (dynamics, switching) are this thread's own: muparser
+// expressions are not thread-safe. Noise objects are shared (their methods are const).
+GridModel thread_copy(const GridModel& model) {
+  GridModel local = model;
+  for (auto& mode : local.modes)
+    mode.dynamics = std::shared_ptr<const Dynamics>(mode.dynamics->clone());
+  for (auto& sw : local.switches)
+    if (auto* e = std::get_if<std::shared_ptr<const Expression>>(&sw.probability))
+      *e = std::make_shared<const Expression>((*e)->clone());
+  return local;
+}
+
+// Computes the rows of a run of states into its own buffers (one per thread).
+struct RowWorker {
+  GridModel model;
+  SpatialDistribution spatial;
+  std::vector<Entry> space;
+  std::vector<Real> x, mean, switching;
+  std::vector<Eigen::VectorXd> inputs;
+  // The chunk's rows: per row its state, action, entry count and dropped mass.
+  std::vector<Index> row_state, row_length;
+  std::vector<ActionId> row_action;
+  std::vector<Real> row_dropped;
+  std::vector<StateId> column;
+  std::vector<Real> value;
+  Index dropped_entries = 0;
+  Real max_row_absorbed = 0, max_row_integration_error = 0;
+  std::exception_ptr error;
+
+  explicit RowWorker(const GridModel& shared)
+      : model(thread_copy(shared)),
+        spatial(model),
+        x(static_cast<std::size_t>(model.grid.dimension())),
+        mean(x.size()),
+        switching(static_cast<std::size_t>(model.num_modes())) {
+    for (ActionId a = 0; a < static_cast<ActionId>(model.actions.size()); ++a)
+      inputs.push_back(model.actions.input(a));
+  }
+
+  void clear() {
+    row_state.clear();
+    row_length.clear();
+    row_action.clear();
+    row_dropped.clear();
+    column.clear();
+    value.clear();
+    dropped_entries = 0;
+    max_row_absorbed = max_row_integration_error = 0;
+    error = nullptr;
+  }
+
+  void compute_state(Index s) {
+    const Index d = model.grid.dimension(), q = model.num_modes();
+    const Index mode = model.mode_of(s);
+    const ModeModel& mm = model.modes[static_cast<std::size_t>(mode)];
+    model.grid.center(model.cell_of_state(s), x);
+    for (ActionId a = 0; a < static_cast<ActionId>(inputs.size()); ++a) {
+      const Real* u = inputs[a].data();
+      mm.dynamics->apply(x.data(), u, mean.data());
+      for (Index j = 0; j < d; ++j)
+        REACH_THROW_UNLESS(std::isfinite(mean[static_cast<std::size_t>(j)]), ModelError,
+                           "dynamics of mode '"
+                               << mm.name << "' give a non-finite " << model.grid.axis(j).name()
+                               << "' at " << describe_point(model.grid, x.data())
+                               << " under action '" << model.actions.label(a) << "'");
+      Real dropped = 0;
+      spatial.compute(mm.noise, mean.data(), model.truncation, space, dropped, dropped_entries);
+      max_row_integration_error = std::max(max_row_integration_error, spatial.row_error);
+      Real spatial_mass = dropped;
+      for (const auto& e : space)
+        spatial_mass += e.second;
+      max_row_absorbed = std::max(max_row_absorbed, 1 - spatial_mass);
+      model.switching_probabilities(mode, x.data(), u, switching.data());
+      const std::size_t before = value.size();
+      for (Index to = 0; to < q; ++to) {
+        const Real w = switching[static_cast<std::size_t>(to)];
+        if (w == 0) continue;
+        for (const auto& [cell, p] : space) {
+          const Real v = w * p;
+          if (v >= model.truncation && v > 0) {
+            column.push_back(static_cast<StateId>(model.state_index(to, cell)));
+            value.push_back(v);
+          } else {
+            dropped += v;
+            ++dropped_entries;
+          }
+        }
+      }
+      row_state.push_back(s);
+      row_action.push_back(a);
+      row_length.push_back(static_cast<Index>(value.size() - before));
+      row_dropped.push_back(dropped);
+    }
+  }
+};
+
+int build_threads() {
+#ifdef REACH_HAVE_OPENMP
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
+int this_thread() {
+#ifdef REACH_HAVE_OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+
+}  // namespace
+
+GridKernel build_grid_kernel(const GridModel& model, const std::function<void(double)>& progress,
+                             int requested_threads) {
+  // States are cut into fixed chunks (independent of the thread count), computed in parallel
+  // and appended in chunk order: the kernel, the report and any error are those of the
+  // sequential loop, and at most one chunk per thread is held besides the final arrays.
   model.validate();
   const auto t0 = std::chrono::steady_clock::now();
-  const Index cells = model.grid.size();
-  const Index d = model.grid.dimension();
-  const Index q = model.num_modes();
+  const Index n = model.num_states();
   const Index m = model.actions.size();
-  KernelBuilder builder(model.num_states(), model.actions);
+  KernelBuilder builder(n, model.actions);
   const Real nnz_estimate = estimate_nonzeros(model).nonzeros;
-  builder.reserve(model.num_states() * m, static_cast<Index>(std::min(nnz_estimate, 4e9)));
+  builder.reserve(n * m, static_cast<Index>(std::min(nnz_estimate, 4e9)));
 
   KernelBuildReport report;
   report.truncation = model.truncation;
-  SpatialDistribution spatial(model);
-  std::vector<Entry> space;
-  std::vector<Real> x(static_cast<std::size_t>(d)), mean(static_cast<std::size_t>(d));
-  std::vector<Real> switching(static_cast<std::size_t>(q));
-  std::vector<Eigen::VectorXd> inputs;
-  for (ActionId a = 0; a < static_cast<ActionId>(m); ++a)
-    inputs.push_back(model.actions.input(a));
-  const Index report_every = std::max<Index>(1, model.num_states() / 100);
+  const int threads = requested_threads > 0 ? requested_threads : build_threads();
+  std::vector<std::unique_ptr<RowWorker>> workers;
+  for (int t = 0; t < threads; ++t)
+    workers.push_back(std::make_unique<RowWorker>(model));
+  constexpr Index kChunk = 32;
+  const Index chunks = (n + kChunk - 1) / kChunk;
+  const Index report_every = std::max<Index>(1, chunks / 100);
+  std::exception_ptr first_error;
+  bool failed = false;  // read before computing a chunk: stop early after an error
 
-  for (Index mode = 0; mode < q; ++mode) {
-    const ModeModel& mm = model.modes[static_cast<std::size_t>(mode)];
-    for (Index c = 0; c < cells; ++c) {
-      const Index s = model.state_index(mode, c);
-      if (progress && s % report_every == 0)
-        progress(static_cast<double>(s) / static_cast<double>(model.num_states()));
-      model.grid.center(c, x);
-      for (ActionId a = 0; a < static_cast<ActionId>(m); ++a) {
-        const Real* u = inputs[a].data();
-        mm.dynamics->apply(x.data(), u, mean.data());
-        for (Index j = 0; j < d; ++j)
-          REACH_THROW_UNLESS(std::isfinite(mean[static_cast<std::size_t>(j)]), ModelError,
-                             "dynamics of mode '"
-                                 << mm.name << "' give a non-finite " << model.grid.axis(j).name()
-                                 << "' at " << describe_point(model.grid, x.data())
-                                 << " under action '" << model.actions.label(a) << "'");
-        Real row_dropped = 0;
-        spatial.compute(mm.noise, mean.data(), model.truncation, space, row_dropped,
-                        report.dropped_entries);
-        report.max_row_integration_error =
-            std::max(report.max_row_integration_error, spatial.row_error);
-        Real spatial_mass = row_dropped;
-        for (const auto& e : space)
-          spatial_mass += e.second;
-        report.max_row_absorbed = std::max(report.max_row_absorbed, 1 - spatial_mass);
-        model.switching_probabilities(mode, x.data(), u, switching.data());
-        builder.add_row(s, a);
-        for (Index to = 0; to < q; ++to) {
-          const Real w = switching[static_cast<std::size_t>(to)];
-          if (w == 0) continue;
-          for (const auto& [cell, p] : space) {
-            const Real v = w * p;
-            if (v >= model.truncation && v > 0) {
-              builder.add_entry(model.state_index(to, cell), v);
-            } else {
-              row_dropped += v;
-              ++report.dropped_entries;
-            }
-          }
+#ifdef REACH_HAVE_OPENMP
+#pragma omp parallel for ordered schedule(static, 1) num_threads(threads)
+#endif
+  for (Index c = 0; c < chunks; ++c) {
+    RowWorker& w = *workers[static_cast<std::size_t>(this_thread())];
+    w.clear();
+    bool skip;
+#ifdef REACH_HAVE_OPENMP
+#pragma omp atomic read
+#endif
+    skip = failed;
+    if (!skip) {
+      try {
+        for (Index s = c * kChunk; s < std::min(n, (c + 1) * kChunk); ++s)
+          w.compute_state(s);
+      } catch (...) {
+        w.error = std::current_exception();
+      }
+    }
+#ifdef REACH_HAVE_OPENMP
+#pragma omp ordered
+#endif
+    {
+      if (!first_error && w.error) {
+        first_error = w.error;
+#ifdef REACH_HAVE_OPENMP
+#pragma omp atomic write
+#endif
+        failed = true;
+      }
+      if (!first_error) {
+        std::size_t e = 0;
+        for (std::size_t r = 0; r < w.row_state.size(); ++r) {
+          builder.add_row(w.row_state[r], w.row_action[r]);
+          const auto len = static_cast<std::size_t>(w.row_length[r]);
+          builder.add_entries(std::span<const StateId>(w.column).subspan(e, len),
+                              std::span<const Real>(w.value).subspan(e, len));
+          e += len;
+          report.max_row_dropped = std::max(report.max_row_dropped, w.row_dropped[r]);
+          report.total_dropped += w.row_dropped[r];
         }
-        report.max_row_dropped = std::max(report.max_row_dropped, row_dropped);
-        report.total_dropped += row_dropped;
+        report.dropped_entries += w.dropped_entries;
+        report.max_row_absorbed = std::max(report.max_row_absorbed, w.max_row_absorbed);
+        report.max_row_integration_error =
+            std::max(report.max_row_integration_error, w.max_row_integration_error);
+        if (progress && c % report_every == 0)
+          progress(static_cast<double>(c) / static_cast<double>(chunks));
       }
     }
   }
+  if (first_error) std::rethrow_exception(first_error);
   GridKernel out;
   out.kernel = std::make_shared<const TransitionKernel>(builder.build());
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

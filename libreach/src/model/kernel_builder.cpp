@@ -1,5 +1,9 @@
 #include "reach/model/kernel_builder.h"
 
+#include <sys/mman.h>
+
+#include <cstdint>
+
 #include <algorithm>
 #include <numeric>
 #include <utility>
@@ -36,12 +40,35 @@ void KernelBuilder::check_state(Index s, const char* what) const {
       "kernel builder: " << what << " " << s << " out of range [0, " << num_states_ << ")");
 }
 
+namespace {
+
+// Asks the kernel for transparent huge pages on a large reserved array before it is first
+// touched: filling a 10^8-nonzero kernel otherwise takes 3e5 page faults, measured as half of
+// the BAS-4D build on the project machine (docs/performance.md). A hint only.
+template <class T>
+void advise_huge_pages(const std::vector<T>& v) {
+#ifdef MADV_HUGEPAGE
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
+  const std::uintptr_t end = begin + v.capacity() * sizeof(T);
+  const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
+  if (end > first + kHuge)
+    madvise(reinterpret_cast<void*>(first), (end - first) & ~(kHuge - 1), MADV_HUGEPAGE);
+#else
+  (void)v;
+#endif
+}
+
+}  // namespace
+
 void KernelBuilder::reserve(Index rows, Index nonzeros) {
   row_state_.reserve(static_cast<std::size_t>(rows));
   row_action_.reserve(static_cast<std::size_t>(rows));
   row_start_.reserve(static_cast<std::size_t>(rows) + 1);
   column_.reserve(static_cast<std::size_t>(nonzeros));
   value_.reserve(static_cast<std::size_t>(nonzeros));
+  advise_huge_pages(column_);
+  advise_huge_pages(value_);
 }
 
 void KernelBuilder::add_row(Index state, ActionId action) {
@@ -73,6 +100,23 @@ void KernelBuilder::add_entry(Index next, Real probability) {
                          << ": successor " << next << " out of range [0, " << num_states_ << ")");
   column_.push_back(static_cast<StateId>(next));
   value_.push_back(probability);
+  row_start_.back() = static_cast<Index>(value_.size());
+}
+
+void KernelBuilder::add_entries(std::span<const StateId> next, std::span<const Real> probability) {
+  REACH_THROW_UNLESS(!row_state_.empty(), ModelError,
+                     "kernel builder: add_entries before any add_row");
+  REACH_THROW_UNLESS(next.size() == probability.size(), ModelError,
+                     "kernel builder: " << next.size() << " successors for " << probability.size()
+                                        << " probabilities");
+  for (StateId y : next)
+    REACH_THROW_UNLESS(static_cast<Index>(y) < num_states_, ModelError,
+                       "kernel builder: state " << row_state_.back() << ", action "
+                                                << describe_action(row_action_.back())
+                                                << ": successor " << y << " out of range [0, "
+                                                << num_states_ << ")");
+  column_.insert(column_.end(), next.begin(), next.end());
+  value_.insert(value_.end(), probability.begin(), probability.end());
   row_start_.back() = static_cast<Index>(value_.size());
 }
 

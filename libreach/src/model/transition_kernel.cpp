@@ -1,8 +1,11 @@
 #include "reach/model/transition_kernel.h"
 
+#include <algorithm>
 #include <cmath>
+#include <exception>
 #include <iomanip>
 #include <utility>
+#include <vector>
 
 #include "reach/core/error.h"
 
@@ -74,7 +77,10 @@ void TransitionKernel::validate(TransitionKernel& k) {
                      ModelError,
                      "kernel: rows must start at 0 and end at #nonzeros = " << value.size());
 
-  for (Index s = 0; s < num_states; ++s) {
+  // The states are checked in fixed blocks in parallel; each block keeps its own deficit
+  // record and its first error, merged in block order: the same result and the same first
+  // error as one pass in state order, for any thread count.
+  auto check_state = [&](Index s, KernelDeficit& d) {
     Index g0 = row_group_start[static_cast<std::size_t>(s)];
     Index g1 = row_group_start[static_cast<std::size_t>(s) + 1];
     REACH_THROW_UNLESS(g1 > g0, ModelError,
@@ -112,11 +118,36 @@ void TransitionKernel::validate(TransitionKernel& k) {
                                           << std::setprecision(17) << sum << " exceeds 1 + "
                                           << kRowSumTolerance);
       Real deficit = 1 - sum;
-      if (deficit > kRowSumTolerance) ++k.deficit_.rows_with_deficit;
-      if (deficit > k.deficit_.max_row_deficit) {
-        k.deficit_.max_row_deficit = deficit;
-        k.deficit_.worst_row = r;
+      if (deficit > kRowSumTolerance) ++d.rows_with_deficit;
+      if (deficit > d.max_row_deficit) {
+        d.max_row_deficit = deficit;
+        d.worst_row = r;
       }
+    }
+  };
+  constexpr Index kBlock = 4096;
+  const Index blocks = (num_states + kBlock - 1) / kBlock;
+  std::vector<KernelDeficit> partial(static_cast<std::size_t>(blocks));
+  std::vector<std::exception_ptr> error(static_cast<std::size_t>(blocks));
+#ifdef REACH_HAVE_OPENMP
+#pragma omp parallel for schedule(static) if (blocks > 1)
+#endif
+  for (Index blk = 0; blk < blocks; ++blk) {
+    try {
+      for (Index s = blk * kBlock; s < std::min(num_states, (blk + 1) * kBlock); ++s)
+        check_state(s, partial[static_cast<std::size_t>(blk)]);
+    } catch (...) {
+      error[static_cast<std::size_t>(blk)] = std::current_exception();
+    }
+  }
+  for (Index blk = 0; blk < blocks; ++blk) {
+    if (error[static_cast<std::size_t>(blk)])
+      std::rethrow_exception(error[static_cast<std::size_t>(blk)]);
+    const KernelDeficit& d = partial[static_cast<std::size_t>(blk)];
+    k.deficit_.rows_with_deficit += d.rows_with_deficit;
+    if (d.max_row_deficit > k.deficit_.max_row_deficit) {
+      k.deficit_.max_row_deficit = d.max_row_deficit;
+      k.deficit_.worst_row = d.worst_row;
     }
   }
 }

@@ -1,17 +1,44 @@
 #include "reach/problem/reach_avoid_problem.h"
 
+#include <mutex>
 #include <set>
 #include <utility>
 
 #include "reach/core/error.h"
 #include "reach/core/format.h"
+#include "reach/model/factored_kernel.h"
 
 namespace reach {
 
-ReachAvoidProblem::ReachAvoidProblem(std::shared_ptr<const TransitionKernel> kernel,
-                                     CoveringSequence target, CoveringSequence safe, Index horizon,
-                                     Direction direction, Objective objective)
-    : kernel_(std::move(kernel)),
+Index ProblemKernel::num_states() const {
+  return sparse ? sparse->num_states() : factored ? factored->num_states() : 0;
+}
+
+Index ReachAvoidProblem::num_actions() const {
+  return kernel_ ? kernel_->num_actions() : factored_->num_actions();
+}
+
+struct ReachAvoidProblem::Materialized {
+  std::once_flag once;
+  std::shared_ptr<const TransitionKernel> kernel;
+};
+
+const std::shared_ptr<const TransitionKernel>& ReachAvoidProblem::kernel_ptr() const {
+  if (kernel_ || !factored_) return kernel_;
+  std::call_once(materialized_->once,
+                 [this] { materialized_->kernel = factored_->materialize().kernel; });
+  return materialized_->kernel;
+}
+
+ReachAvoidProblem::ReachAvoidProblem(ProblemKernel kernel, CoveringSequence target,
+                                     CoveringSequence safe, Index horizon, Direction direction,
+                                     Objective objective)
+    : kernel_(std::move(kernel.sparse)),
+      factored_(std::move(kernel.factored)),
+      materialized_(std::make_shared<Materialized>()),
+      num_states_(kernel_     ? kernel_->num_states()
+                  : factored_ ? factored_->num_states()
+                              : 0),
       target_(std::move(target)),
       safe_(std::move(safe)),
       horizon_(horizon),
@@ -20,26 +47,23 @@ ReachAvoidProblem::ReachAvoidProblem(std::shared_ptr<const TransitionKernel> ker
   validate();
 }
 
-ReachAvoidProblem::ReachAvoidProblem(std::shared_ptr<const TransitionKernel> kernel,
-                                     CoveringSequence target, CoveringSequence safe, Index horizon,
-                                     Direction direction)
+ReachAvoidProblem::ReachAvoidProblem(ProblemKernel kernel, CoveringSequence target,
+                                     CoveringSequence safe, Index horizon, Direction direction)
     : ReachAvoidProblem(std::move(kernel), std::move(target), std::move(safe), horizon, direction,
                         Objective::ReachAvoid) {}
 
-ReachAvoidProblem ReachAvoidProblem::reach(std::shared_ptr<const TransitionKernel> kernel,
-                                           CoveringSequence target, Index horizon,
-                                           Direction direction) {
-  REACH_THROW_UNLESS(kernel != nullptr, ModelError, "problem: no transition kernel");
-  auto safe = CoveringSequence::constant(CoveringFunction::everything(kernel->num_states()));
+ReachAvoidProblem ReachAvoidProblem::reach(ProblemKernel kernel, CoveringSequence target,
+                                           Index horizon, Direction direction) {
+  REACH_THROW_UNLESS(kernel, ModelError, "problem: no transition kernel");
+  auto safe = CoveringSequence::constant(CoveringFunction::everything(kernel.num_states()));
   return ReachAvoidProblem(std::move(kernel), std::move(target), std::move(safe), horizon,
                            direction, Objective::ReachAvoid);
 }
 
-ReachAvoidProblem ReachAvoidProblem::safety(std::shared_ptr<const TransitionKernel> kernel,
-                                            CoveringSequence safe, Index horizon,
-                                            Direction direction) {
-  REACH_THROW_UNLESS(kernel != nullptr, ModelError, "problem: no transition kernel");
-  auto target = CoveringSequence::constant(CoveringFunction::empty(kernel->num_states()));
+ReachAvoidProblem ReachAvoidProblem::safety(ProblemKernel kernel, CoveringSequence safe,
+                                            Index horizon, Direction direction) {
+  REACH_THROW_UNLESS(kernel, ModelError, "problem: no transition kernel");
+  auto target = CoveringSequence::constant(CoveringFunction::empty(kernel.num_states()));
   return ReachAvoidProblem(std::move(kernel), std::move(target), std::move(safe), horizon,
                            direction, Objective::Safety);
 }
@@ -60,9 +84,10 @@ ReachAvoidProblem ReachAvoidProblem::as_unbounded() const {
 }
 
 void ReachAvoidProblem::validate() const {
-  REACH_THROW_UNLESS(kernel_ != nullptr, ModelError, "problem: no transition kernel");
+  REACH_THROW_UNLESS(kernel_ != nullptr || factored_ != nullptr, ModelError,
+                     "problem: no transition kernel");
   REACH_THROW_UNLESS(horizon_ >= 0, ModelError, "problem: horizon must be >= 0, got " << horizon_);
-  const Index n = kernel_->num_states();
+  const Index n = num_states_;
   auto check_sequence = [&](const CoveringSequence& s, const char* name) {
     REACH_THROW_UNLESS(s.num_states() == n, ModelError,
                        "problem: " << name << " covering functions are over " << s.num_states()

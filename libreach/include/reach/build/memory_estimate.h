@@ -4,6 +4,7 @@
 // `reach check` prints it, and build_problem() refuses a problem that exceeds the limit.
 #pragma once
 
+#include "reach/core/memory.h"
 #include "reach/model/grid_model.h"
 #include "reach/solve/solver_settings.h"
 
@@ -21,8 +22,5 @@ struct MemoryEstimate {
 /// `covering_steps`: the number of dense covering vectors the target and safe set need in all.
 MemoryEstimate estimate_memory(const NonzeroEstimate& nonzeros, Index states, Index horizon,
                                const SolverSettings& settings, Index covering_steps);
-
-/// MemAvailable from /proc/meminfo (8 GiB if unknown).
-double available_memory_bytes();
 
 }  // namespace reach

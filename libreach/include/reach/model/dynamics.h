@@ -24,6 +24,10 @@ class Dynamics {
   virtual Index input_dimension() const = 0;
   /// An independent copy safe to use from another thread.
   virtual std::unique_ptr<Dynamics> clone() const = 0;
+  /// False only if f_component(x, u) is known not to vary with x_axis. The factored kernel
+  /// (factored_kernel.h) contracts over fewer source axes where it is false; the default (true)
+  /// is always correct.
+  virtual bool depends_on(Index /*component*/, Index /*axis*/) const { return true; }
 };
 
 class AffineDynamics final : public Dynamics {
@@ -36,6 +40,7 @@ class AffineDynamics final : public Dynamics {
   std::unique_ptr<Dynamics> clone() const override {
     return std::make_unique<AffineDynamics>(A_, B_, c_);
   }
+  bool depends_on(Index component, Index axis) const override { return A_(component, axis) != 0; }
 
  private:
   Eigen::MatrixXd A_, B_;
@@ -51,6 +56,8 @@ class ExpressionDynamics final : public Dynamics {
   Index state_dimension() const override { return static_cast<Index>(state_names_.size()); }
   Index input_dimension() const override { return static_cast<Index>(input_names_.size()); }
   std::unique_ptr<Dynamics> clone() const override;
+  /// True if the expression of f_component names the axis.
+  bool depends_on(Index component, Index axis) const override;
 
  private:
   std::vector<std::string> texts_, state_names_, input_names_;

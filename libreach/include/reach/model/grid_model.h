@@ -92,9 +92,11 @@ struct GridKernel {
   KernelBuildReport report;
 };
 
-/// Builds the abstraction. `progress(fraction)` is called now and then if given.
+/// Builds the abstraction. `progress(fraction)` is called now and then if given. Rows are
+/// computed on `threads` threads (0: all); the kernel, the report and any error are the same for
+/// every thread count.
 GridKernel build_grid_kernel(const GridModel& model,
-                             const std::function<void(double)>& progress = {});
+                             const std::function<void(double)>& progress = {}, int threads = 0);
 
 /// The kernel's size before building it (for `reach check` and the memory guard).
 struct NonzeroEstimate {
@@ -102,6 +104,13 @@ struct NonzeroEstimate {
   double rows = 0;                ///< #states x #actions
   bool exact = false;             ///< every row was counted (small models)
   bool upper_bound_only = false;  ///< some rows counted as the cells visited (correlated noise)
+  /// The kernel is factored (model/factored_kernel.h, "kernel" in a spec): nothing is stored
+  /// per nonzero; its tables and workspace take `factored_bytes`.
+  bool factored = false;
+  double factored_bytes = 0;
+  /// Estimated seconds of one sweep, each way (0 where that way is not possible).
+  double sparse_sweep_seconds = 0;
+  double factored_sweep_seconds = 0;
 };
 /// Counts the entries of a seeded sample of 4096 rows computed as the builder computes them
 /// (every row when there are fewer) and scales the mean up, with a 10% margin; see

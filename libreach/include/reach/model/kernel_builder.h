@@ -10,6 +10,7 @@
 // and the offending value.
 #pragma once
 
+#include <span>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,8 @@ class KernelBuilder {
   void add_row(Index state, ActionId action);
   /// Adds Q(next | current row). Entries of one row may come in any column order.
   void add_entry(Index next, Real probability);
+  /// Adds several entries to the current row at once (next[i], probability[i]).
+  void add_entries(std::span<const StateId> next, std::span<const Real> probability);
   /// Triplet mode: adds Q(next | state, action) += probability.
   void add(Index state, ActionId action, Index next, Real probability);
   void add(const Transition& t) { add(t.state, t.action, t.next, t.probability); }

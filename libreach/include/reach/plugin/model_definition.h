@@ -33,9 +33,14 @@ struct SetSpace {
   std::optional<Index> state(std::string_view name) const;
 };
 
+class FactoredKernel;
+
+/// A built kernel: an explicit matrix, or (grid models with "kernel": "factored") a factored
+/// kernel that is never stored as one.
 struct BuiltKernel {
   std::shared_ptr<const TransitionKernel> kernel;
   KernelBuildReport report;
+  std::shared_ptr<const FactoredKernel> factored;
 };
 
 class ModelDefinition {

@@ -21,6 +21,7 @@
 #pragma once
 
 #include <memory>
+#include <type_traits>
 
 #include "reach/core/types.h"
 #include "reach/model/transition_kernel.h"
@@ -31,22 +32,47 @@ namespace reach {
 
 enum class Objective { ReachAvoid, Safety };
 
+class FactoredKernel;
+
+/// The kernel a problem is posed on: an explicit matrix, or a factored kernel
+/// (model/factored_kernel.h) that BackwardRecursion applies without storing the matrix.
+struct ProblemKernel {
+  std::shared_ptr<const TransitionKernel> sparse;
+  std::shared_ptr<const FactoredKernel> factored;
+
+  ProblemKernel(std::nullptr_t) {}
+  template <class K>
+  requires std::is_convertible_v<std::shared_ptr<K>, std::shared_ptr<const TransitionKernel>>
+  ProblemKernel(std::shared_ptr<K> k) : sparse(std::move(k)) {}
+  template <class K>
+  requires std::is_convertible_v<std::shared_ptr<K>, std::shared_ptr<const FactoredKernel>>
+  ProblemKernel(std::shared_ptr<K> k) : factored(std::move(k)) {}
+  explicit operator bool() const { return sparse || factored; }
+  Index num_states() const;
+};
+
 class ReachAvoidProblem {
  public:
   /// Reach-avoid: reach `target` while staying in `safe`.
-  ReachAvoidProblem(std::shared_ptr<const TransitionKernel> kernel, CoveringSequence target,
-                    CoveringSequence safe, Index horizon, Direction direction);
+  ReachAvoidProblem(ProblemKernel kernel, CoveringSequence target, CoveringSequence safe,
+                    Index horizon, Direction direction);
 
   /// Reach: K' = whole space.
-  static ReachAvoidProblem reach(std::shared_ptr<const TransitionKernel> kernel,
-                                 CoveringSequence target, Index horizon, Direction direction);
+  static ReachAvoidProblem reach(ProblemKernel kernel, CoveringSequence target, Index horizon,
+                                 Direction direction);
   /// Safety: stay in `safe` at every step k = 0..N.
-  static ReachAvoidProblem safety(std::shared_ptr<const TransitionKernel> kernel,
-                                  CoveringSequence safe, Index horizon, Direction direction);
+  static ReachAvoidProblem safety(ProblemKernel kernel, CoveringSequence safe, Index horizon,
+                                  Direction direction);
 
   Objective objective() const { return objective_; }
-  const TransitionKernel& kernel() const { return *kernel_; }
-  const std::shared_ptr<const TransitionKernel>& kernel_ptr() const { return kernel_; }
+  /// The explicit matrix. For a factored problem it is built on first use (once, thread-safe)
+  /// for the solvers, simulations and exports that need rows; ModelError if it would not fit
+  /// in memory.
+  const TransitionKernel& kernel() const { return *kernel_ptr(); }
+  const std::shared_ptr<const TransitionKernel>& kernel_ptr() const;
+  /// The factored kernel, or null for a problem posed on an explicit matrix.
+  const FactoredKernel* factored_kernel() const { return factored_.get(); }
+  const std::shared_ptr<const FactoredKernel>& factored_kernel_ptr() const { return factored_; }
   /// p_{K_k}; for Safety problems the empty set.
   const CoveringSequence& target() const { return target_; }
   /// p_{K'_k}; for Safety problems the set S to stay in.
@@ -58,7 +84,9 @@ class ReachAvoidProblem {
   /// time-invariant (constant sequences).
   ReachAvoidProblem as_unbounded() const;
   Direction direction() const { return direction_; }
-  Index num_states() const { return kernel_->num_states(); }
+  Index num_states() const { return num_states_; }
+  /// Actions of the kernel (sparse or factored).
+  Index num_actions() const;
 
   /// Terminal value V_N(x).
   Real terminal_value(Index x) const {
@@ -66,11 +94,15 @@ class ReachAvoidProblem {
   }
 
  private:
-  ReachAvoidProblem(std::shared_ptr<const TransitionKernel> kernel, CoveringSequence target,
-                    CoveringSequence safe, Index horizon, Direction direction, Objective objective);
+  ReachAvoidProblem(ProblemKernel kernel, CoveringSequence target, CoveringSequence safe,
+                    Index horizon, Direction direction, Objective objective);
   void validate() const;
 
+  struct Materialized;
   std::shared_ptr<const TransitionKernel> kernel_;
+  std::shared_ptr<const FactoredKernel> factored_;
+  std::shared_ptr<Materialized> materialized_;  ///< shared by copies (as_unbounded)
+  Index num_states_ = 0;
   CoveringSequence target_;
   CoveringSequence safe_;
   Index horizon_;

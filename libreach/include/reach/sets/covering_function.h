@@ -42,6 +42,11 @@ class CoveringFunction {
     }
     return dense_[static_cast<std::size_t>(x)];
   }
+  /// Raw storage for loops specialised by kind: the constant, the member bytes (Indicator) or
+  /// the values (Dense); null where the kind does not store them.
+  Real constant_value() const { return constant_; }
+  const std::uint8_t* indicator_data() const { return member_.empty() ? nullptr : member_.data(); }
+  const Real* dense_data() const { return dense_.empty() ? nullptr : dense_.data(); }
   /// The covering function of the complement: 1 - p (exact for constants and indicators).
   CoveringFunction complement() const;
   /// All values as a vector (for output).

@@ -14,6 +14,10 @@ struct SolverSettings {
   bool store_policy = true;
   /// Worker threads for a sweep (0 = all hardware threads). Results do not depend on it.
   int threads = 1;
+  /// Backward recursion on an explicit matrix: use the plain reference loop instead of the fused,
+  /// kind-specialised, prefetching sweep (the same values bit for bit; for tests and bench/).
+  /// Not part of a spec's settings.
+  bool reference_sweep = false;
   /// Unbounded horizons, interval iteration: stop when the bounds are within 2 * precision
   /// (absolute), and report their midpoint.
   Real precision = 1e-6;

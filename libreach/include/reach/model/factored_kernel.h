@@ -1,0 +1,91 @@
+// The kernel of a grid model whose noise is independent across axes, applied without storing
+// the matrix (docs/performance.md, "Factored kernels").
+//
+// With separable noise the spatial part of every row is a product of per-axis factors,
+//   P(y | x, u) = prod_i P_i(y_i | m_i),   m = f_q(x, u),
+// the same cell-integrated factors (normal-CDF differences, boundaries applied) that
+// build_grid_kernel multiplies out. The expectation H(x, a, V) = sum_y P(y | x, a) V(y) is
+// contracted one axis at a time, axis 0 first:
+//   T_0 = V,  T_{i+1}(x_S, y_{i+1..d-1}) = sum_{y_i} P_i(y_i | m_i(x_{D_i})) T_i(x_S', y_i, ...)
+// where D_i are the state axes f_i depends on (Dynamics::depends_on) and S the union of
+// D_0..D_i. Intermediate tensors are indexed by the source axes met so far, not by every state:
+// for dynamics in which each axis moves on its own (x_i' = g_i(x_i, u) + w_i) every T_i has
+// #cells entries and a sweep costs #cells * sum_i (band of P_i) per action, against
+// #cells * prod_i (band of P_i) for the explicit matrix. Coupled dynamics cost more (at worst
+// #cells^2 for the first axis) but never store a matrix.
+//
+// Mode switching multiplies in exactly: H((q, c), a) = sum_q' P_{q->q'}(x_c, u) E_q[V_q'](c).
+// Nothing is truncated: every factor within the noise's support (9 sigma) is kept.
+// The result does not depend on the thread count (each output is summed in one fixed order).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "reach/core/types.h"
+#include "reach/model/grid_model.h"
+#include "reach/model/transition_kernel.h"
+
+namespace reach {
+
+/// Size and cost of a factored kernel, computed from the model without building it.
+struct FactoredEstimate {
+  double table_bytes = 0;      ///< per-axis factor tables (and mode-switch weights)
+  double workspace_bytes = 0;  ///< intermediate tensors of one expectation
+  double multiply_adds = 0;    ///< per sweep (every action once)
+  double bytes() const { return table_bytes + workspace_bytes; }
+};
+
+class FactoredKernel {
+ public:
+  /// Why the model cannot be factored ("" if it can): noise that is not independent across
+  /// axes (full covariance, discrete points).
+  static std::string explain_unsupported(const GridModel& model);
+  /// The size and cost of the kernel of `model` (which must be factorable).
+  static FactoredEstimate estimate(const GridModel& model);
+
+  /// Precomputes the per-axis factors. Throws ModelError if the model cannot be factored or the
+  /// dynamics give a non-finite mean (naming the point and the action, as the sparse builder).
+  explicit FactoredKernel(GridModel model);
+  ~FactoredKernel();
+  FactoredKernel(const FactoredKernel&) = delete;
+  FactoredKernel& operator=(const FactoredKernel&) = delete;
+
+  Index num_states() const { return model_.num_states(); }
+  Index num_actions() const { return model_.actions.size(); }
+  const GridModel& model() const { return model_; }
+  /// Bytes of the factor tables held.
+  double table_bytes() const;
+  /// Multiply-adds of one sweep (every action once).
+  double multiply_adds_per_sweep() const;
+
+  /// Scratch space for expectation(): allocate once per solve, reuse for every call.
+  class Workspace {
+   public:
+    Workspace() = default;
+
+   private:
+    friend class FactoredKernel;
+    std::vector<Real> ping, pong, mode_part;
+  };
+  Workspace make_workspace() const;
+
+  /// out[x] = sum_y Q(y | x, a) v(y) for every state x (v and out have num_states() entries).
+  /// `threads` as SolverSettings::threads; the result is the same for any thread count.
+  void expectation(ActionId a, const Real* v, Real* out, Workspace& work, int threads) const;
+
+  /// The same kernel as an explicit matrix: build_grid_kernel on the model (with its
+  /// truncation), for the solvers and exports that need one.
+  GridKernel materialize() const;
+
+ private:
+  struct ModeTables;
+  void spatial(const ModeTables& t, ActionId a, const Real* v, Real* out, Workspace& work,
+               int threads) const;
+
+  GridModel model_;
+  std::vector<std::unique_ptr<ModeTables>> modes_;
+};
+
+}  // namespace reach

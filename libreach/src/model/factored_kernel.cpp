@@ -1,0 +1,401 @@
+#include "reach/model/factored_kernel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include <Eigen/Core>
+
+#ifdef REACH_HAVE_OPENMP
+#include <omp.h>
+#endif
+
+#include "axis_distribution.h"
+#include "reach/core/error.h"
+#include "reach/core/memory.h"
+
+namespace reach {
+
+namespace {
+
+// One contraction step (axis i): which source axes it needs and how its tensors are laid out.
+// A tensor after step i is indexed by (src multi-index in ascending axis order, then the
+// remaining target axes i+1..d-1), C order; the step before it by (prev src, y_i, rest).
+struct LevelShape {
+  std::vector<Index> deps;           // state axes f_i depends on, ascending
+  std::vector<Index> src;            // source axes after this step, ascending
+  std::vector<Index> src_dims;       // their cell counts
+  std::vector<Index> parent_stride;  // per src axis: stride into the previous step's src flat
+  std::vector<Index> row_stride;     // per src axis: stride into the factor table's row flat
+  Index src_size = 1, rem_size = 1, rows = 1;
+};
+
+std::vector<LevelShape> level_shapes(const GridModel& model, const Dynamics& f) {
+  const Index d = model.grid.dimension();
+  std::vector<LevelShape> out(static_cast<std::size_t>(d));
+  std::vector<bool> in_src(static_cast<std::size_t>(d), false);
+  for (Index i = 0; i < d; ++i) {
+    LevelShape& L = out[static_cast<std::size_t>(i)];
+    std::vector<bool> prev = in_src;
+    for (Index j = 0; j < d; ++j)
+      if (f.depends_on(i, j)) {
+        L.deps.push_back(j);
+        in_src[static_cast<std::size_t>(j)] = true;
+      }
+    // Strides: the previous src flat and the row flat are C order over their own axes.
+    Index ps = 1, rs = 1;
+    std::vector<Index> pstride(static_cast<std::size_t>(d), 0), rstride(pstride);
+    for (Index j = d; j-- > 0;) {
+      if (prev[static_cast<std::size_t>(j)]) {
+        pstride[static_cast<std::size_t>(j)] = ps;
+        ps *= model.grid.axis(j).size();
+      }
+      if (f.depends_on(i, j)) {
+        rstride[static_cast<std::size_t>(j)] = rs;
+        rs *= model.grid.axis(j).size();
+      }
+    }
+    L.rows = rs;
+    for (Index j = 0; j < d; ++j)
+      if (in_src[static_cast<std::size_t>(j)]) {
+        L.src.push_back(j);
+        L.src_dims.push_back(model.grid.axis(j).size());
+        L.parent_stride.push_back(pstride[static_cast<std::size_t>(j)]);
+        L.row_stride.push_back(rstride[static_cast<std::size_t>(j)]);
+        L.src_size *= model.grid.axis(j).size();
+      }
+    for (Index j = i + 1; j < d; ++j)
+      L.rem_size *= model.grid.axis(j).size();
+  }
+  return out;
+}
+
+// Cells a factor row spans at most (the noise's support, both ends partly covered).
+Index band_estimate(const GridModel& model, const Noise& noise, Index axis) {
+  const Axis& ax = model.grid.axis(axis);
+  const double span = 2 * separable_support(noise, axis) / ax.step() + 2;
+  return static_cast<Index>(std::min<double>(static_cast<double>(ax.size()), std::ceil(span)));
+}
+
+bool has_switches_from(const GridModel& model, Index q) {
+  return std::any_of(model.switches.begin(), model.switches.end(),
+                     [q](const ModeSwitch& s) { return s.from == q; });
+}
+
+int thread_count(int requested) {
+#ifdef REACH_HAVE_OPENMP
+  return requested > 0 ? requested : omp_get_max_threads();
+#else
+  (void)requested;
+  return 1;
+#endif
+}
+
+}  // namespace
+
+// The factor tables of one mode: per step i and action a, for every combination of the
+// coordinates f_i depends on, the probabilities of axis i's cells as a band [lo, lo + len).
+struct FactoredKernel::ModeTables {
+  struct Table {
+    std::vector<Index> lo, len;
+    std::vector<std::size_t> start;
+    std::vector<Real> p;
+  };
+  struct Level {
+    LevelShape shape;
+    std::vector<Table> per_action;
+  };
+  Index mode = 0;
+  std::vector<Level> levels;
+  bool indexed_by_cell = true;             // the last step's src is every axis
+  std::vector<Index> final_stride;         // per axis: stride into the last src flat (broadcast)
+  std::vector<std::vector<Real>> weights;  // per action: cell-major P_{q->q'}; empty if none
+};
+
+std::string FactoredKernel::explain_unsupported(const GridModel& model) {
+  if (model.grid.dimension() > 16) return "a factored kernel supports at most 16 axes";
+  for (const auto& m : model.modes)
+    if (!noise_is_separable(m.noise))
+      return "mode '" + m.name +
+             "' has noise that is not independent across axes (a full covariance or discrete "
+             "points); a factored kernel needs diagonal Gaussian, uniform or product noise";
+  return {};
+}
+
+FactoredEstimate FactoredKernel::estimate(const GridModel& model) {
+  FactoredEstimate e;
+  const double actions = static_cast<double>(model.actions.size());
+  const double cells = static_cast<double>(model.grid.size());
+  double largest = 0;
+  for (Index q = 0; q < model.num_modes(); ++q) {
+    const ModeModel& mm = model.modes[static_cast<std::size_t>(q)];
+    const double targets = has_switches_from(model, q) ? static_cast<double>(model.num_modes()) : 1;
+    const auto shapes = level_shapes(model, *mm.dynamics);
+    for (std::size_t i = 0; i < shapes.size(); ++i) {
+      const LevelShape& L = shapes[i];
+      const double band =
+          static_cast<double>(band_estimate(model, mm.noise, static_cast<Index>(i)));
+      e.table_bytes += actions * static_cast<double>(L.rows) * (band * 8 + 24);
+      e.multiply_adds += targets * actions * static_cast<double>(L.src_size) * band *
+                         static_cast<double>(L.rem_size);
+      largest = std::max(largest, static_cast<double>(L.src_size * L.rem_size));
+    }
+    if (has_switches_from(model, q))
+      e.table_bytes += actions * cells * static_cast<double>(model.num_modes()) * 8;
+  }
+  e.workspace_bytes = (2 * largest + (model.num_modes() > 1 ? cells : 0)) * 8;
+  return e;
+}
+
+FactoredKernel::~FactoredKernel() = default;
+
+FactoredKernel::FactoredKernel(GridModel model) : model_(std::move(model)) {
+  model_.validate();
+  if (auto why = explain_unsupported(model_); !why.empty()) throw ModelError(why);
+  const Grid& grid = model_.grid;
+  const Index d = grid.dimension();
+  const Index m = model_.actions.size();
+  std::vector<Real> x(static_cast<std::size_t>(d)), mean(static_cast<std::size_t>(d));
+  std::vector<detail::Entry> entries;
+  for (Index q = 0; q < model_.num_modes(); ++q) {
+    const ModeModel& mm = model_.modes[static_cast<std::size_t>(q)];
+    auto t = std::make_unique<ModeTables>();
+    t->mode = q;
+    for (LevelShape& shape : level_shapes(model_, *mm.dynamics)) {
+      ModeTables::Level level;
+      level.shape = std::move(shape);
+      t->levels.push_back(std::move(level));
+    }
+    for (Index i = 0; i < d; ++i) {
+      ModeTables::Level& level = t->levels[static_cast<std::size_t>(i)];
+      const LevelShape& L = level.shape;
+      level.per_action.resize(static_cast<std::size_t>(m));
+      for (ActionId a = 0; a < static_cast<ActionId>(m); ++a) {
+        const Eigen::VectorXd u = model_.actions.input(a);
+        ModeTables::Table& tb = level.per_action[static_cast<std::size_t>(a)];
+        tb.lo.resize(static_cast<std::size_t>(L.rows));
+        tb.len.resize(static_cast<std::size_t>(L.rows));
+        tb.start.resize(static_cast<std::size_t>(L.rows) + 1, 0);
+        for (Index r = 0; r < L.rows; ++r) {
+          // The point: deps coordinates from r (C order over deps), the others any cell (f_i
+          // does not vary with them).
+          Index rest = r;
+          for (Index j = 0; j < d; ++j)
+            x[static_cast<std::size_t>(j)] = grid.axis(j).center(0);
+          for (std::size_t k = L.deps.size(); k-- > 0;) {
+            const Axis& ax = grid.axis(L.deps[k]);
+            x[static_cast<std::size_t>(L.deps[k])] = ax.center(rest % ax.size());
+            rest /= ax.size();
+          }
+          mm.dynamics->apply(x.data(), u.data(), mean.data());
+          const Real mi = mean[static_cast<std::size_t>(i)];
+          if (!std::isfinite(mi)) {
+            std::ostringstream at;
+            at << "(";
+            for (std::size_t k = 0; k < L.deps.size(); ++k)
+              at << (k ? ", " : "") << grid.axis(L.deps[k]).name() << " = " << std::setprecision(6)
+                 << x[static_cast<std::size_t>(L.deps[k])];
+            at << ")";
+            throw ModelError("dynamics of mode '" + mm.name + "' give a non-finite " +
+                             grid.axis(i).name() + "' at " + at.str() + " under action '" +
+                             model_.actions.label(a) + "'");
+          }
+          detail::axis_distribution(grid.axis(i), model_.boundaries[static_cast<std::size_t>(i)],
+                                    mm.noise, i, mi, entries);
+          const Index lo = entries.empty() ? 0 : entries.front().first;
+          const Index len = entries.empty() ? 0 : entries.back().first - lo + 1;
+          tb.lo[static_cast<std::size_t>(r)] = lo;
+          tb.len[static_cast<std::size_t>(r)] = len;
+          const std::size_t s0 = tb.p.size();
+          tb.p.resize(s0 + static_cast<std::size_t>(len), 0.0);
+          for (const auto& [cell, p] : entries)
+            tb.p[s0 + static_cast<std::size_t>(cell - lo)] = p;
+          tb.start[static_cast<std::size_t>(r) + 1] = tb.p.size();
+        }
+      }
+    }
+    const LevelShape& last = t->levels.back().shape;
+    t->indexed_by_cell = static_cast<Index>(last.src.size()) == d;
+    t->final_stride.assign(static_cast<std::size_t>(d), 0);
+    Index stride = 1;
+    for (std::size_t k = last.src.size(); k-- > 0;) {
+      t->final_stride[static_cast<std::size_t>(last.src[k])] = stride;
+      stride *= last.src_dims[k];
+    }
+    if (has_switches_from(model_, q)) {
+      const Index Q = model_.num_modes();
+      t->weights.resize(static_cast<std::size_t>(m));
+      for (ActionId a = 0; a < static_cast<ActionId>(m); ++a) {
+        const Eigen::VectorXd u = model_.actions.input(a);
+        auto& w = t->weights[static_cast<std::size_t>(a)];
+        w.resize(static_cast<std::size_t>(grid.size() * Q));
+        for (Index c = 0; c < grid.size(); ++c) {
+          grid.center(c, x);
+          model_.switching_probabilities(q, x.data(), u.data(),
+                                         w.data() + static_cast<std::size_t>(c * Q));
+        }
+      }
+    }
+    modes_.push_back(std::move(t));
+  }
+}
+
+double FactoredKernel::table_bytes() const {
+  double bytes = 0;
+  for (const auto& t : modes_) {
+    for (const auto& level : t->levels)
+      for (const auto& tb : level.per_action)
+        bytes += static_cast<double>(tb.p.size()) * 8 + static_cast<double>(tb.lo.size()) * 24;
+    for (const auto& w : t->weights)
+      bytes += static_cast<double>(w.size()) * 8;
+  }
+  return bytes;
+}
+
+double FactoredKernel::multiply_adds_per_sweep() const {
+  double total = 0;
+  for (const auto& t : modes_) {
+    const double targets = t->weights.empty() ? 1 : static_cast<double>(model_.num_modes());
+    for (const auto& level : t->levels) {
+      const LevelShape& L = level.shape;
+      for (const auto& tb : level.per_action) {
+        // Each src entry applies its row's band: mean band x src entries x rest.
+        const double band = static_cast<double>(tb.p.size()) / static_cast<double>(L.rows);
+        total += targets * static_cast<double>(L.src_size) * band * static_cast<double>(L.rem_size);
+      }
+    }
+  }
+  return total;
+}
+
+FactoredKernel::Workspace FactoredKernel::make_workspace() const {
+  Index largest = 0;
+  for (const auto& t : modes_)
+    for (const auto& level : t->levels)
+      largest = std::max(largest, level.shape.src_size * level.shape.rem_size);
+  Workspace w;
+  w.ping.resize(static_cast<std::size_t>(largest));
+  w.pong.resize(static_cast<std::size_t>(largest));
+  if (model_.num_modes() > 1) w.mode_part.resize(static_cast<std::size_t>(model_.grid.size()));
+  return w;
+}
+
+void FactoredKernel::spatial(const ModeTables& t, ActionId a, const Real* v, Real* out,
+                             Workspace& work, int threads) const {
+  const Index d = model_.grid.dimension();
+  const Real* in = v;
+  for (Index i = 0; i < d; ++i) {
+    const ModeTables::Level& level = t.levels[static_cast<std::size_t>(i)];
+    const LevelShape& L = level.shape;
+    const ModeTables::Table& tb = level.per_action[static_cast<std::size_t>(a)];
+    const bool last = i == d - 1;
+    Real* dst = last && t.indexed_by_cell ? out : (i % 2 == 0 ? work.ping : work.pong).data();
+    const Index n_i = model_.grid.axis(i).size();
+    const Index R = L.rem_size;
+    const auto naxes = static_cast<Index>(L.src.size());
+    // Chunks of consecutive src entries; within one an odometer keeps the multi-index.
+    constexpr Index kChunk = 512;
+    const Index chunks = (L.src_size + kChunk - 1) / kChunk;
+#ifdef REACH_HAVE_OPENMP
+#pragma omp parallel for schedule(static) num_threads(thread_count(threads)) if (chunks > 1)
+#endif
+    for (Index chunk = 0; chunk < chunks; ++chunk) {
+      const Index s_begin = chunk * kChunk, s_end = std::min(L.src_size, s_begin + kChunk);
+      Index idx[16];
+      Index parent = 0, row = 0, rest = s_begin;
+      for (Index k = naxes; k-- > 0;) {
+        idx[k] = rest % L.src_dims[static_cast<std::size_t>(k)];
+        rest /= L.src_dims[static_cast<std::size_t>(k)];
+        parent += idx[k] * L.parent_stride[static_cast<std::size_t>(k)];
+        row += idx[k] * L.row_stride[static_cast<std::size_t>(k)];
+      }
+      for (Index s = s_begin; s < s_end; ++s) {
+        const Index lo = tb.lo[static_cast<std::size_t>(row)];
+        const Index len = tb.len[static_cast<std::size_t>(row)];
+        const Real* p = tb.p.data() + tb.start[static_cast<std::size_t>(row)];
+        const Real* base = in + (parent * n_i + lo) * R;
+        if (R == 1) {
+          Real sum = 0;
+          for (Index k = 0; k < len; ++k)
+            sum += p[k] * base[k];
+          dst[s] = sum;
+        } else {
+          Eigen::Map<const Eigen::MatrixXd> M(base, R, len);
+          Eigen::Map<const Eigen::VectorXd> pv(p, len);
+          Eigen::Map<Eigen::VectorXd>(dst + s * R, R).noalias() = M * pv;
+        }
+        // Advance the odometer (last src axis fastest).
+        for (Index k = naxes; k-- > 0;) {
+          const auto ku = static_cast<std::size_t>(k);
+          parent += L.parent_stride[ku];
+          row += L.row_stride[ku];
+          if (++idx[k] < L.src_dims[ku]) break;
+          parent -= L.parent_stride[ku] * L.src_dims[ku];
+          row -= L.row_stride[ku] * L.src_dims[ku];
+          idx[k] = 0;
+        }
+      }
+    }
+    in = dst;
+  }
+  if (!t.indexed_by_cell) {
+    // f ignores some axes entirely: every cell reads the entry of its src coordinates.
+    const Grid& grid = model_.grid;
+    for (Index c = 0; c < grid.size(); ++c) {
+      Index rest = c, at = 0;
+      for (Index j = d; j-- > 0;) {
+        at += (rest % grid.axis(j).size()) * t.final_stride[static_cast<std::size_t>(j)];
+        rest /= grid.axis(j).size();
+      }
+      out[c] = in[at];
+    }
+  }
+}
+
+void FactoredKernel::expectation(ActionId a, const Real* v, Real* out, Workspace& work,
+                                 int threads) const {
+  const Index cells = model_.grid.size();
+  const Index Q = model_.num_modes();
+  for (Index q = 0; q < Q; ++q) {
+    const ModeTables& t = *modes_[static_cast<std::size_t>(q)];
+    Real* o = out + q * cells;
+    if (t.weights.empty()) {
+      // No switch leaves q: the mode stays with probability 1.
+      spatial(t, a, v + q * cells, o, work, threads);
+      continue;
+    }
+    const auto& w = t.weights[static_cast<std::size_t>(a)];
+    std::fill(o, o + cells, 0.0);
+    for (Index to = 0; to < Q; ++to) {
+      bool any = false;
+      for (Index c = 0; c < cells && !any; ++c)
+        any = w[static_cast<std::size_t>(c * Q + to)] != 0;
+      if (!any) continue;
+      spatial(t, a, v + to * cells, work.mode_part.data(), work, threads);
+      for (Index c = 0; c < cells; ++c)
+        o[c] +=
+            w[static_cast<std::size_t>(c * Q + to)] * work.mode_part[static_cast<std::size_t>(c)];
+    }
+  }
+}
+
+GridKernel FactoredKernel::materialize() const {
+  // The matrix a factored kernel stands for can be far larger than memory: refuse first.
+  const NonzeroEstimate nz = estimate_nonzeros(model_);
+  const double bytes = nz.nonzeros * 12 + nz.rows * 12;
+  const double limit = 0.9 * available_memory_bytes();
+  if (bytes > limit) {
+    std::ostringstream msg;
+    msg << std::setprecision(3)
+        << "this problem's kernel is factored; what was asked needs it as an explicit matrix of "
+           "about "
+        << bytes / (1 << 30) << " GiB (" << nz.nonzeros << " nonzeros), more than the "
+        << limit / (1 << 30)
+        << " GiB available (backward recursion and policy evaluation work without it)";
+    throw ModelError(msg.str());
+  }
+  return build_grid_kernel(model_);
+}
+
+}  // namespace reach

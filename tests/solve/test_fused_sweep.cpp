@@ -1,0 +1,106 @@
+// The fused, kind-specialised sweep of BackwardRecursion against its reference loop
+// (SolverSettings::reference_sweep): the same values and policy bit for bit, for every
+// combination of covering-function kinds, objective and direction, on 1 and 2 threads.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <random>
+#include <vector>
+
+#include "reach/model/kernel_builder.h"
+#include "reach/solve/backward_recursion.h"
+
+using namespace reach;
+
+namespace {
+
+// 600 states; 1 to 4 enabled actions of 1 to 6 successors, some rows sub-stochastic.
+std::shared_ptr<const TransitionKernel> random_kernel() {
+  const Index n = 600;
+  std::mt19937_64 rng(11);
+  std::uniform_int_distribution<Index> state(0, n - 1), len(1, 6), actions(1, 4);
+  std::uniform_real_distribution<Real> w(0.05, 1);
+  KernelBuilder b(n, 4);
+  for (Index s = 0; s < n; ++s) {
+    const Index m = actions(rng);
+    for (ActionId a = 0; a < static_cast<ActionId>(m); ++a) {
+      b.add_row(s, a);
+      std::vector<Index> ys;
+      for (Index i = len(rng); i > 0; --i) {
+        Index y = state(rng);
+        if (std::find(ys.begin(), ys.end(), y) == ys.end()) ys.push_back(y);
+      }
+      std::vector<Real> p(ys.size());
+      Real total = 0;
+      for (auto& x : p)
+        total += (x = w(rng));
+      const Real scale = (s % 7 == 0 ? 0.9 : 1.0) / total;  // every 7th state leaks mass
+      for (std::size_t i = 0; i < ys.size(); ++i)
+        b.add_entry(ys[i], p[i] * scale);
+    }
+  }
+  return std::make_shared<const TransitionKernel>(b.build());
+}
+
+CoveringFunction of_kind(CoveringFunction::Kind kind, Index n, unsigned seed, bool target) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<Real> u(0, 1);
+  switch (kind) {
+    case CoveringFunction::Kind::Constant:
+      return CoveringFunction::constant(n, target ? 0.0 : 1.0);
+    case CoveringFunction::Kind::Indicator: {
+      std::vector<std::uint8_t> m(static_cast<std::size_t>(n));
+      for (Index s = 0; s < n; ++s)
+        m[static_cast<std::size_t>(s)] = target ? (s % 9 == 0) : (s % 9 == 0 || s % 5 != 1);
+      return CoveringFunction::indicator(std::move(m));
+    }
+    case CoveringFunction::Kind::Dense:
+      break;
+  }
+  std::vector<Real> p(static_cast<std::size_t>(n));
+  for (Index s = 0; s < n; ++s)
+    p[static_cast<std::size_t>(s)] =
+        target ? (s % 9 == 0 ? 0.3 * u(rng) : 0.0) : (s % 9 == 0 ? 1.0 : u(rng));
+  return CoveringFunction::dense(std::move(p));
+}
+
+}  // namespace
+
+TEST_CASE("the fused sweep equals the reference loop bit for bit", "[solve][sweep]") {
+  const auto kernel = random_kernel();
+  const Index n = kernel->num_states();
+  using Kind = CoveringFunction::Kind;
+  int cases = 0;
+  for (Kind kt : {Kind::Constant, Kind::Indicator, Kind::Dense})
+    for (Kind ks : {Kind::Constant, Kind::Indicator, Kind::Dense})
+      for (Direction dir : {Direction::Sup, Direction::Inf})
+        for (bool safety : {false, true}) {
+          auto target = CoveringSequence::constant(of_kind(kt, n, 3, true));
+          auto safe = CoveringSequence::constant(of_kind(ks, n, 5, false));
+          const ReachAvoidProblem p = safety ? ReachAvoidProblem::safety(kernel, safe, 7, dir)
+                                             : ReachAvoidProblem(kernel, target, safe, 7, dir);
+          SolverSettings ref;
+          ref.reference_sweep = true;
+          const SolveResult r = solve(p, ref);
+          for (int threads : {1, 2}) {
+            SolverSettings fused;
+            fused.threads = threads;
+            const SolveResult f = solve(p, fused);
+            bool same = true;
+            for (Index k = 0; k <= 7; ++k)
+              for (Index s = 0; s < n; ++s)
+                same = same && f.value.stage(k)[static_cast<std::size_t>(s)] ==
+                                   r.value.stage(k)[static_cast<std::size_t>(s)];
+            for (Index k = 0; k < 7; ++k)
+              for (Index s = 0; s < n; ++s)
+                same = same && f.policy(k, s) == r.policy(k, s);
+            INFO("target kind " << static_cast<int>(kt) << ", safe kind " << static_cast<int>(ks)
+                                << (safety ? ", safety" : ", reach-avoid") << ", " << threads
+                                << " threads");
+            CHECK(same);
+            CHECK(f.diagnostics.clamped_values == r.diagnostics.clamped_values);
+          }
+          ++cases;
+        }
+  CHECK(cases == 36);
+}
