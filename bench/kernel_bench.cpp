@@ -14,6 +14,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -177,6 +178,55 @@ void BM_MdpReachReference(benchmark::State& state) {
   mdp_reach(state, true);
 }
 
+// The three ways side by side: 7 rounds, each running the plain loop, the fused sweep and the
+// reference loop once (in a rotating order), so that the machine's noise hits all three alike.
+// Counters: the median of each, in ms, and the ratios of the medians.
+void BM_MdpSideBySide(benchmark::State& state) {
+  const Mdp& p = mdp(static_cast<int>(state.range(0)));
+  const int threads = static_cast<int>(state.range(1));
+  ReachAvoidProblem problem(p.kernel, CoveringSequence::constant(CoveringFunction::dense(p.target)),
+                            CoveringSequence::constant(CoveringFunction::dense(p.safe)), 9,
+                            Direction::Sup);
+  SolverSettings fused;
+  fused.threads = threads;
+  fused.store_all_values = false;
+  fused.store_policy = false;
+  SolverSettings reference = fused;
+  reference.reference_sweep = true;
+  std::vector<double> times[3];
+  std::vector<double> v;
+  auto timed = [](auto&& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  };
+  for (auto _ : state) {
+    for (int round = 0; round < 7; ++round)
+      for (int j = 0; j < 3; ++j) {
+        const int which = (round + j) % 3;
+        times[which].push_back(timed([&] {
+          if (which == 0)
+            plain_solve(p.plain, p.target, p.safe, 9, v, threads);
+          else
+            benchmark::DoNotOptimize(
+                solve(problem, which == 1 ? fused : reference).value.stage(0).data());
+        }));
+      }
+  }
+  double median[3];
+  for (int i = 0; i < 3; ++i) {
+    std::sort(times[i].begin(), times[i].end());
+    median[i] = times[i][times[i].size() / 2];
+  }
+  state.counters["plain_ms"] = median[0];
+  state.counters["fused_ms"] = median[1];
+  state.counters["reference_ms"] = median[2];
+  state.counters["fused_vs_plain"] = median[0] / median[1];
+  state.counters["reference_vs_plain"] = median[0] / median[2];
+  state.counters["nnz_per_s"] =
+      9.0 * static_cast<double>(p.kernel->num_nonzeros()) / (median[1] * 1e-3);
+}
+
 Registry& registry() {
   static Registry r = builtin_registry();
   return r;
@@ -263,6 +313,12 @@ BENCHMARK(BM_MdpReachReference)
     ->ArgNames({"band", "threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+BENCHMARK(BM_MdpSideBySide)
+    ->ArgsProduct({{0, 60}, {1, 2}})
+    ->ArgNames({"band", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
 BENCHMARK(BM_Cube3dFactored)
     ->Arg(1)
     ->Arg(2)

@@ -20,8 +20,8 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 # (group, binary, benchmark filter)
 GROUPS = [
     ("stream", "reach_kernel_bench", "BM_Stream"),
-    ("mdp random", "reach_kernel_bench", "BM_Mdp(Plain|Reach|ReachReference)/band:0/"),
-    ("mdp banded", "reach_kernel_bench", "BM_Mdp(Plain|Reach|ReachReference)/band:60/"),
+    ("mdp random", "reach_kernel_bench", "BM_MdpSideBySide/band:0/"),
+    ("mdp banded", "reach_kernel_bench", "BM_MdpSideBySide/band:60/"),
     ("cube3d factored", "reach_kernel_bench", "BM_Cube3dFactored"),
     ("cube3d sparse", "reach_kernel_bench", "BM_Cube3dSparse"),
     ("grid 200^3", "reach_kernel_bench", "BM_Grid200"),
@@ -82,11 +82,22 @@ def main():
     for group, binary, flt in GROUPS:
         if group in args.skip:
             continue
-        reps = 1 if group in ("cube3d sparse", "grid 200^3") else args.repetitions
+        reps = 1 if group in ("cube3d sparse", "grid 200^3") or group.startswith("mdp") \
+            else args.repetitions
         print(f"running {group} ...", file=sys.stderr, flush=True)
         rows, peak = run_group(args.build, binary, flt, reps)
         collected[group] = {"rows": rows, "peak_bytes": peak}
         for name, b in rows.items():
+            if "fused_ms" in b:
+                # Side by side: one row per way, the ratio of medians to the plain loop.
+                n = b["nnz_per_s"] * b["fused_ms"] * 1e-3
+                for way, key, rk in (("plain loop", "plain_ms", None),
+                                     ("reach::solve (fused)", "fused_ms", "fused_vs_plain"),
+                                     ("reach reference loop", "reference_ms", "reference_vs_plain")):
+                    table.append([group, f"{name.split('/', 1)[1]} {way}", b[key],
+                                  n / (b[key] * 1e-3), "nnz/s", peak / 2**20,
+                                  f"{b[rk]:.2f}x plain" if rk else "", "median of 7, interleaved"])
+                continue
             thr = b.get("nnz_per_s") or b.get("GB_per_s")
             unit = "GB/s" if "GB_per_s" in b else "nnz/s"
             note = ""
@@ -105,7 +116,7 @@ def main():
                     if q[1] == ref:
                         r[6] = f"{q[2] / r[2]:.2f}x plain"
                 break
-        if r[1].endswith("threads:2") and (r[1].startswith("BM_Mdp") or r[1].startswith("BM_Cube")):
+        if "threads:2" in r[1] and (r[0].startswith("mdp") or r[1].startswith("BM_Cube")):
             one = r[1].replace("threads:2", "threads:1")
             for q in table:
                 if q[1] == one:
