@@ -205,3 +205,14 @@ TEST_CASE("the factored estimate counts the work the kernel does", "[model][fact
     CHECK(k.table_bytes() <= e.table_bytes);
   }
 }
+
+TEST_CASE("a non-finite mean is reported at its first point and action", "[model][factored]") {
+  // log(a - 1.3) is NaN for a < 1.3 (the first cells): the tables are built per action in
+  // parallel, and the error must be the one of the first action in order, at the first cell.
+  GridModel model = coupled_3d();
+  model.modes[0].dynamics =
+      expressions({"a + 0 * log(a - 1.3) + 0.3 * b * u", "0.8 * b + 0.2 * c * u", "c - u"},
+                  {"a", "b", "c"}, {"u"});
+  CHECK_THROWS_WITH(FactoredKernel(model), Contains("non-finite a' at (a = 0.25, b = -0.8)") &&
+                                               Contains("under action 'left'"));
+}

@@ -109,9 +109,19 @@ PYBIND11_MODULE(_reach, m) {
                              [](const Problem& p) {
                                return p.problem ? p.problem->horizon() : p.loaded->built.horizon;
                              })
+      .def_property_readonly("num_nonzeros",
+                             [](const Problem& p) {
+                               // A factored kernel stores no matrix: 0, without building one
+                               // (kernel_storage says so).
+                               return p.problem && !p.problem->factored_kernel()
+                                          ? p.problem->kernel().num_nonzeros()
+                                          : Index{0};
+                             })
       .def_property_readonly(
-          "num_nonzeros",
-          [](const Problem& p) { return p.problem ? p.problem->kernel().num_nonzeros() : 0; })
+          "kernel_storage",
+          [](const Problem& p) {
+            return std::string(p.problem && p.problem->factored_kernel() ? "factored" : "sparse");
+          })
       .def_property_readonly(
           "name",
           [](const Problem& p) { return p.loaded ? p.loaded->spec.name : std::string("arrays"); })

@@ -92,3 +92,12 @@ def test_continuous_simulation_of_a_grid_model():
     # The gridding error of this example is below one standard error at this size
     # (tests/io/test_grid_examples.cpp), as `reach simulate` checks in tests/CMakeLists.txt.
     assert abs(sim.frequency - result.v0(s["state"])) <= 4 * sim.standard_error + 1e-3
+
+
+def test_a_factored_kernel_is_not_stored():
+    # examples/grid/cube3d_factored.json asks for a factored kernel: no matrix is built for
+    # the properties (its explicit form would hold about 2e9 nonzeros).
+    problem = reach.load(SOURCE / "examples" / "grid" / "cube3d_factored.json")
+    assert problem.kernel_storage == "factored"
+    assert problem.num_nonzeros == 0
+    assert reach.load(SOURCE / "examples" / "grid" / "thermostat.json").kernel_storage == "sparse"

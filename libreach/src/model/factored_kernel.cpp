@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <iomanip>
 #include <sstream>
 
@@ -156,8 +157,6 @@ FactoredKernel::FactoredKernel(GridModel model) : model_(std::move(model)) {
   const Grid& grid = model_.grid;
   const Index d = grid.dimension();
   const Index m = model_.actions.size();
-  std::vector<Real> x(static_cast<std::size_t>(d)), mean(static_cast<std::size_t>(d));
-  std::vector<detail::Entry> entries;
   for (Index q = 0; q < model_.num_modes(); ++q) {
     const ModeModel& mm = model_.modes[static_cast<std::size_t>(q)];
     auto t = std::make_unique<ModeTables>();
@@ -171,49 +170,70 @@ FactoredKernel::FactoredKernel(GridModel model) : model_(std::move(model)) {
       ModeTables::Level& level = t->levels[static_cast<std::size_t>(i)];
       const LevelShape& L = level.shape;
       level.per_action.resize(static_cast<std::size_t>(m));
-      for (ActionId a = 0; a < static_cast<ActionId>(m); ++a) {
-        const Eigen::VectorXd u = model_.actions.input(a);
-        ModeTables::Table& tb = level.per_action[static_cast<std::size_t>(a)];
-        tb.lo.resize(static_cast<std::size_t>(L.rows));
-        tb.len.resize(static_cast<std::size_t>(L.rows));
-        tb.start.resize(static_cast<std::size_t>(L.rows) + 1, 0);
-        for (Index r = 0; r < L.rows; ++r) {
-          // The point: deps coordinates from r (C order over deps), the others any cell (f_i
-          // does not vary with them).
-          Index rest = r;
-          for (Index j = 0; j < d; ++j)
-            x[static_cast<std::size_t>(j)] = grid.axis(j).center(0);
-          for (std::size_t k = L.deps.size(); k-- > 0;) {
-            const Axis& ax = grid.axis(L.deps[k]);
-            x[static_cast<std::size_t>(L.deps[k])] = ax.center(rest % ax.size());
-            rest /= ax.size();
+      // Actions in parallel, each thread with its own copy of the dynamics (expressions are not
+      // thread-safe); the first error in action order is the one reported, as sequentially.
+      std::vector<std::exception_ptr> errors(static_cast<std::size_t>(m));
+#ifdef REACH_HAVE_OPENMP
+#pragma omp parallel num_threads(thread_count(0)) if (m > 1)
+#endif
+      {
+        const std::unique_ptr<Dynamics> f = mm.dynamics->clone();
+        std::vector<Real> x(static_cast<std::size_t>(d)), mean(static_cast<std::size_t>(d));
+        std::vector<detail::Entry> entries;
+#ifdef REACH_HAVE_OPENMP
+#pragma omp for schedule(dynamic)
+#endif
+        for (ActionId a = 0; a < static_cast<ActionId>(m); ++a) {
+          try {
+            const Eigen::VectorXd u = model_.actions.input(a);
+            ModeTables::Table& tb = level.per_action[static_cast<std::size_t>(a)];
+            tb.lo.resize(static_cast<std::size_t>(L.rows));
+            tb.len.resize(static_cast<std::size_t>(L.rows));
+            tb.start.resize(static_cast<std::size_t>(L.rows) + 1, 0);
+            for (Index r = 0; r < L.rows; ++r) {
+              // The point: deps coordinates from r (C order over deps), the others any cell (f_i
+              // does not vary with them).
+              Index rest = r;
+              for (Index j = 0; j < d; ++j)
+                x[static_cast<std::size_t>(j)] = grid.axis(j).center(0);
+              for (std::size_t k = L.deps.size(); k-- > 0;) {
+                const Axis& ax = grid.axis(L.deps[k]);
+                x[static_cast<std::size_t>(L.deps[k])] = ax.center(rest % ax.size());
+                rest /= ax.size();
+              }
+              f->apply(x.data(), u.data(), mean.data());
+              const Real mi = mean[static_cast<std::size_t>(i)];
+              if (!std::isfinite(mi)) {
+                std::ostringstream at;
+                at << "(";
+                for (std::size_t k = 0; k < L.deps.size(); ++k)
+                  at << (k ? ", " : "") << grid.axis(L.deps[k]).name() << " = "
+                     << std::setprecision(6) << x[static_cast<std::size_t>(L.deps[k])];
+                at << ")";
+                throw ModelError("dynamics of mode '" + mm.name + "' give a non-finite " +
+                                 grid.axis(i).name() + "' at " + at.str() + " under action '" +
+                                 model_.actions.label(a) + "'");
+              }
+              detail::axis_distribution(grid.axis(i),
+                                        model_.boundaries[static_cast<std::size_t>(i)], mm.noise, i,
+                                        mi, entries);
+              const Index lo = entries.empty() ? 0 : entries.front().first;
+              const Index len = entries.empty() ? 0 : entries.back().first - lo + 1;
+              tb.lo[static_cast<std::size_t>(r)] = lo;
+              tb.len[static_cast<std::size_t>(r)] = len;
+              const std::size_t s0 = tb.p.size();
+              tb.p.resize(s0 + static_cast<std::size_t>(len), 0.0);
+              for (const auto& [cell, p] : entries)
+                tb.p[s0 + static_cast<std::size_t>(cell - lo)] = p;
+              tb.start[static_cast<std::size_t>(r) + 1] = tb.p.size();
+            }
+          } catch (...) {
+            errors[static_cast<std::size_t>(a)] = std::current_exception();
           }
-          mm.dynamics->apply(x.data(), u.data(), mean.data());
-          const Real mi = mean[static_cast<std::size_t>(i)];
-          if (!std::isfinite(mi)) {
-            std::ostringstream at;
-            at << "(";
-            for (std::size_t k = 0; k < L.deps.size(); ++k)
-              at << (k ? ", " : "") << grid.axis(L.deps[k]).name() << " = " << std::setprecision(6)
-                 << x[static_cast<std::size_t>(L.deps[k])];
-            at << ")";
-            throw ModelError("dynamics of mode '" + mm.name + "' give a non-finite " +
-                             grid.axis(i).name() + "' at " + at.str() + " under action '" +
-                             model_.actions.label(a) + "'");
-          }
-          detail::axis_distribution(grid.axis(i), model_.boundaries[static_cast<std::size_t>(i)],
-                                    mm.noise, i, mi, entries);
-          const Index lo = entries.empty() ? 0 : entries.front().first;
-          const Index len = entries.empty() ? 0 : entries.back().first - lo + 1;
-          tb.lo[static_cast<std::size_t>(r)] = lo;
-          tb.len[static_cast<std::size_t>(r)] = len;
-          const std::size_t s0 = tb.p.size();
-          tb.p.resize(s0 + static_cast<std::size_t>(len), 0.0);
-          for (const auto& [cell, p] : entries)
-            tb.p[s0 + static_cast<std::size_t>(cell - lo)] = p;
-          tb.start[static_cast<std::size_t>(r) + 1] = tb.p.size();
         }
       }
+      for (const auto& e : errors)
+        if (e) std::rethrow_exception(e);
     }
     const LevelShape& last = t->levels.back().shape;
     t->indexed_by_cell = static_cast<Index>(last.src.size()) == d;
@@ -225,6 +245,7 @@ FactoredKernel::FactoredKernel(GridModel model) : model_(std::move(model)) {
     }
     if (has_switches_from(model_, q)) {
       const Index Q = model_.num_modes();
+      std::vector<Real> x(static_cast<std::size_t>(d));
       t->weights.resize(static_cast<std::size_t>(m));
       for (ActionId a = 0; a < static_cast<ActionId>(m); ++a) {
         const Eigen::VectorXd u = model_.actions.input(a);

@@ -42,6 +42,7 @@ struct DiscreteNoise {
 
 /// A noise independent across axes, w_i ~ F_i, defined by its interval probabilities. Plugins
 /// derive from it to add distributions; the kernel builder integrates it exactly over cells.
+/// The builders call its const methods from several threads at once: they must not write state.
 class ProductNoise {
  public:
   virtual ~ProductNoise() = default;
