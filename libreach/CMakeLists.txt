@@ -8,6 +8,7 @@ find_package(SuiteSparse 5 REQUIRED)  # cmake/FindSuiteSparse.cmake: UMFPACK for
 add_library(reach
   src/core/error.cpp
   src/core/memory.cpp
+  src/core/threads.cpp
   src/core/normal.cpp
   src/expr/expression.cpp
   src/space/axis.cpp

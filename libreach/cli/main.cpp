@@ -91,6 +91,8 @@ void print_kernel(const reach::LoadedProblem& p) {
         b.model->type().c_str(), static_cast<long long>(f->num_states()),
         static_cast<long long>(f->num_actions()), f->table_bytes() / (1024.0 * 1024.0),
         f->multiply_adds_per_sweep());
+    std::printf("absorbed at most %.3g per row (counts as failure)\n",
+                f->deficit().max_row_deficit);
     std::printf("built factor tables in %.3f s, covering functions in %.3f s\n",
                 b.timings.kernel_seconds, b.timings.covering_seconds);
     return;

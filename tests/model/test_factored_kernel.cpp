@@ -137,6 +137,22 @@ TEST_CASE("factored expectations equal the explicit matrix's rows", "[model][fac
   }
 }
 
+TEST_CASE("a factored kernel records the mass its rows lose, as the matrix does",
+          "[model][factored]") {
+  // The matrix's validation sums each row's entries; the factored kernel multiplies the
+  // per-axis factor sums. Absorbing boundaries make both lose mass.
+  for (const GridModel& model : {coupled_3d(), separable_2d(), hybrid_2d()}) {
+    const FactoredKernel factored(model);
+    const auto sparse = build_grid_kernel(model).kernel;
+    REQUIRE(sparse->deficit().max_row_deficit > 1e-3);
+    CHECK(std::abs(factored.deficit().max_row_deficit - sparse->deficit().max_row_deficit) < 1e-12);
+    const Index worst = factored.deficit().worst_row;
+    CHECK(std::abs(1 - sparse->row_sum(worst) - sparse->deficit().max_row_deficit) < 1e-12);
+    CHECK(std::abs(factored.deficit().rows_with_deficit - sparse->deficit().rows_with_deficit) <=
+          2);
+  }
+}
+
 TEST_CASE("backward recursion on a factored kernel equals the sparse solve", "[solve][factored]") {
   for (const GridModel& model : {coupled_3d(), hybrid_2d()}) {
     auto factored = std::make_shared<const FactoredKernel>(model);
@@ -147,6 +163,8 @@ TEST_CASE("backward recursion on a factored kernel equals the sparse solve", "[s
     settings.store_all_values = true;
     settings.threads = 1;
     const SolveResult rf = solve(pf, settings), rs = solve(ps, settings);
+    CHECK(std::abs(rf.diagnostics.kernel_deficit.max_row_deficit -
+                   rs.diagnostics.kernel_deficit.max_row_deficit) < 1e-12);
     for (Index k = 0; k <= 6; ++k)
       for (Index s = 0; s < model.num_states(); ++s)
         REQUIRE(std::abs(rf.value.stage(k)[static_cast<std::size_t>(s)] -

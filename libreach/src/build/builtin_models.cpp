@@ -289,6 +289,7 @@ class GridModelDefinition final : public ModelDefinition {
       const auto t0 = std::chrono::steady_clock::now();
       BuiltKernel out;
       out.factored = std::make_shared<const FactoredKernel>(model_);
+      out.report.max_row_absorbed = out.factored->deficit().max_row_deficit;
       out.report.seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       return out;  // exact: nothing truncated

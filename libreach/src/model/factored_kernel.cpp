@@ -8,13 +8,10 @@
 
 #include <Eigen/Core>
 
-#ifdef REACH_HAVE_OPENMP
-#include <omp.h>
-#endif
-
 #include "axis_distribution.h"
 #include "reach/core/error.h"
 #include "reach/core/memory.h"
+#include "reach/core/threads.h"
 
 namespace reach {
 
@@ -84,15 +81,6 @@ bool has_switches_from(const GridModel& model, Index q) {
                      [q](const ModeSwitch& s) { return s.from == q; });
 }
 
-int thread_count(int requested) {
-#ifdef REACH_HAVE_OPENMP
-  return requested > 0 ? requested : omp_get_max_threads();
-#else
-  (void)requested;
-  return 1;
-#endif
-}
-
 }  // namespace
 
 // The factor tables of one mode: per step i and action a, for every combination of the
@@ -102,6 +90,7 @@ struct FactoredKernel::ModeTables {
     std::vector<Index> lo, len;
     std::vector<std::size_t> start;
     std::vector<Real> p;
+    std::vector<Real> sum;  // per row: the sum of its factors
   };
   struct Level {
     LevelShape shape;
@@ -174,7 +163,7 @@ FactoredKernel::FactoredKernel(GridModel model) : model_(std::move(model)) {
       // thread-safe); the first error in action order is the one reported, as sequentially.
       std::vector<std::exception_ptr> errors(static_cast<std::size_t>(m));
 #ifdef REACH_HAVE_OPENMP
-#pragma omp parallel num_threads(thread_count(0)) if (m > 1)
+#pragma omp parallel num_threads(worker_threads(0)) if (m > 1)
 #endif
       {
         const std::unique_ptr<Dynamics> f = mm.dynamics->clone();
@@ -227,6 +216,14 @@ FactoredKernel::FactoredKernel(GridModel model) : model_(std::move(model)) {
                 tb.p[s0 + static_cast<std::size_t>(cell - lo)] = p;
               tb.start[static_cast<std::size_t>(r) + 1] = tb.p.size();
             }
+            tb.sum.resize(static_cast<std::size_t>(L.rows));
+            for (Index r = 0; r < L.rows; ++r) {
+              Real sum = 0;
+              for (std::size_t e = tb.start[static_cast<std::size_t>(r)];
+                   e < tb.start[static_cast<std::size_t>(r) + 1]; ++e)
+                sum += tb.p[e];
+              tb.sum[static_cast<std::size_t>(r)] = sum;
+            }
           } catch (...) {
             errors[static_cast<std::size_t>(a)] = std::current_exception();
           }
@@ -259,6 +256,56 @@ FactoredKernel::FactoredKernel(GridModel model) : model_(std::move(model)) {
       }
     }
     modes_.push_back(std::move(t));
+  }
+  compute_deficit();
+}
+
+void FactoredKernel::compute_deficit() {
+  // Row (x, a) sums to prod_i (sum of its axis-i factor row); mode switching redistributes
+  // that mass among the modes without changing it (the switching probabilities sum to 1).
+  // Rows in state order, then action order: the same worst row as the matrix's validation.
+  const Grid& grid = model_.grid;
+  const Index d = grid.dimension(), cells = grid.size();
+  const auto m = static_cast<ActionId>(num_actions());
+  std::vector<Index> idx(static_cast<std::size_t>(d));
+  for (Index q = 0; q < model_.num_modes(); ++q) {
+    const ModeTables& t = *modes_[static_cast<std::size_t>(q)];
+    // Per step: the stride of each axis into that step's factor rows (0 if f_i ignores it).
+    std::vector<std::vector<Index>> stride(static_cast<std::size_t>(d),
+                                           std::vector<Index>(static_cast<std::size_t>(d), 0));
+    for (Index i = 0; i < d; ++i) {
+      const auto& deps = t.levels[static_cast<std::size_t>(i)].shape.deps;
+      Index st = 1;
+      for (std::size_t k = deps.size(); k-- > 0;) {
+        stride[static_cast<std::size_t>(i)][static_cast<std::size_t>(deps[k])] = st;
+        st *= grid.axis(deps[k]).size();
+      }
+    }
+    std::fill(idx.begin(), idx.end(), 0);
+    for (Index c = 0; c < cells; ++c) {
+      for (ActionId a = 0; a < m; ++a) {
+        Real sum = 1;
+        for (Index i = 0; i < d; ++i) {
+          Index r = 0;
+          for (Index j = 0; j < d; ++j)
+            r += idx[static_cast<std::size_t>(j)] *
+                 stride[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+          sum *= t.levels[static_cast<std::size_t>(i)]
+                     .per_action[static_cast<std::size_t>(a)]
+                     .sum[static_cast<std::size_t>(r)];
+        }
+        const Real deficit = 1 - sum;
+        if (deficit > kRowSumTolerance) ++deficit_.rows_with_deficit;
+        if (deficit > deficit_.max_row_deficit) {
+          deficit_.max_row_deficit = deficit;
+          deficit_.worst_row = model_.state_index(q, c) * num_actions() + a;
+        }
+      }
+      for (Index j = d; j-- > 0;) {  // next cell, C order
+        if (++idx[static_cast<std::size_t>(j)] < grid.axis(j).size()) break;
+        idx[static_cast<std::size_t>(j)] = 0;
+      }
+    }
   }
 }
 
@@ -319,7 +366,7 @@ void FactoredKernel::spatial(const ModeTables& t, ActionId a, const Real* v, Rea
     constexpr Index kChunk = 512;
     const Index chunks = (L.src_size + kChunk - 1) / kChunk;
 #ifdef REACH_HAVE_OPENMP
-#pragma omp parallel for schedule(static) num_threads(thread_count(threads)) if (chunks > 1)
+#pragma omp parallel for schedule(static) num_threads(worker_threads(threads)) if (chunks > 1)
 #endif
     for (Index chunk = 0; chunk < chunks; ++chunk) {
       const Index s_begin = chunk * kChunk, s_end = std::min(L.src_size, s_begin + kChunk);

@@ -12,13 +12,10 @@
 #include <span>
 #include <sstream>
 
-#ifdef REACH_HAVE_OPENMP
-#include <omp.h>
-#endif
-
 #include "axis_distribution.h"
 #include "correlated_rows.h"
 #include "reach/core/error.h"
+#include "reach/core/threads.h"
 #include "reach/model/kernel_builder.h"
 
 namespace reach {
@@ -351,22 +348,6 @@ struct RowWorker {
   }
 };
 
-int build_threads() {
-#ifdef REACH_HAVE_OPENMP
-  return omp_get_max_threads();
-#else
-  return 1;
-#endif
-}
-
-int this_thread() {
-#ifdef REACH_HAVE_OPENMP
-  return omp_get_thread_num();
-#else
-  return 0;
-#endif
-}
-
 }  // namespace
 
 GridKernel build_grid_kernel(const GridModel& model, const std::function<void(double)>& progress,
@@ -384,7 +365,7 @@ GridKernel build_grid_kernel(const GridModel& model, const std::function<void(do
 
   KernelBuildReport report;
   report.truncation = model.truncation;
-  const int threads = requested_threads > 0 ? requested_threads : build_threads();
+  const int threads = worker_threads(requested_threads);
   std::vector<std::unique_ptr<RowWorker>> workers;
   for (int t = 0; t < threads; ++t)
     workers.push_back(std::make_unique<RowWorker>(model));
@@ -398,7 +379,7 @@ GridKernel build_grid_kernel(const GridModel& model, const std::function<void(do
 #pragma omp parallel for ordered schedule(static, 1) num_threads(threads)
 #endif
   for (Index c = 0; c < chunks; ++c) {
-    RowWorker& w = *workers[static_cast<std::size_t>(this_thread())];
+    RowWorker& w = *workers[static_cast<std::size_t>(worker_thread_id())];
     w.clear();
     bool skip;
 #ifdef REACH_HAVE_OPENMP

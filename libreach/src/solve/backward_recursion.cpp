@@ -6,30 +6,18 @@
 #include <utility>
 #include <vector>
 
-#ifdef REACH_HAVE_OPENMP
-#include <omp.h>
-#endif
-
 #include "reach/core/error.h"
 #include "reach/core/probability.h"
+#include "reach/core/threads.h"
 #include "reach/model/factored_kernel.h"
 
 namespace reach {
 
 int sweep_threads(int requested) {
-#ifdef REACH_HAVE_OPENMP
-  return requested > 0 ? requested : omp_get_max_threads();
-#else
-  (void)requested;
-  return 1;
-#endif
+  return worker_threads(requested);
 }
 
 namespace {
-
-int thread_count(int requested) {
-  return sweep_threads(requested);
-}
 
 struct ClampStats {
   Real largest = 0;
@@ -265,13 +253,13 @@ SolveResult BackwardRecursion::solve(const ReachAvoidProblem& problem,
   const Index n = problem.num_states();
   const Index N = problem.horizon();
   const bool sup = problem.direction() == Direction::Sup;
-  const int threads = thread_count(settings.threads);
+  const int threads = sweep_threads(settings.threads);
 
   SolveResult result;
   result.solver = name();
   result.value = ValueFunction(n, N, settings.store_all_values);
   if (settings.store_policy) result.policy = Policy(n, N);
-  if (sparse) result.diagnostics.kernel_deficit = sparse->deficit();
+  result.diagnostics.kernel_deficit = sparse ? sparse->deficit() : factored->deficit();
   std::unique_ptr<FactoredSweep> fsweep;
   if (factored) fsweep = std::make_unique<FactoredSweep>(*factored);
   result.timings.stage_seconds.assign(static_cast<std::size_t>(N + 1), 0.0);

@@ -59,6 +59,10 @@ class FactoredKernel {
   double table_bytes() const;
   /// Multiply-adds of one sweep (every action once).
   double multiply_adds_per_sweep() const;
+  /// Mass the rows lose (across absorbing boundaries), as TransitionKernel::deficit() of the
+  /// equivalent matrix: a row's sum is the product of its per-axis factor sums. Rows are
+  /// numbered state * num_actions() + action (every action is enabled everywhere).
+  const KernelDeficit& deficit() const { return deficit_; }
 
   /// Scratch space for expectation(): allocate once per solve, reuse for every call.
   class Workspace {
@@ -84,8 +88,11 @@ class FactoredKernel {
   void spatial(const ModeTables& t, ActionId a, const Real* v, Real* out, Workspace& work,
                int threads) const;
 
+  void compute_deficit();
+
   GridModel model_;
   std::vector<std::unique_ptr<ModeTables>> modes_;
+  KernelDeficit deficit_;
 };
 
 }  // namespace reach

@@ -1,0 +1,13 @@
+// How many threads a parallel loop uses: the one rule of the sweeps and the kernel builders.
+#pragma once
+
+namespace reach {
+
+/// Threads for `requested` (0 or less: all hardware threads); 1 when libreach was built without
+/// OpenMP.
+int worker_threads(int requested);
+
+/// The calling thread's number inside a parallel region (0 outside one, or without OpenMP).
+int worker_thread_id();
+
+}  // namespace reach
