@@ -8,11 +8,13 @@
 // well under 25 ms on one core.
 #include <benchmark/benchmark.h>
 
+#include <boost/math/special_functions/erf.hpp>
 #include <filesystem>
 #include <fstream>
 
 #include "reach/build/builtin_types.h"
 #include "reach/build/pipeline.h"
+#include "reach/core/random.h"
 #include "reach/sets/grid_covering.h"
 #include "reach/solve/backward_recursion.h"
 #include "reach/surveillance/plugin.h"
@@ -47,6 +49,51 @@ LoadedProblem load(const nlohmann::json& j, bool build) {
   return load_problem(JsonDocument::parse(j.dump(), "bench"), registry(), nullptr, o);
 }
 
+// The sampler as it was before issue 9 (the reference of the marginals rows, same run): dense
+// counters over the whole arena per step, built by copying, the truncation's constants per draw,
+// and Boost's erfc_inv in its default policy (long double). It draws the same trajectories.
+std::vector<std::vector<std::uint32_t>> reference_marginals(const surveillance::UnicycleModel& m,
+                                                            const surveillance::EvaderState& start,
+                                                            Index horizon,
+                                                            const surveillance::GroundGrid& grid,
+                                                            Index samples, std::uint64_t seed) {
+  const auto cells = static_cast<std::size_t>(grid.nx() * grid.ny());
+  std::vector<std::vector<std::uint32_t>> counts(static_cast<std::size_t>(horizon) + 1,
+                                                 std::vector<std::uint32_t>(cells, 0));
+  std::mt19937_64 rng(seed);
+  for (Index s = 0; s < samples; ++s) {
+    surveillance::EvaderState e = start;
+    for (Index k = 0; k <= horizon; ++k) {
+      if (k > 0) {
+        const double sigma = std::sqrt(m.turn_rate_variance);
+        const double below = normal_cdf(-m.turn_rate_bound / sigma);
+        const double u = below + uniform_open01(rng) * (1 - 2 * below);
+        const double w = sigma * -M_SQRT2 * boost::math::erfc_inv(2 * u);
+        e = surveillance::step(m, e, std::clamp(w, -m.turn_rate_bound, m.turn_rate_bound));
+      }
+      const Index c = grid.cell_of(e.x, e.y);
+      if (c >= 0) ++counts[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)];
+    }
+  }
+  return counts;
+}
+
+void BM_MarginalsReference(benchmark::State& state) {
+  const surveillance::UnicycleModel m;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        reference_marginals(m, {1.9, 2.0, 0.46}, 9, surveillance::GroundGrid{}, state.range(0), 1));
+  state.SetLabel("acquire_1's evader, previous sampler");
+}
+
+void BM_MarginalsAlone(benchmark::State& state) {
+  const surveillance::UnicycleModel m;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(surveillance::evader_marginals(
+        m, {1.9, 2.0, 0.46}, 9, surveillance::GroundGrid{}, state.range(0), 1));
+  state.SetLabel("acquire_1's evader");
+}
+
 void BM_Marginals(benchmark::State& state) {
   auto j = task_json(static_cast<int>(state.range(0)), state.range(1));
   for (auto _ : state) {
@@ -70,9 +117,11 @@ void BM_Covering(benchmark::State& state) {
 }
 
 void BM_Kernel(benchmark::State& state) {
+  // Argument: threads (0: the default, one thread for a kernel this small).
   auto spec = load(task_json(0, 1000), false);
   for (auto _ : state)
-    benchmark::DoNotOptimize(build_grid_kernel(*spec.built.model->grid_model()));
+    benchmark::DoNotOptimize(build_grid_kernel(*spec.built.model->grid_model(), nullptr,
+                                               static_cast<int>(state.range(0))));
 }
 
 void BM_DynamicProgramming(benchmark::State& state) {
@@ -93,11 +142,16 @@ void BM_WholeSolve(benchmark::State& state) {
 
 }  // namespace
 
+// The previous sampler and this one, alternately (same trajectories, same histogram).
+BENCHMARK(BM_MarginalsReference)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MarginalsAlone)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MarginalsReference)->Arg(20000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MarginalsAlone)->Arg(20000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Marginals)
     ->ArgsProduct({{0, 1, 2, 3}, {5000, 20000, 100000}})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Covering)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Kernel)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Kernel)->Arg(0)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DynamicProgramming)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WholeSolve)
     ->ArgsProduct({{0, 1, 2, 3}, {5000, 20000, 100000}})

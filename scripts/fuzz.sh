@@ -11,7 +11,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
-CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREACH_FUZZ=ON \
+CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DREACH_FUZZ=ON \
   -DREACH_BUILD_TESTS=OFF -DREACH_BUILD_CLI=OFF -DREACH_BUILD_BENCH=OFF >/dev/null
 cmake --build build-fuzz -j2 --target fuzz_spec fuzz_explicit
 mkdir -p build-fuzz/corpus build-fuzz/seeds build-fuzz/findings

@@ -35,7 +35,11 @@ bash scripts/crosscheck-prism.sh build
 
 if [ "${REACH_SKIP_SANITIZE:-0}" != 1 ]; then
   echo "== ASan + UBSan build =="
-  cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREACH_WERROR=ON -DREACH_SANITIZE=ON -DREACH_BUILD_BENCH=OFF
+  # -O1 -g1 (the sanitizers' recommended level, line tables for their stack traces) and the tests
+  # compiled in unity batches: 19 minutes of building at -O2 -g became about 10.
+  cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DREACH_UNITY_TESTS=ON \
+        -DREACH_WERROR=ON -DREACH_SANITIZE=ON -DREACH_BUILD_BENCH=OFF
   cmake --build build-sanitize -j"$jobs"
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
     run_ctest --test-dir build-sanitize -j"$jobs" --output-on-failure -LE heavy

@@ -41,6 +41,13 @@ add_executable(reach_tests
 )
 target_link_libraries(reach_tests PRIVATE reach::reach reach::surveillance reach::surveillance_devices
                       Catch2::Catch2 Boost::headers reach_build_flags)
+# The sanitizer pass of scripts/test.sh compiles the tests in batches (a third of its build time
+# went to parsing Catch2, Eigen and nlohmann-json once per file); the release build keeps one
+# translation unit per file, so each still includes what it uses.
+option(REACH_UNITY_TESTS "Compile the test files in unity batches" OFF)
+if(REACH_UNITY_TESTS)
+  set_target_properties(reach_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+endif()
 target_compile_definitions(reach_tests PRIVATE REACH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            REACH_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/plugins")
 

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 
+#include "../support/files.h"
 #include "../support/load.h"
 #include "reach/io/prism_export.h"
 #include "reach/io/property.h"
@@ -14,12 +15,6 @@ namespace fs = std::filesystem;
 using namespace reach;
 
 namespace {
-
-fs::path temp_dir(const std::string& name) {
-  auto d = fs::temp_directory_path() / ("reach-export-" + name + "-" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
 
 // Solves `property` on the exported files, as `reach solve --prism` does.
 SolveResult solve_exported(const fs::path& prefix, const std::string& property) {
@@ -52,7 +47,7 @@ std::vector<PrismEncoding> encodings_for(const ReachAvoidProblem& p) {
 
 TEST_CASE("Every example exported and imported back has the same V_0 to 1e-12",
           "[interchange][export]") {
-  const auto dir = temp_dir("examples");
+  const auto dir = test::temp_dir("export-examples");
   Index checked = 0;
   for (const auto& entry : fs::recursive_directory_iterator(test::source_path("examples"))) {
     if (entry.path().extension() != ".json") continue;
@@ -127,7 +122,7 @@ TEST_CASE("A random safe set is exported exactly, also where rows lose mass",
   auto loaded = test::load_json(spec, "leaky");
   const SolveResult original = reach::solve(loaded);
   REQUIRE(original.value(0, 0) == Approx(0.18225).margin(1e-15));
-  const auto dir = temp_dir("leaky");
+  const auto dir = test::temp_dir("export-leaky");
   for (auto enc : {PrismEncoding::Absorbing, PrismEncoding::TimeExpanded}) {
     auto e = export_prism(*loaded.built.problem, {"go"}, {0}, dir / "leaky", enc);
     CHECK(solve_exported(dir / "leaky", e.property).value(0, 0) == Approx(0.18225).margin(1e-15));

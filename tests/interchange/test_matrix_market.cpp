@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../support/files.h"
 #include "../support/load.h"
 #include "reach/core/error.h"
 #include "reach/io/matrix_market.h"
@@ -14,20 +15,12 @@ using namespace reach;
 using Catch::Matchers::Contains;
 
 namespace {
-fs::path temp_dir() {
-  auto d = fs::temp_directory_path() / ("reach-mm-" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
-void write(const fs::path& p, const std::string& text) {
-  std::ofstream(p) << text;
-}
 const char* kGroups = "%%MatrixMarket matrix array integer general\n3 1\n0\n2\n3\n";
 }  // namespace
 
 TEST_CASE("A kernel written as Matrix Market reads back the same, with the same V_0",
           "[interchange][matrix_market]") {
-  const auto dir = temp_dir();
+  const auto dir = test::temp_dir("mm");
   auto loaded = test::load_file(test::source_path("examples/explicit/corridor.json"));
   const auto& k = loaded.built.problem->kernel();
   write_matrix_market(k, dir / "k.mtx", dir / "k.groups.mtx");
@@ -37,7 +30,7 @@ TEST_CASE("A kernel written as Matrix Market reads back the same, with the same 
   CHECK(std::equal(k.row_group_start().begin(), k.row_group_start().end(),
                    m.kernel->row_group_start().begin(), m.kernel->row_group_start().end()));
   // A spec of type matrix_market with labels from a .lab: corridor's 0.49 and 0.7 (by hand).
-  write(dir / "k.lab", "0=\"init\" 1=\"goal\" 2=\"cliff\"\n0: 2\n1: 0\n2: 0\n3: 1\n");
+  test::write_file(dir / "k.lab", "0=\"init\" 1=\"goal\" 2=\"cliff\"\n0: 2\n1: 0\n2: 0\n3: 1\n");
   nlohmann::json spec = {
       {"model",
        {{"type", "matrix_market"},
@@ -58,11 +51,12 @@ TEST_CASE("A kernel written as Matrix Market reads back the same, with the same 
 
 TEST_CASE("Matrix Market entries may come in any order (scipy writes them by column)",
           "[interchange][matrix_market]") {
-  const auto dir = temp_dir();
-  write(dir / "g.mtx", kGroups);
-  write(dir / "k.mtx",
-        "%%MatrixMarket matrix coordinate real general\n% a comment\n3 2 5\n3 2 1\n1 2 0.5\n2 1 "
-        "1\n1 1 0.5\n2 2 0\n");
+  const auto dir = test::temp_dir("mm");
+  test::write_file(dir / "g.mtx", kGroups);
+  test::write_file(
+      dir / "k.mtx",
+      "%%MatrixMarket matrix coordinate real general\n% a comment\n3 2 5\n3 2 1\n1 2 0.5\n2 1 "
+      "1\n1 1 0.5\n2 2 0\n");
   auto m = read_matrix_market_model(dir / "k.mtx", dir / "g.mtx");
   CHECK(m.kernel->num_states() == 2);
   CHECK(m.kernel->num_rows() == 3);
@@ -73,12 +67,12 @@ TEST_CASE("Matrix Market entries may come in any order (scipy writes them by col
 
 TEST_CASE("Malformed Matrix Market files are refused with line and column",
           "[interchange][matrix_market][errors]") {
-  const auto dir = temp_dir();
-  write(dir / "g.mtx", kGroups);
+  const auto dir = test::temp_dir("mm");
+  test::write_file(dir / "g.mtx", kGroups);
   auto fails = [&](const std::string& kernel, const std::string& expected,
                    const std::string& groups = kGroups) {
-    write(dir / "k.mtx", kernel);
-    write(dir / "g.mtx", groups);
+    test::write_file(dir / "k.mtx", kernel);
+    test::write_file(dir / "g.mtx", groups);
     INFO(kernel);
     CHECK_THROWS_WITH(read_matrix_market_model(dir / "k.mtx", dir / "g.mtx"), Contains(expected));
   };

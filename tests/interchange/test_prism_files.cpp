@@ -8,6 +8,7 @@
 #include <random>
 #include <sstream>
 
+#include "../support/files.h"
 #include "../support/load.h"
 #include "reach/core/error.h"
 #include "reach/io/prism_explicit.h"
@@ -21,17 +22,6 @@ namespace {
 
 fs::path fixture(const std::string& name) {
   return test::source_path("tests/interchange/fixtures/" + name);
-}
-
-fs::path temp_dir(const std::string& name) {
-  auto d =
-      fs::temp_directory_path() / ("reach-interchange-" + name + "-" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
-
-void write(const fs::path& p, const std::string& text) {
-  std::ofstream(p, std::ios::binary) << text;
 }
 
 std::string read(const fs::path& p) {
@@ -139,7 +129,7 @@ TEST_CASE("The tiny model's bounded properties equal the hand values", "[interch
 }
 
 TEST_CASE("Storm's dialect reads into the same model", "[interchange][storm]") {
-  const auto dir = temp_dir("storm");
+  const auto dir = test::temp_dir("interchange-storm");
   // Storm: a model type line, no counts, text after p ignored; labels declared by name.
   std::string tra = "mdp\n";
   std::istringstream prism(read(fixture("tiny.tra")));
@@ -147,9 +137,9 @@ TEST_CASE("Storm's dialect reads into the same model", "[interchange][storm]") {
   std::getline(prism, line);
   while (std::getline(prism, line))
     tra += line + "\n";
-  write(dir / "tiny.tra", tra);
-  write(dir / "tiny.lab",
-        "#DECLARATION\ninit safe target\n#END\n0 init safe\n1 safe\n2 target\n4 safe\n");
+  test::write_file(dir / "tiny.tra", tra);
+  test::write_file(dir / "tiny.lab",
+                   "#DECLARATION\ninit safe target\n#END\n0 init safe\n1 safe\n2 target\n4 safe\n");
   ExplicitImportReport report;
   auto storm = read_explicit_model({dir / "tiny.tra", dir / "tiny.lab"}, {}, &report);
   auto prism_model = read_explicit_model({fixture("tiny.tra"), fixture("tiny.lab")});
@@ -165,9 +155,9 @@ TEST_CASE("Storm's dialect reads into the same model", "[interchange][storm]") {
 }
 
 TEST_CASE("DTMCs read in both dialects; without a .lab state 0 is initial", "[interchange][dtmc]") {
-  const auto dir = temp_dir("dtmc");
-  write(dir / "chain.tra", "3 4\n0 1 0.5\n0 0 0.5\n1 2 1\n2 2 1\n");
-  write(dir / "storm.tra", "dtmc\n0 1 0.5\n0 0 0.5\n1 2 1\n2 2 1\n");
+  const auto dir = test::temp_dir("interchange-dtmc");
+  test::write_file(dir / "chain.tra", "3 4\n0 1 0.5\n0 0 0.5\n1 2 1\n2 2 1\n");
+  test::write_file(dir / "storm.tra", "dtmc\n0 1 0.5\n0 0 0.5\n1 2 1\n2 2 1\n");
   auto a = read_explicit_model({dir / "chain.tra"});
   auto b = read_explicit_model({dir / "storm.tra"});
   CHECK(a.kind == LabelledModelKind::Dtmc);
@@ -180,9 +170,9 @@ TEST_CASE("DTMCs read in both dialects; without a .lab state 0 is initial", "[in
 
 TEST_CASE("The chunked reader gives the same kernel on one thread and many, any chunk size",
           "[interchange][prism][parallel]") {
-  const auto dir = temp_dir("chunks");
+  const auto dir = test::temp_dir("interchange-chunks");
   Index rows = 0;
-  write(dir / "m.tra", random_tra(3000, 7, &rows));
+  test::write_file(dir / "m.tra", random_tra(3000, 7, &rows));
   ExplicitImportOptions one;
   one.threads = 1;
   one.chunk_bytes = Index{1} << 30;
@@ -205,7 +195,7 @@ TEST_CASE("The chunked reader gives the same kernel on one thread and many, any 
   auto at = text.find('\n', text.size() * 2 / 3);
   auto end = text.find('\n', at + 1);
   std::string bad = text.substr(0, at + 1) + "oops\n" + text.substr(end + 1);
-  write(dir / "bad.tra", bad);
+  test::write_file(dir / "bad.tra", bad);
   const Index bad_line =
       std::count(text.begin(), text.begin() + static_cast<long>(at) + 1, '\n') + 1;
   for (Index chunk : {1024, 1 << 30}) {
@@ -258,8 +248,9 @@ TEST_CASE("Each malformed explicit file is refused with file, line and column",
 
 TEST_CASE("Files with a choice summing to 1 within the tolerance, normalized on request",
           "[interchange][prism]") {
-  const auto dir = temp_dir("normalize");
-  write(dir / "six.tra", "2 2 4\n0 0 0 0.3333333\n0 0 1 0.6666666\n1 0 1 0.5\n1 0 0 0.5\n");
+  const auto dir = test::temp_dir("interchange-normalize");
+  test::write_file(dir / "six.tra",
+                   "2 2 4\n0 0 0 0.3333333\n0 0 1 0.6666666\n1 0 1 0.5\n1 0 0 0.5\n");
   auto kept = read_explicit_model({dir / "six.tra"});
   CHECK(kept.kernel->row_sum(0) == Approx(0.9999999).margin(1e-15));
   CHECK(kept.kernel->deficit().rows_with_deficit == 1);  // kept as the mass of leaving
@@ -278,8 +269,8 @@ TEST_CASE("Files with a choice summing to 1 within the tolerance, normalized on 
 }
 
 TEST_CASE("Written files read back to the same model, bit for bit", "[interchange][prism]") {
-  const auto dir = temp_dir("write");
-  write(dir / "m.tra", random_tra(500, 11));
+  const auto dir = test::temp_dir("interchange-write");
+  test::write_file(dir / "m.tra", random_tra(500, 11));
   auto m = read_explicit_model({dir / "m.tra"});
   // Values that need all 17 digits survive too.
   for (auto fmt : {ExplicitFormat::Prism, ExplicitFormat::Storm}) {

@@ -12,7 +12,11 @@ namespace reach {
 Real normal_quantile(Real p) {
   if (p <= 0) return -INFINITY;
   if (p >= 1) return INFINITY;
-  return -M_SQRT2 * boost::math::erfc_inv(2 * p);
+  // In double precision: Boost's default policy evaluates erfc_inv in long double, which made
+  // it most of the cost of sampling an evader (issue 9); its double rational approximations
+  // are accurate to a few ulp.
+  using DoublePolicy = boost::math::policies::policy<boost::math::policies::promote_double<false>>;
+  return -M_SQRT2 * boost::math::erfc_inv(2 * p, DoublePolicy());
 }
 
 namespace {

@@ -1,6 +1,7 @@
 #include "axis_distribution.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 namespace reach::detail {
@@ -83,6 +84,39 @@ void axis_distribution(const Axis& ax, Boundary b, const Noise& noise, Index axi
       sort_and_merge(out);
       return;
   }
+}
+
+std::size_t AxisDistributionCache::KeyHash::operator()(const Key& k) const {
+  // splitmix64's finaliser over the three fields: means differ in their low bits.
+  std::uint64_t h = k.mean_bits ^ (static_cast<std::uint64_t>(k.axis) << 56) ^
+                    static_cast<std::uint64_t>(reinterpret_cast<std::uintptr_t>(k.noise));
+  h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  h = (h ^ (h >> 27)) * 0x94d049bb133111ebULL;
+  return static_cast<std::size_t>(h ^ (h >> 31));
+}
+
+const std::vector<Entry>& AxisDistributionCache::get(const Axis& ax, Boundary b, const Noise& noise,
+                                                     Index axis, Real m,
+                                                     std::vector<Entry>& scratch) {
+  constexpr std::int64_t kTrial = 4096;
+  constexpr std::size_t kMaxLists = std::size_t{1} << 16;
+  if (stats_.size() <= static_cast<std::size_t>(axis))
+    stats_.resize(static_cast<std::size_t>(axis) + 1);
+  AxisStats& st = stats_[static_cast<std::size_t>(axis)];
+  if (!st.off) {
+    const Key key{&noise, axis, std::bit_cast<std::uint64_t>(m)};
+    ++st.lookups;
+    if (auto it = lists_.find(key); it != lists_.end()) {
+      ++st.hits;
+      return it->second;
+    }
+    if (st.lookups >= kTrial && 2 * st.hits < st.lookups) st.off = true;
+    axis_distribution(ax, b, noise, axis, m, scratch);
+    if (!st.off && lists_.size() < kMaxLists) return lists_.emplace(key, scratch).first->second;
+    return scratch;
+  }
+  axis_distribution(ax, b, noise, axis, m, scratch);
+  return scratch;
 }
 
 }  // namespace reach::detail

@@ -62,12 +62,13 @@ class SpatialDistribution {
     const auto d = static_cast<std::size_t>(grid.dimension());
     max_suffix_.assign(d + 1, 1.0);
     sum_suffix_.assign(d + 1, 1.0);
+    lists_.resize(d);
     for (std::size_t j = 0; j < d; ++j)
-      axis_distribution(grid.axis(static_cast<Index>(j)), model_.boundaries[j], noise,
-                        static_cast<Index>(j), m[j], per_axis_[j]);
+      lists_[j] = &cache_.get(grid.axis(static_cast<Index>(j)), model_.boundaries[j], noise,
+                              static_cast<Index>(j), m[j], per_axis_[j]);
     for (std::size_t j = d; j-- > 0;) {
       Real mx = 0, sm = 0;
-      for (const auto& e : per_axis_[j]) {
+      for (const auto& e : *lists_[j]) {
         mx = std::max(mx, e.second);
         sm += e.second;
       }
@@ -97,7 +98,7 @@ class SpatialDistribution {
       return;
     }
     const Index stride = model_.grid.layout().stride(static_cast<Index>(j));
-    for (const auto& [i, p] : per_axis_[j])
+    for (const auto& [i, p] : *lists_[j])
       recurse(j + 1, partial * p, index + i * stride, threshold, out, dropped, dropped_entries);
   }
 
@@ -141,7 +142,9 @@ class SpatialDistribution {
   }
 
   const GridModel& model_;
-  std::vector<std::vector<Entry>> per_axis_;
+  std::vector<std::vector<Entry>> per_axis_;      // scratch lists
+  std::vector<const std::vector<Entry>*> lists_;  // this row's, in the cache or the scratch
+  detail::AxisDistributionCache cache_;
   std::vector<Real> max_suffix_, sum_suffix_;
   std::map<const CorrelatedGaussianNoise*, std::unique_ptr<detail::CorrelatedRows>> correlated_;
 };
@@ -365,12 +368,19 @@ GridKernel build_grid_kernel(const GridModel& model, const std::function<void(do
 
   KernelBuildReport report;
   report.truncation = model.truncation;
-  const int threads = worker_threads(requested_threads);
+  constexpr Index kChunk = 32;
+  const Index chunks = (n + kChunk - 1) / kChunk;
+  // Unless a count is asked for, small kernels are built on one thread: the ordered hand-off of
+  // each chunk costs more than the rows (the camera kernel, 21 060 rows, took 5.8 ms on two
+  // threads, most of it spinning in libgomp, and 1.3 ms on one: bench/surveillance_bench.cpp).
+  constexpr Index kRowsPerThread = Index{1} << 17;
+  const int threads =
+      requested_threads > 0
+          ? worker_threads(requested_threads)
+          : static_cast<int>(std::clamp<Index>(n * m / kRowsPerThread, 1, worker_threads(0)));
   std::vector<std::unique_ptr<RowWorker>> workers;
   for (int t = 0; t < threads; ++t)
     workers.push_back(std::make_unique<RowWorker>(model));
-  constexpr Index kChunk = 32;
-  const Index chunks = (n + kChunk - 1) / kChunk;
   const Index report_every = std::max<Index>(1, chunks / 100);
   std::exception_ptr first_error;
   bool failed = false;  // read before computing a chunk: stop early after an error

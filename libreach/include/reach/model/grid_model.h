@@ -93,7 +93,8 @@ struct GridKernel {
 };
 
 /// Builds the abstraction. `progress(fraction)` is called now and then if given. Rows are
-/// computed on `threads` threads (0: all); the kernel, the report and any error are the same for
+/// computed on `threads` threads (0: all, or one for fewer than 2^17 rows per thread, where the
+/// hand-off costs more than the rows); the kernel, the report and any error are the same for
 /// every thread count.
 GridKernel build_grid_kernel(const GridModel& model,
                              const std::function<void(double)>& progress = {}, int threads = 0);

@@ -36,7 +36,17 @@ struct EvaderState {
 
 /// One step of eq. (10) with turn rate omega.
 EvaderState step(const UnicycleModel& m, const EvaderState& s, double omega);
-/// A turn rate from the normal truncated to the bound, by inversion (one portable draw).
+/// Turn rates from the normal truncated to the bound, by inversion (one portable draw each),
+/// with the truncation's constants computed once.
+class TurnRateSampler {
+ public:
+  explicit TurnRateSampler(const UnicycleModel& m);
+  double operator()(std::mt19937_64& rng) const;
+
+ private:
+  double sigma_ = 0, bound_ = 0, below_ = 0;
+};
+/// One turn rate (TurnRateSampler for many).
 double sample_turn_rate(const UnicycleModel& m, std::mt19937_64& rng);
 
 /// The ground grid on which marginals are histogrammed: cells of size `cell` over the arena.
