@@ -17,6 +17,7 @@ add_executable(reach_tests
   model/test_grid_model.cpp
   model/test_factored_kernel.cpp
   model/test_parallel_build.cpp
+  model/test_axis_cache.cpp
   sets/test_state_set.cpp
   surveillance/test_geometry.cpp
   surveillance/test_evader.cpp

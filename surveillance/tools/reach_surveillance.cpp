@@ -258,13 +258,14 @@ int table(const fs::path& examples, Index episodes, std::uint64_t seed, const fs
 
 // Sampling accuracy of the marginals: covering functions and V_0 from M trajectories against a
 // reference with 10^6 (ten times the default 10^5).
-int accuracy(const fs::path& examples) {
-  const Index reference = 1'000'000;
+int accuracy(const fs::path& examples, const std::vector<Index>& sample_counts, Index reference) {
   std::printf(
       "marginal sampling accuracy: max |p_M - p_ref| over camera states, steps, target and "
-      "safe covering functions; |V_0(M) - V_0(ref)| at x_0 (ref: %lld trajectories)\n",
+      "safe covering functions; |V_0(M) - V_0(ref)| at x_0 and its largest value over the camera "
+      "states (ref: %lld trajectories)\n",
       static_cast<long long>(reference));
-  std::printf("%-19s %9s %14s %14s %12s\n", "task", "M", "max cov. diff", "|dV_0|", "time (ms)");
+  std::printf("%-19s %9s %14s %14s %14s %12s\n", "task", "M", "max cov. diff", "|dV_0| x_0",
+              "max |dV_0|", "time (ms)");
   for (const auto& task : kTasks) {
     auto solve_with = [&](Index samples, double& ms) {
       nlohmann::json j = read_json(examples / (task + ".json"));
@@ -276,9 +277,9 @@ int accuracy(const fs::path& examples) {
     };
     double ref_ms = 0;
     LoadedProblem ref = solve_with(reference, ref_ms);
-    const double v_ref = solve(*ref.built.problem, ref.spec.settings)
-                             .value(0, ref.built.description.initial_states[0].state);
-    for (Index samples : {5000, 20000, 100000}) {
+    const SolveResult r_ref = solve(*ref.built.problem, ref.spec.settings);
+    const Index x0 = ref.built.description.initial_states[0].state;
+    for (Index samples : sample_counts) {
       double ms = 0;
       LoadedProblem a = solve_with(samples, ms);
       double worst = 0;
@@ -289,10 +290,13 @@ int accuracy(const fs::path& examples) {
           worst = std::max(worst, std::abs(a.built.problem->safe().at(k)[x] -
                                            ref.built.problem->safe().at(k)[x]));
         }
-      const double v = solve(*a.built.problem, a.spec.settings)
-                           .value(0, a.built.description.initial_states[0].state);
-      std::printf("%-19s %9lld %14.5f %14.5f %12.1f\n", task.c_str(),
-                  static_cast<long long>(samples), worst, std::abs(v - v_ref), ms);
+      const SolveResult r = solve(*a.built.problem, a.spec.settings);
+      double worst_v = 0;
+      for (Index x = 0; x < a.built.problem->num_states(); ++x)
+        worst_v = std::max(worst_v, std::abs(r.value(0, x) - r_ref.value(0, x)));
+      std::printf("%-19s %9lld %14.5f %14.5f %14.5f %12.1f\n", task.c_str(),
+                  static_cast<long long>(samples), worst,
+                  std::abs(r.value(0, x0) - r_ref.value(0, x0)), worst_v, ms);
     }
   }
   return 0;
@@ -315,6 +319,13 @@ int main(int argc, char** argv) {
   t->add_option("--out", out, "output directory");
   t->add_flag("--no-sweep", no_sweep, "skip the sensor-size sweep");
   auto* acc = app.add_subcommand("accuracy", "Measure the sampling error of the evader marginals");
+  std::vector<Index> sample_counts{5000, 20000, 100000};
+  Index reference = 1'000'000;
+  acc->add_option("--samples", sample_counts, "trajectories per evader to compare (A B ...)")
+      ->check(CLI::PositiveNumber)
+      ->expected(1, 16);
+  acc->add_option("--reference", reference, "trajectories per evader of the reference")
+      ->check(CLI::PositiveNumber);
   acc->add_option("--examples", examples, "directory with the task specs");
   tools::RunArguments ra;
   auto* run = app.add_subcommand("run", "Drive a camera with the spec's policy (docs/hardware.md)");
@@ -355,7 +366,7 @@ int main(int argc, char** argv) {
   try {
     if (*run) return tools::run_command(ra);
     if (*ev) return tools::evaluate_command(ea);
-    if (*acc) return accuracy(examples);
+    if (*acc) return accuracy(examples, sample_counts, reference);
     return table(examples, episodes, seed, out, !no_sweep);
   } catch (const SpecError& e) {
     std::cerr << "reach-surveillance: spec error: " << e.what() << "\n";

@@ -89,7 +89,9 @@ void axis_distribution(const Axis& ax, Boundary b, const Noise& noise, Index axi
 std::size_t AxisDistributionCache::KeyHash::operator()(const Key& k) const {
   // splitmix64's finaliser over the three fields: means differ in their low bits.
   std::uint64_t h = k.mean_bits ^ (static_cast<std::uint64_t>(k.axis) << 56) ^
-                    static_cast<std::uint64_t>(reinterpret_cast<std::uintptr_t>(k.noise));
+                    (static_cast<std::uint64_t>(k.boundary) << 52) ^
+                    static_cast<std::uint64_t>(reinterpret_cast<std::uintptr_t>(k.noise)) ^
+                    (static_cast<std::uint64_t>(reinterpret_cast<std::uintptr_t>(k.ax)) << 1);
   h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ULL;
   h = (h ^ (h >> 27)) * 0x94d049bb133111ebULL;
   return static_cast<std::size_t>(h ^ (h >> 31));
@@ -104,7 +106,7 @@ const std::vector<Entry>& AxisDistributionCache::get(const Axis& ax, Boundary b,
     stats_.resize(static_cast<std::size_t>(axis) + 1);
   AxisStats& st = stats_[static_cast<std::size_t>(axis)];
   if (!st.off) {
-    const Key key{&noise, axis, std::bit_cast<std::uint64_t>(m)};
+    const Key key{&noise, &ax, axis, b, std::bit_cast<std::uint64_t>(m)};
     ++st.lookups;
     if (auto it = lists_.find(key); it != lists_.end()) {
       ++st.hits;

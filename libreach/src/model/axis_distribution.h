@@ -22,9 +22,9 @@ void sort_and_merge(std::vector<Entry>& list);
 void axis_distribution(const Axis& ax, Boundary b, const Noise& noise, Index axis, Real m,
                        std::vector<Entry>& out);
 
-/// axis_distribution remembered per (noise, axis, mean): with dynamics that move each axis on
-/// its own, an axis sees a few hundred distinct means over all rows (the camera kernel: 21 060
-/// rows, 180 pan means), so most rows cost lookups instead of normal-CDF differences. The lists
+/// axis_distribution remembered per (noise, axis, boundary, mean): with dynamics that move each
+/// axis on its own, an axis sees a few hundred distinct means over all rows (the camera kernel: 21
+/// 060 rows, 180 pan means), so most rows cost lookups instead of normal-CDF differences. The lists
 /// are the function's own, so kernels do not change. An axis where fewer than half of the first
 /// 4096 lookups hit is not looked up again; at most 2^16 lists are kept.
 class AxisDistributionCache {
@@ -37,7 +37,9 @@ class AxisDistributionCache {
  private:
   struct Key {
     const Noise* noise;
+    const Axis* ax;
     Index axis;
+    Boundary boundary;
     std::uint64_t mean_bits;
     bool operator==(const Key&) const = default;
   };
