@@ -13,14 +13,16 @@ set_target_properties(reach_surveillance_objects PROPERTIES POSITION_INDEPENDENT
 target_include_directories(reach_surveillance_objects PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(reach_surveillance_objects PUBLIC reach::reach PRIVATE reach_build_flags)
+find_package(Threads REQUIRED)  # evaders' marginals are sampled in parallel (plugin.cpp)
+target_link_libraries(reach_surveillance_objects PUBLIC reach::reach
+                      PRIVATE Threads::Threads reach_build_flags)
 
 add_library(reach_surveillance $<TARGET_OBJECTS:reach_surveillance_objects>)
 add_library(reach::surveillance ALIAS reach_surveillance)
 target_include_directories(reach_surveillance PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(reach_surveillance PUBLIC reach::reach PRIVATE reach_build_flags)
+target_link_libraries(reach_surveillance PUBLIC reach::reach PRIVATE Threads::Threads reach_build_flags)
 set_target_properties(reach_surveillance PROPERTIES VERSION ${PROJECT_VERSION}
                       SOVERSION ${REACH_SOVERSION})
 install(TARGETS reach_surveillance EXPORT reachTargets
@@ -28,7 +30,8 @@ install(TARGETS reach_surveillance EXPORT reachTargets
 install(DIRECTORY include/reach DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 add_library(reach_surveillance_plugin MODULE src/plugin_entry.cpp)
-target_link_libraries(reach_surveillance_plugin PRIVATE reach_surveillance_objects reach_build_flags)
+target_link_libraries(reach_surveillance_plugin PRIVATE reach_surveillance_objects Threads::Threads
+                      reach_build_flags)
 set_target_properties(reach_surveillance_plugin PROPERTIES
   PREFIX "" OUTPUT_NAME reach-plugin-surveillance
   LIBRARY_OUTPUT_DIRECTORY ${REACH_PLUGIN_OUTPUT_DIR}
@@ -43,7 +46,6 @@ pkg_check_modules(CURL REQUIRED IMPORTED_TARGET libcurl)
 pkg_check_modules(LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
-find_package(Threads REQUIRED)
 add_library(reach_surveillance_devices
   src/devices/pelco_d.cpp
   src/devices/byte_stream.cpp

@@ -3,13 +3,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <iomanip>
 #include <sstream>
+#include <thread>
 
 #include "reach/build/builtin_types.h"
 #include "reach/build/memory_estimate.h"
 #include "reach/core/error.h"
 #include "reach/core/format.h"
+#include "reach/core/threads.h"
 #include "reach/surveillance/visibility.h"
 
 namespace reach::surveillance {
@@ -283,10 +286,33 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
     }
   }
   const auto t0 = std::chrono::steady_clock::now();
-  marginals_.clear();
-  for (std::size_t i = 0; i < c.evader_starts.size(); ++i)
-    marginals_.push_back(evader_marginals(c.evader_model, c.evader_starts[i], horizon, c.arena,
-                                          c.samples, c.seed + 7919 * i, c.positions, c.start_sd));
+  // Each evader has its own seed, so sampling them on separate threads gives the marginals of
+  // the sequential loop; a failure is reported for the first evader that failed.
+  const std::size_t num_evaders = c.evader_starts.size();
+  marginals_.assign(num_evaders, {});
+  std::vector<std::exception_ptr> errors(num_evaders);
+  auto sample = [&](std::size_t i) {
+    try {
+      marginals_[i] = evader_marginals(c.evader_model, c.evader_starts[i], horizon, c.arena,
+                                       c.samples, c.seed + 7919 * i, c.positions, c.start_sd);
+    } catch (...) {
+      errors[i] = std::current_exception();
+    }
+  };
+  const auto threads =
+      std::min<std::size_t>(num_evaders, static_cast<std::size_t>(worker_threads(0)));
+  {
+    std::vector<std::jthread> pool;
+    for (std::size_t t = 1; t < threads; ++t)
+      pool.emplace_back([&, t] {
+        for (std::size_t i = t; i < num_evaders; i += threads)
+          sample(i);
+      });
+    for (std::size_t i = 0; i < num_evaders; i += std::max<std::size_t>(threads, 1))
+      sample(i);
+  }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
   marginal_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
