@@ -370,9 +370,10 @@ GridKernel build_grid_kernel(const GridModel& model, const std::function<void(do
   report.truncation = model.truncation;
   constexpr Index kChunk = 32;
   const Index chunks = (n + kChunk - 1) / kChunk;
-  // Unless a count is asked for, small kernels are built on one thread: the ordered hand-off of
-  // each chunk costs more than the rows (the camera kernel, 21 060 rows, took 5.8 ms on two
-  // threads, most of it spinning in libgomp, and 1.3 ms on one: bench/surveillance_bench.cpp).
+  // Unless a count is asked for, small kernels are built on one thread. Their ordered hand-off of
+  // chunks gains little when the machine is idle (the camera kernel, 21 060 rows: 3.7 ms on two
+  // threads, 4.5 ms on one, bench/surveillance_bench.cpp) and collapses when the other core is
+  // busy (64% of the time spinning in libgomp, perf).
   constexpr Index kRowsPerThread = Index{1} << 17;
   const int threads =
       requested_threads > 0
