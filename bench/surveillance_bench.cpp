@@ -94,6 +94,26 @@ void BM_MarginalsAlone(benchmark::State& state) {
   state.SetLabel("acquire_1's evader");
 }
 
+void BM_MarginalsSobol(benchmark::State& state) {
+  const surveillance::UnicycleModel m;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(surveillance::evader_marginals(
+        m, {1.9, 2.0, 0.46}, 9, surveillance::GroundGrid{}, state.range(0), 1,
+        surveillance::CellPosition::Center, {}, surveillance::SampleSequence::Sobol));
+  state.SetLabel("acquire_1's evader, Sobol points");
+}
+
+void BM_MarginalsDensity(benchmark::State& state) {
+  // Argument: heading bins per turn.
+  const surveillance::UnicycleModel m;
+  surveillance::DensityOptions o;
+  o.heading_bins = state.range(0);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(surveillance::evader_density_marginals(m, {1.9, 2.0, 0.46}, 9,
+                                                                    surveillance::GroundGrid{}, o));
+  state.SetLabel("acquire_1's evader, density propagation");
+}
+
 void BM_Marginals(benchmark::State& state) {
   auto j = task_json(static_cast<int>(state.range(0)), state.range(1));
   for (auto _ : state) {
@@ -147,6 +167,9 @@ BENCHMARK(BM_MarginalsReference)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MarginalsAlone)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MarginalsReference)->Arg(20000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MarginalsAlone)->Arg(20000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MarginalsSobol)->Arg(32768)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MarginalsAlone)->Arg(32768)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MarginalsDensity)->Arg(128)->Arg(256)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Marginals)
     ->ArgsProduct({{0, 1, 2, 3}, {5000, 20000, 100000}})
     ->Unit(benchmark::kMillisecond);
@@ -156,4 +179,16 @@ BENCHMARK(BM_DynamicProgramming)->DenseRange(0, 3)->Unit(benchmark::kMillisecond
 BENCHMARK(BM_WholeSolve)
     ->ArgsProduct({{0, 1, 2, 3}, {5000, 20000, 100000}})
     ->Unit(benchmark::kMillisecond);
+// The same with 32 768 Sobol points per evader (docs/surveillance.md: about the largest covering
+// error of 10^5 pseudo-random trajectories).
+void BM_WholeSolveSobol(benchmark::State& state) {
+  auto j = task_json(static_cast<int>(state.range(0)), state.range(1));
+  j["surveillance"]["marginals"]["sequence"] = "sobol";
+  for (auto _ : state) {
+    auto spec = load(j, true);
+    benchmark::DoNotOptimize(solve(*spec.built.problem, spec.spec.settings));
+  }
+  state.SetLabel(kTasks[state.range(0)]);
+}
+BENCHMARK(BM_WholeSolveSobol)->ArgsProduct({{0, 1, 2, 3}, {32768}})->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -6,6 +6,7 @@
 add_library(reach_surveillance_objects OBJECT
   src/camera_geometry.cpp
   src/evader.cpp
+  src/evader_density.cpp
   src/visibility.cpp
   src/plugin.cpp
 )

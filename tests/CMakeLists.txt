@@ -21,6 +21,7 @@ add_executable(reach_tests
   sets/test_state_set.cpp
   surveillance/test_geometry.cpp
   surveillance/test_evader.cpp
+  surveillance/test_evader_density.cpp
   surveillance/test_tasks.cpp
   io/test_example_pins.cpp
   io/test_schema.cpp

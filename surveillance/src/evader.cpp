@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include <boost/random/sobol.hpp>
+
+#include "marginal_assembly.h"
 #include "reach/core/error.h"
 #include "reach/core/normal.h"
 #include "reach/core/random.h"
@@ -32,9 +35,14 @@ TurnRateSampler::TurnRateSampler(const UnicycleModel& m)
 
 double TurnRateSampler::operator()(std::mt19937_64& rng) const {
   if (sigma_ == 0) return 0;
+  return from_uniform(uniform_open01(rng));
+}
+
+double TurnRateSampler::from_uniform(double u) const {
+  if (sigma_ == 0) return 0;
   // The truncated normal by inversion: one draw per sample, portable (core/random.h), and no
   // rejection loop, so any bound > 0 works.
-  const double w = sigma_ * normal_quantile(below_ + uniform_open01(rng) * (1 - 2 * below_));
+  const double w = sigma_ * normal_quantile(below_ + u * (1 - 2 * below_));
   return std::clamp(w, -bound_, bound_);
 }
 
@@ -96,14 +104,77 @@ struct StepCounts {
   }
 };
 
+// Points of the Sobol sequence with a random digital shift: the shift (one random 64-bit word
+// per dimension, XORed into every point) keeps the net's structure and makes each coordinate
+// uniform on (0, 1), so averages over the points are unbiased (randomised quasi-Monte Carlo).
+class QuasiRandomDraws {
+ public:
+  QuasiRandomDraws(Index dimensions, std::mt19937_64& rng)
+      : sobol_(static_cast<unsigned>(std::max<Index>(dimensions, 1))),
+        shift_(static_cast<std::size_t>(dimensions)),
+        point_(shift_.size()) {
+    for (auto& s : shift_)
+      s = rng();
+  }
+  void next_point() {
+    for (std::size_t d = 0; d < point_.size(); ++d)
+      point_[d] = sobol_() ^ shift_[d];
+  }
+  // The top 53 bits, centred in their interval: never 0 or 1.
+  double at(Index d) const {
+    return (static_cast<double>(point_[static_cast<std::size_t>(d)] >> 11) + 0.5) * 0x1p-53;
+  }
+
+ private:
+  boost::random::sobol sobol_;
+  std::vector<std::uint64_t> shift_, point_;
+};
+
 }  // namespace
+
+namespace detail {
+
+void begin_marginal(Marginal& m) {
+  m.lo = Eigen::Vector2d::Constant(INFINITY);
+  m.hi = Eigen::Vector2d::Constant(-INFINITY);
+}
+
+void append_cell(Marginal& m, Index cell, double probability, const Eigen::Vector2d& center) {
+  m.cells.push_back(cell);
+  m.probability.push_back(probability);
+  m.center.push_back(center);
+  m.lo = m.lo.cwiseMin(center);
+  m.hi = m.hi.cwiseMax(center);
+  m.cumulative.push_back((m.cumulative.empty() ? 0.0 : m.cumulative.back()) + probability);
+}
+
+void pin_exact_positions(std::vector<Marginal>& marginals, const EvaderState& start,
+                         const StartUncertainty& start_sd) {
+  // (For k >= 1 the cells stand for their samples; docs/surveillance.md measures that effect.)
+  for (std::size_t k = 0; k < marginals.size(); ++k) {
+    Marginal& mk = marginals[k];
+    if (mk.cells.size() != 1 || mk.outside != 0) continue;
+    const bool uncertain = start_sd.position_sd > 0 || start_sd.heading_sd > 0;
+    mk.center[0] = k == 0 && !uncertain ? Eigen::Vector2d(start.x, start.y) : mk.mean;
+    mk.lo = mk.hi = mk.center[0];
+  }
+}
+
+}  // namespace detail
 
 std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState& start,
                                        Index horizon, const GroundGrid& grid, Index samples,
                                        std::uint64_t seed, CellPosition position,
-                                       StartUncertainty start_sd) {
+                                       StartUncertainty start_sd, SampleSequence sequence) {
   m.validate();
   REACH_THROW_UNLESS(samples >= 1, ModelError, "evader: samples must be >= 1");
+  const bool uncertain = start_sd.position_sd > 0 || start_sd.heading_sd > 0;
+  const Index dimensions = horizon + (uncertain ? 3 : 0);
+  REACH_THROW_UNLESS(sequence == SampleSequence::Pseudo || dimensions <= kSobolMaxDimension,
+                     ModelError,
+                     "evader: the Sobol sequence has directions for "
+                         << kSobolMaxDimension << " draws per trajectory; this horizon needs "
+                         << dimensions << " (use \"sequence\": \"pseudo\")");
   REACH_THROW_UNLESS(grid.nx() >= 1 && grid.ny() >= 1, ModelError,
                      "evader: the ground grid has no cells");
   const bool means = position == CellPosition::SampleMean;
@@ -129,18 +200,29 @@ std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState
   }
   const TurnRateSampler turn_rate(m);
   std::mt19937_64 rng(seed);
+  QuasiRandomDraws quasi(sequence == SampleSequence::Sobol ? dimensions : 0, rng);
+  // Draw d of the current trajectory, in (0, 1).
+  auto uniform = [&](Index d) {
+    return sequence == SampleSequence::Sobol ? quasi.at(d) : uniform_open01(rng);
+  };
   // The inner loop runs samples x (N + 1) times: grid constants are hoisted out of it.
   for (Index s = 0; s < samples; ++s) {
     EvaderState e = start;
-    if (start_sd.position_sd > 0 || start_sd.heading_sd > 0) {
+    if (sequence == SampleSequence::Sobol) quasi.next_point();
+    if (uncertain) {
       // Inversion draws, as everywhere in the samplers (portable across standard libraries).
-      e.x += start_sd.position_sd * normal_quantile(uniform_open01(rng));
-      e.y += start_sd.position_sd * normal_quantile(uniform_open01(rng));
-      e.phi += start_sd.heading_sd * normal_quantile(uniform_open01(rng));
+      e.x += start_sd.position_sd * normal_quantile(uniform(0));
+      e.y += start_sd.position_sd * normal_quantile(uniform(1));
+      e.phi += start_sd.heading_sd * normal_quantile(uniform(2));
     }
+    const Index first_turn = uncertain ? 3 : 0;
     for (Index k = 0; k <= horizon; ++k) {
       if (k > 0) {
-        e = step(m, e, turn_rate(rng));
+        // (The pseudo-random path draws as before this option existed: the pins stand.)
+        e = step(m, e,
+                 sequence == SampleSequence::Sobol
+                     ? turn_rate.from_uniform(quasi.at(first_turn + k - 1))
+                     : turn_rate(rng));
       }
       StepCounts& c = steps[static_cast<std::size_t>(k)];
       const double x = e.x, y = e.y;
@@ -161,23 +243,16 @@ std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState
     Marginal& mk = out[k];
     mk.outside = static_cast<double>(c.outside) * inv;
     mk.mean = c.total * inv;
-    mk.lo = Eigen::Vector2d::Constant(INFINITY);
-    mk.hi = Eigen::Vector2d::Constant(-INFINITY);
+    detail::begin_marginal(mk);
     // The box's cells and the overflow's, merged in increasing flat order, with the overflow's
     // counts and position sums gathered per cell (their order of summation is the samples').
     std::stable_sort(c.overflow.begin(), c.overflow.end(),
                      [](const auto& a, const auto& b) { return a.first < b.first; });
     std::size_t o = 0;
-    double cumulative = 0;
     auto emit = [&](Index cell, std::uint32_t n, const Eigen::Vector2d& sum) {
-      mk.cells.push_back(cell);
-      mk.probability.push_back(static_cast<double>(n) * inv);
-      mk.center.push_back(means ? Eigen::Vector2d(sum / static_cast<double>(n))
-                                : grid.center(cell));
-      mk.lo = mk.lo.cwiseMin(mk.center.back());
-      mk.hi = mk.hi.cwiseMax(mk.center.back());
-      cumulative += mk.probability.back();
-      mk.cumulative.push_back(cumulative);
+      detail::append_cell(
+          mk, cell, static_cast<double>(n) * inv,
+          means ? Eigen::Vector2d(sum / static_cast<double>(n)) : grid.center(cell));
     };
     auto emit_overflow_below = [&](Index limit) {
       while (o < c.overflow.size() && c.overflow[o].first < limit) {
@@ -201,23 +276,7 @@ std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState
     }
     emit_overflow_below(nx * ny);
   }
-  // At k = 0 the start is known exactly (the paper's Table I): the histogram would move it to
-  // its cell's centre, which flips visibility for footprints that pass within a cell of it.
-  // (For k >= 1 the cells stand for their samples; docs/surveillance.md measures that effect.)
-  // Likewise at any step where every sample fell in one cell and none outside (step 1 from a
-  // known state is deterministic: x' = x + v sin(phi) dt uses the current heading): the mean of
-  // the samples is the position, which the receding-horizon controller re-solves from.
-  for (std::size_t k = 0; k < out.size(); ++k) {
-    Marginal& mk = out[k];
-    if (mk.cells.size() != 1 || steps[k].outside != 0) continue;
-    if (k == 0 && (start_sd.position_sd > 0 || start_sd.heading_sd > 0)) {
-      mk.center[0] = mk.mean;
-      mk.lo = mk.hi = mk.center[0];
-      continue;
-    }
-    mk.center[0] = k == 0 ? Eigen::Vector2d(start.x, start.y) : mk.mean;
-    mk.lo = mk.hi = mk.center[0];
-  }
+  detail::pin_exact_positions(out, start, start_sd);
   return out;
 }
 

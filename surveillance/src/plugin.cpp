@@ -75,6 +75,7 @@ class VisibleSet final : public StateSet {
   bool depends_on_step() const override { return true; }
   void collect_random_leaves(std::vector<Index>& ids) const override { ids.push_back(leaf_); }
   Real covering_standard_error() const override {
+    if (ext_.config().method == SurveillanceConfig::MarginalMethod::Density) return 0;
     return 0.5 / std::sqrt(static_cast<double>(ext_.config().samples));
   }
 
@@ -180,7 +181,23 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
     }
   }
   if (auto mg = section.find("marginals")) {
-    mg->require_fields({}, {"samples", "seed", "positions", "start_sd"});
+    mg->require_fields({}, {"method", "samples", "seed", "sequence", "heading_bins", "subcells",
+                            "positions", "start_sd"});
+    if (auto v = mg->find("method"))
+      c.method = v->as_string() == "density" ? SurveillanceConfig::MarginalMethod::Density
+                                             : SurveillanceConfig::MarginalMethod::Sampling;
+    const bool density = c.method == SurveillanceConfig::MarginalMethod::Density;
+    // A field of the other method would be ignored: say so rather than run without it.
+    for (const char* name : {"samples", "seed", "sequence"})
+      if (auto v = mg->find(name); v && density)
+        v->fail(std::string("\"") + name +
+                "\" applies to \"method\": \"sampling\"; the density method draws no samples");
+    for (const char* name : {"heading_bins", "subcells"})
+      if (auto v = mg->find(name); v && !density)
+        v->fail(std::string("\"") + name +
+                "\" applies to \"method\": \"density\" (the method is sampling)");
+    if (auto v = mg->find("heading_bins")) c.density.heading_bins = v->as_integer(8, 1 << 16);
+    if (auto v = mg->find("subcells")) c.density.subcells = v->as_integer(1, 16);
     if (auto v = mg->find("start_sd")) {
       Eigen::VectorXd sd = read_fixed(*v, 2, "[position sd (m), heading sd (rad)]");
       if (!(sd(0) >= 0) || !(sd(1) >= 0) || !std::isfinite(sd(0)) || !std::isfinite(sd(1)))
@@ -192,6 +209,8 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
           v->as_string() == "sample_means" ? CellPosition::SampleMean : CellPosition::Center;
     if (auto v = mg->find("samples")) c.samples = v->as_integer(1, 100'000'000);
     if (auto v = mg->find("seed")) c.seed = static_cast<std::uint64_t>(v->as_integer(0));
+    if (auto v = mg->find("sequence"))
+      c.sequence = v->as_string() == "sobol" ? SampleSequence::Sobol : SampleSequence::Pseudo;
   }
   if (auto v = section.find("simulation"))
     c.simulation = v->as_string();  // one of the choices (checked by the reader)
@@ -291,10 +310,17 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
   const std::size_t num_evaders = c.evader_starts.size();
   marginals_.assign(num_evaders, {});
   std::vector<std::exception_ptr> errors(num_evaders);
+  std::vector<DensityReport> reports(num_evaders);
   auto sample = [&](std::size_t i) {
     try {
-      marginals_[i] = evader_marginals(c.evader_model, c.evader_starts[i], horizon, c.arena,
-                                       c.samples, c.seed + 7919 * i, c.positions, c.start_sd);
+      if (c.method == SurveillanceConfig::MarginalMethod::Density)
+        marginals_[i] =
+            evader_density_marginals(c.evader_model, c.evader_starts[i], horizon, c.arena,
+                                     c.density, c.positions, c.start_sd, &reports[i]);
+      else
+        marginals_[i] =
+            evader_marginals(c.evader_model, c.evader_starts[i], horizon, c.arena, c.samples,
+                             c.seed + 7919 * i, c.positions, c.start_sd, c.sequence);
     } catch (...) {
       errors[i] = std::current_exception();
     }
@@ -313,6 +339,12 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
   }
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
+  density_report_ = {};
+  for (const auto& r : reports) {
+    density_report_.dropped_mass += r.dropped_mass;
+    density_report_.peak_point_masses =
+        std::max(density_report_.peak_point_masses, r.peak_point_masses);
+  }
   marginal_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
@@ -345,7 +377,19 @@ Footprint SurveillanceExtension::footprint_at(const Real* x) const {
 }
 
 nlohmann::json SurveillanceExtension::summary() const {
+  if (config_.method == SurveillanceConfig::MarginalMethod::Density)
+    return {{"marginal_seconds", marginal_seconds_},
+            {"marginal_method", "density"},
+            {"heading_bins", config_.density.heading_bins},
+            {"subcells", config_.density.subcells},
+            // Mass below DensityOptions::drop_below, over all evaders and steps: what the
+            // marginals lack (it counts as not visible).
+            {"dropped_mass", density_report_.dropped_mass},
+            {"peak_point_masses", density_report_.peak_point_masses},
+            {"evaders", config_.evader_names}};
   return {{"marginal_seconds", marginal_seconds_},
+          {"marginal_method", "sampling"},
+          {"marginal_sequence", config_.sequence == SampleSequence::Sobol ? "sobol" : "pseudo"},
           {"marginal_samples", config_.samples},
           {"evaders", config_.evader_names}};
 }
@@ -436,18 +480,44 @@ void register_plugin(Registry& registry) {
                         number("radius", "the evader's radius", "m")}},
             {.name = "marginals",
              .type = ParamType::Object,
-             .doc = "how the per-step evader marginals are sampled",
-             .fields = {{.name = "samples",
+             .doc = "how the per-step evader marginals are computed",
+             .fields = {{.name = "method",
+                         .type = ParamType::String,
+                         .doc = "sampled trajectories (the paper's), or the density propagated "
+                                "on (cell, heading) deterministically (docs/surveillance.md)",
+                         .default_value = "sampling",
+                         .choices = {"sampling", "density"}},
+                        {.name = "samples",
                          .type = ParamType::Integer,
-                         .doc = "trajectories",
+                         .doc = "trajectories (method sampling)",
                          .default_value = 100000,
                          .minimum = 1,
                          .maximum = 100'000'000},
                         {.name = "seed",
                          .type = ParamType::Integer,
-                         .doc = "seed",
+                         .doc = "seed (method sampling)",
                          .default_value = 1,
                          .minimum = 0},
+                        {.name = "sequence",
+                         .type = ParamType::String,
+                         .doc = "the trajectories' draws: pseudo-random (the paper's Monte Carlo) "
+                                "or a randomised Sobol sequence (quasi-Monte Carlo, smaller "
+                                "error for the same samples; method sampling)",
+                         .default_value = "pseudo",
+                         .choices = {"pseudo", "sobol"}},
+                        {.name = "heading_bins",
+                         .type = ParamType::Integer,
+                         .doc = "heading bins per full turn (method density)",
+                         .default_value = 256,
+                         .minimum = 8,
+                         .maximum = 1 << 16},
+                        {.name = "subcells",
+                         .type = ParamType::Integer,
+                         .doc = "point masses merge in squares of cell / subcells (method "
+                                "density)",
+                         .default_value = 1,
+                         .minimum = 1,
+                         .maximum = 16},
                         numbers("start_sd", 2,
                                 "uncertainty of the evaders' starts: [position sd, heading sd] "
                                 "(default exact)"),

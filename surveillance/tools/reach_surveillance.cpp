@@ -256,32 +256,46 @@ int table(const fs::path& examples, Index episodes, std::uint64_t seed, const fs
   return all_agree ? 0 : 1;
 }
 
-// Sampling accuracy of the marginals: covering functions and V_0 from M trajectories against a
-// reference with 10^6 (ten times the default 10^5).
-int accuracy(const fs::path& examples, const std::vector<Index>& sample_counts, Index reference) {
+// Accuracy of the marginals: covering functions and V_0 from M trajectories per evader (or from
+// the propagated density with B heading bins) against a reference of R trajectories.
+int accuracy(const fs::path& examples, const std::vector<Index>& sample_counts,
+             const std::vector<std::string>& sequences, const std::vector<Index>& heading_bins,
+             Index subcells, Index reference) {
   std::printf(
-      "marginal sampling accuracy: max |p_M - p_ref| over camera states, steps, target and "
-      "safe covering functions; |V_0(M) - V_0(ref)| at x_0 and its largest value over the camera "
-      "states (ref: %lld trajectories)\n",
+      "marginal accuracy: max |p - p_ref| over camera states, steps, target and safe covering "
+      "functions; |V_0 - V_0(ref)| at x_0 and its largest value over the camera states (ref: "
+      "%lld pseudo-random trajectories per evader; M: pseudo-random trajectories, Q: randomised "
+      "Sobol ones, B: heading bins of the density method)\n",
       static_cast<long long>(reference));
-  std::printf("%-19s %9s %14s %14s %14s %12s\n", "task", "M", "max cov. diff", "|dV_0| x_0",
+  std::printf("%-19s %11s %14s %14s %14s %12s\n", "task", "M or B", "max cov. diff", "|dV_0| x_0",
               "max |dV_0|", "time (ms)");
   for (const auto& task : kTasks) {
-    auto solve_with = [&](Index samples, double& ms) {
+    // ms: the marginals and the covering functions, the stages the method changes.
+    auto load_with = [&](bool density, Index count, const std::string& sequence, double& ms) {
       nlohmann::json j = read_json(examples / (task + ".json"));
-      j["surveillance"]["marginals"]["samples"] = samples;
-      j["surveillance"]["marginals"]["seed"] = 1000 + samples;  // independent of the reference
+      auto& mg = j["surveillance"]["marginals"];
+      if (density) {
+        mg.erase("samples");
+        mg.erase("seed");
+        mg["method"] = "density";
+        mg["heading_bins"] = count;
+        if (subcells > 1) mg["subcells"] = subcells;
+      } else {
+        mg["samples"] = count;
+        mg["seed"] = 1000 + count;  // independent of the reference
+        mg["sequence"] = sequence;
+      }
       LoadedProblem a = load(j, task, true);
       ms = 1e3 * (extension(a).marginal_seconds() + a.built.timings.covering_seconds);
       return a;
     };
     double ref_ms = 0;
-    LoadedProblem ref = solve_with(reference, ref_ms);
+    LoadedProblem ref = load_with(false, reference, "pseudo", ref_ms);
     const SolveResult r_ref = solve(*ref.built.problem, ref.spec.settings);
     const Index x0 = ref.built.description.initial_states[0].state;
-    for (Index samples : sample_counts) {
+    auto compare = [&](bool density, Index count, const std::string& sequence) {
       double ms = 0;
-      LoadedProblem a = solve_with(samples, ms);
+      LoadedProblem a = load_with(density, count, sequence, ms);
       double worst = 0;
       for (Index k = 0; k <= a.built.horizon; ++k)
         for (Index x = 0; x < a.built.problem->num_states(); ++x) {
@@ -294,10 +308,18 @@ int accuracy(const fs::path& examples, const std::vector<Index>& sample_counts, 
       double worst_v = 0;
       for (Index x = 0; x < a.built.problem->num_states(); ++x)
         worst_v = std::max(worst_v, std::abs(r.value(0, x) - r_ref.value(0, x)));
-      std::printf("%-19s %9lld %14.5f %14.5f %14.5f %12.1f\n", task.c_str(),
-                  static_cast<long long>(samples), worst,
+      const std::string label =
+          density
+              ? "B=" + std::to_string(count) + (subcells > 1 ? "/s" + std::to_string(subcells) : "")
+              : (sequence == "sobol" ? "Q=" : "M=") + std::to_string(count);
+      std::printf("%-19s %11s %14.5f %14.5f %14.5f %12.1f\n", task.c_str(), label.c_str(), worst,
                   std::abs(r.value(0, x0) - r_ref.value(0, x0)), worst_v, ms);
-    }
+    };
+    for (const auto& sequence : sequences)
+      for (Index samples : sample_counts)
+        compare(false, samples, sequence);
+    for (Index bins : heading_bins)
+      compare(true, bins, "");
   }
   return 0;
 }
@@ -318,12 +340,25 @@ int main(int argc, char** argv) {
   t->add_option("--seed", seed, "Monte Carlo seed");
   t->add_option("--out", out, "output directory");
   t->add_flag("--no-sweep", no_sweep, "skip the sensor-size sweep");
-  auto* acc = app.add_subcommand("accuracy", "Measure the sampling error of the evader marginals");
+  auto* acc = app.add_subcommand(
+      "accuracy", "Measure the error of the evader marginals (sampled, or by density)");
   std::vector<Index> sample_counts{5000, 20000, 100000};
   Index reference = 1'000'000;
   acc->add_option("--samples", sample_counts, "trajectories per evader to compare (A B ...)")
       ->check(CLI::PositiveNumber)
       ->expected(1, 16);
+  std::vector<Index> heading_bins;
+  acc->add_option("--density", heading_bins,
+                  "also the density method with these heading bins per turn (A B ...)")
+      ->check(CLI::Range(static_cast<Index>(8), static_cast<Index>(1 << 16)))
+      ->expected(1, 16);
+  std::vector<std::string> sequences{"pseudo"};
+  acc->add_option("--sequence", sequences, "the draws of the compared samples: pseudo, sobol")
+      ->check(CLI::IsMember({"pseudo", "sobol"}))
+      ->expected(1, 2);
+  Index subcells = 1;
+  acc->add_option("--subcells", subcells, "the density method's subcells per cell and axis")
+      ->check(CLI::Range(static_cast<Index>(1), static_cast<Index>(16)));
   acc->add_option("--reference", reference, "trajectories per evader of the reference")
       ->check(CLI::PositiveNumber);
   acc->add_option("--examples", examples, "directory with the task specs");
@@ -366,7 +401,8 @@ int main(int argc, char** argv) {
   try {
     if (*run) return tools::run_command(ra);
     if (*ev) return tools::evaluate_command(ea);
-    if (*acc) return accuracy(examples, sample_counts, reference);
+    if (*acc)
+      return accuracy(examples, sample_counts, sequences, heading_bins, subcells, reference);
     return table(examples, episodes, seed, out, !no_sweep);
   } catch (const SpecError& e) {
     std::cerr << "reach-surveillance: spec error: " << e.what() << "\n";

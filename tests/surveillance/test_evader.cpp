@@ -263,3 +263,55 @@ TEST_CASE("Box-local counters give the dense histogram exactly, starts far out i
     CHECK(outside[0] > 0);
   }
 }
+
+TEST_CASE("Sobol trajectories: unbiased, and closer to the closed-form mean than pseudo-random",
+          "[surveillance][evader][sobol]") {
+  UnicycleModel m;
+  const EvaderState start{1.9, 2.0, 0.46};
+  const Index N = 9, M = 4096;
+  // The closed-form mean path of the continuous model (first test case): E[x_k] = x_0 + v dt
+  // sum_{j<k} sin(phi_0) c^j with c = exp(-nu dt^2 / 2).
+  const double c = std::exp(-m.turn_rate_variance * m.dt * m.dt / 2);
+  std::vector<Eigen::Vector2d> mean_path{{start.x, start.y}};
+  for (Index k = 1; k <= N; ++k)
+    mean_path.push_back(mean_path.back() +
+                        m.speed * m.dt * std::pow(c, static_cast<double>(k - 1)) *
+                            Eigen::Vector2d(std::sin(start.phi), std::cos(start.phi)));
+  // Over 4 seeds (shifts), the squared error of the sample mean at each step: pseudo-random
+  // trajectories have the Monte Carlo error var(x_k) / M; the Sobol points integrate the smooth
+  // function x_k(turns) with an error of order log(M)^d / M. Measured (seeds 1-4): a ratio of
+  // 1.2e-3. A ratio under 0.1 can only come from points that fill the space better than
+  // independent draws; a bias would show as a ratio near or above 1.
+  double pseudo = 0, sobol = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const auto a = evader_marginals(m, start, N, GroundGrid{}, M, seed);
+    const auto b = evader_marginals(m, start, N, GroundGrid{}, M, seed, CellPosition::Center, {},
+                                    SampleSequence::Sobol);
+    for (Index k = 1; k <= N; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      pseudo += (a[i].mean - mean_path[i]).squaredNorm();
+      sobol += (b[i].mean - mean_path[i]).squaredNorm();
+      double total = b[i].outside;
+      for (double p : b[i].probability)
+        total += p;
+      CHECK(total == Approx(1.0).margin(1e-12));
+    }
+  }
+  INFO("squared errors: pseudo " << pseudo << ", sobol " << sobol);
+  CHECK(sobol < 0.1 * pseudo);
+  // Same seed, same marginals; another seed, another shift.
+  const auto b1 = evader_marginals(m, start, 3, GroundGrid{}, 256, 7, CellPosition::Center, {},
+                                   SampleSequence::Sobol);
+  const auto b2 = evader_marginals(m, start, 3, GroundGrid{}, 256, 7, CellPosition::Center, {},
+                                   SampleSequence::Sobol);
+  const auto b3 = evader_marginals(m, start, 3, GroundGrid{}, 256, 8, CellPosition::Center, {},
+                                   SampleSequence::Sobol);
+  CHECK(b1[3].probability == b2[3].probability);
+  CHECK(b1[3].mean != b3[3].mean);
+  // An uncertain start takes three more dimensions; the sequence has directions for 3667.
+  CHECK_NOTHROW(evader_marginals(m, start, 3, GroundGrid{}, 64, 1, CellPosition::Center,
+                                 {0.01, 0.05}, SampleSequence::Sobol));
+  CHECK_THROWS_WITH(evader_marginals(m, start, kSobolMaxDimension - 2, GroundGrid{}, 1, 1,
+                                     CellPosition::Center, {0.01, 0.05}, SampleSequence::Sobol),
+                    Catch::Matchers::Contains("directions for 3667 draws per trajectory"));
+}

@@ -42,6 +42,8 @@ class TurnRateSampler {
  public:
   explicit TurnRateSampler(const UnicycleModel& m);
   double operator()(std::mt19937_64& rng) const;
+  /// The turn rate at uniform u in (0, 1): the truncated normal's quantile.
+  double from_uniform(double u) const;
 
  private:
   double sigma_ = 0, bound_ = 0, below_ = 0;
@@ -83,11 +85,26 @@ struct StartUncertainty {
   double position_sd = 0, heading_sd = 0;
 };
 
+/// Where the trajectories' uniform draws come from. Pseudo: independent draws (mt19937_64, the
+/// paper's Monte Carlo). Sobol: randomised quasi-Monte Carlo, trajectory s being point s of the
+/// Sobol sequence (Joe and Kuo's directions, Boost.Random) with one dimension per draw (the
+/// start's three if uncertain, then one turn per step) and a random digital shift per dimension
+/// from the seed, so that each draw is still uniform and the histogram unbiased, while the
+/// points fill the space of turn sequences far more evenly than independent draws.
+/// docs/surveillance.md measures it: for the mass of 15 cm squares, the mean squared error of
+/// 4 to 6 times as many pseudo-random trajectories; for the largest covering error over all
+/// camera states, 0.8 to 1.8 times lower.
+enum class SampleSequence { Pseudo, Sobol };
+
+/// The longest horizon (plus 3 for an uncertain start) the Sobol sequence has directions for.
+inline constexpr Index kSobolMaxDimension = 3667;
+
 /// Marginals for steps k = 0..horizon from `samples` trajectories started at `start`.
 std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState& start,
                                        Index horizon, const GroundGrid& grid, Index samples,
                                        std::uint64_t seed,
                                        CellPosition position = CellPosition::Center,
-                                       StartUncertainty start_sd = {});
+                                       StartUncertainty start_sd = {},
+                                       SampleSequence sequence = SampleSequence::Pseudo);
 
 }  // namespace reach::surveillance

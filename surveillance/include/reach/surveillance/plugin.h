@@ -22,6 +22,7 @@
 #include "reach/surveillance/camera_geometry.h"
 #include "reach/surveillance/devices/ptz_device.h"
 #include "reach/surveillance/evader.h"
+#include "reach/surveillance/evader_density.h"
 
 namespace reach::surveillance {
 
@@ -37,7 +38,12 @@ struct SurveillanceConfig {
   CameraGeometry camera;
   UnicycleModel evader_model;
   GroundGrid arena;
+  /// "marginals": {"method": ...}: sampled trajectories (the paper's), or the density propagated
+  /// on a grid (evader_density.h).
+  enum class MarginalMethod { Sampling, Density } method = MarginalMethod::Sampling;
   Index samples = 100000;
+  SampleSequence sequence = SampleSequence::Pseudo;  ///< "marginals": {"sequence": ...}
+  DensityOptions density;  ///< "marginals": {"heading_bins": ...} (method density)
   CellPosition positions = CellPosition::Center;  ///< "marginals": {"positions": ...}
   StartUncertainty start_sd;                      ///< "marginals": {"start_sd": [m, rad]}
   std::uint64_t seed = 1;
@@ -84,6 +90,7 @@ class SurveillanceExtension final : public SectionInstance,
   std::vector<Footprint> node_footprints_;
   Index horizon_ = 0;
   double marginal_seconds_ = 0;
+  DensityReport density_report_;       ///< summed over evaders (method density)
   mutable std::vector<Index> leaves_;  // per evader, filled as sets are made
 };
 
