@@ -9,6 +9,7 @@ add_library(reach_surveillance_objects OBJECT
   src/evader_density.cpp
   src/visibility.cpp
   src/plugin.cpp
+  src/plugin_registry.cpp
 )
 set_target_properties(reach_surveillance_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(reach_surveillance_objects PUBLIC
