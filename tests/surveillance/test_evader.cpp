@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <map>
 
 #include "reach/core/random.h"
 #include "reach/surveillance/camera_geometry.h"
@@ -314,4 +315,46 @@ TEST_CASE("Sobol trajectories: unbiased, and closer to the closed-form mean than
   CHECK_THROWS_WITH(evader_marginals(m, start, kSobolMaxDimension - 2, GroundGrid{}, 1, 1,
                                      CellPosition::Center, {0.01, 0.05}, SampleSequence::Sobol),
                     Catch::Matchers::Contains("directions for 3667 draws per trajectory"));
+}
+
+TEST_CASE("Sobol trajectories: region masses closer to a large reference than pseudo-random",
+          "[surveillance][evader][sobol]") {
+  // docs/surveillance.md quotes these ratios. Reference: 10^6 pseudo-random trajectories (its own
+  // variance is 4096 / 10^6 = 0.4% of that of a 4 096-trajectory estimate). Over 8 seeds, the
+  // summed squared error of the masses of 10 x 10-cell squares (15 cm, a footprint's scale) at
+  // steps 3, 6 and 9. Measured: Sobol / pseudo-random = 0.23 for 15 cm squares and 0.39 for
+  // 6 cm squares. Equal errors (a ratio near 1) would mean the points fill the space no better
+  // than independent draws.
+  UnicycleModel m;
+  const EvaderState start{1.9, 2.0, 0.46};
+  const GroundGrid g;
+  const auto ref = evader_marginals(m, start, 9, g, 1'000'000, 99);
+  auto squared_error = [&](Index block, SampleSequence sequence) {
+    auto masses = [&](const Marginal& mk) {
+      std::map<Index, double> r;
+      for (std::size_t i = 0; i < mk.cells.size(); ++i)
+        r[mk.cells[i] / g.nx() / block * g.nx() + mk.cells[i] % g.nx() / block] +=
+            mk.probability[i];
+      return r;
+    };
+    double e = 0;
+    for (std::uint64_t seed = 500; seed < 508; ++seed) {
+      const auto a =
+          evader_marginals(m, start, 9, g, 4096, seed, CellPosition::Center, {}, sequence);
+      for (std::size_t k : {3, 6, 9}) {
+        auto x = masses(a[k]), y = masses(ref[k]);
+        for (const auto& [key, v] : y)
+          e += (x[key] - v) * (x[key] - v);
+        for (const auto& [key, v] : x)
+          if (!y.contains(key)) e += v * v;
+      }
+    }
+    return e;
+  };
+  for (Index block : {4, 10}) {
+    const double ratio =
+        squared_error(block, SampleSequence::Sobol) / squared_error(block, SampleSequence::Pseudo);
+    INFO(block << " x " << block << " cells: ratio " << ratio);
+    CHECK(ratio < (block == 10 ? 0.5 : 0.7));
+  }
 }
