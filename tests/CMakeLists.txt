@@ -83,6 +83,13 @@ add_test(NAME model.factored_numpy
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/model/factored_numpy.sh $<TARGET_FILE:reach_cli>
           ${PROJECT_SOURCE_DIR})
 
+# reach-surveillance accuracy: its rows, and the reference compared with itself.
+if(TARGET reach_surveillance_tool)
+  add_test(NAME surveillance.accuracy_cli
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/surveillance/accuracy_cli.sh
+            $<TARGET_FILE:reach_surveillance_tool> ${PROJECT_SOURCE_DIR})
+endif()
+
 # reach-surveillance run with every way a run can end.
 if(TARGET reach_ptz)
   add_test(NAME devices.reach_ptz_cli

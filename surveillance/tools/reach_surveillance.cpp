@@ -260,7 +260,7 @@ int table(const fs::path& examples, Index episodes, std::uint64_t seed, const fs
 // the propagated density with B heading bins) against a reference of R trajectories.
 int accuracy(const fs::path& examples, const std::vector<Index>& sample_counts,
              const std::vector<std::string>& sequences, const std::vector<Index>& heading_bins,
-             Index subcells, Index reference) {
+             Index subcells, Index reference, const std::vector<std::uint64_t>& seeds) {
   std::printf(
       "marginal accuracy: max |p - p_ref| over camera states, steps, target and safe covering "
       "functions; |V_0 - V_0(ref)| at x_0 and its largest value over the camera states (ref: "
@@ -271,7 +271,8 @@ int accuracy(const fs::path& examples, const std::vector<Index>& sample_counts,
               "max |dV_0|", "time (ms)");
   for (const auto& task : kTasks) {
     // ms: the marginals and the covering functions, the stages the method changes.
-    auto load_with = [&](bool density, Index count, const std::string& sequence, double& ms) {
+    auto load_with = [&](bool density, Index count, const std::string& sequence, std::uint64_t seed,
+                         double& ms) {
       nlohmann::json j = read_json(examples / (task + ".json"));
       auto& mg = j["surveillance"]["marginals"];
       if (density) {
@@ -282,7 +283,7 @@ int accuracy(const fs::path& examples, const std::vector<Index>& sample_counts,
         if (subcells > 1) mg["subcells"] = subcells;
       } else {
         mg["samples"] = count;
-        mg["seed"] = 1000 + count;  // independent of the reference
+        mg["seed"] = seed + static_cast<std::uint64_t>(count);  // independent of the reference
         mg["sequence"] = sequence;
       }
       LoadedProblem a = load(j, task, true);
@@ -290,12 +291,12 @@ int accuracy(const fs::path& examples, const std::vector<Index>& sample_counts,
       return a;
     };
     double ref_ms = 0;
-    LoadedProblem ref = load_with(false, reference, "pseudo", ref_ms);
+    LoadedProblem ref = load_with(false, reference, "pseudo", 1000, ref_ms);
     const SolveResult r_ref = solve(*ref.built.problem, ref.spec.settings);
     const Index x0 = ref.built.description.initial_states[0].state;
-    auto compare = [&](bool density, Index count, const std::string& sequence) {
+    auto compare = [&](bool density, Index count, const std::string& sequence, std::uint64_t seed) {
       double ms = 0;
-      LoadedProblem a = load_with(density, count, sequence, ms);
+      LoadedProblem a = load_with(density, count, sequence, seed, ms);
       double worst = 0;
       for (Index k = 0; k <= a.built.horizon; ++k)
         for (Index x = 0; x < a.built.problem->num_states(); ++x) {
@@ -311,15 +312,17 @@ int accuracy(const fs::path& examples, const std::vector<Index>& sample_counts,
       const std::string label =
           density
               ? "B=" + std::to_string(count) + (subcells > 1 ? "/s" + std::to_string(subcells) : "")
-              : (sequence == "sobol" ? "Q=" : "M=") + std::to_string(count);
+              : (sequence == "sobol" ? "Q=" : "M=") + std::to_string(count) +
+                    (seeds.size() > 1 ? "/" + std::to_string(seed) : "");
       std::printf("%-19s %11s %14.5f %14.5f %14.5f %12.1f\n", task.c_str(), label.c_str(), worst,
                   std::abs(r.value(0, x0) - r_ref.value(0, x0)), worst_v, ms);
     };
     for (const auto& sequence : sequences)
       for (Index samples : sample_counts)
-        compare(false, samples, sequence);
+        for (std::uint64_t seed : seeds)
+          compare(false, samples, sequence, seed);
     for (Index bins : heading_bins)
-      compare(true, bins, "");
+      compare(true, bins, "", 0);
   }
   return 0;
 }
@@ -356,6 +359,10 @@ int main(int argc, char** argv) {
   acc->add_option("--sequence", sequences, "the draws of the compared samples: pseudo, sobol")
       ->check(CLI::IsMember({"pseudo", "sobol"}))
       ->expected(1, 2);
+  std::vector<std::uint64_t> seeds{1000};
+  acc->add_option("--seeds", seeds,
+                  "seeds of the compared samples (each adds its count; default 1000), A B ...")
+      ->expected(1, 64);
   Index subcells = 1;
   acc->add_option("--subcells", subcells, "the density method's subcells per cell and axis")
       ->check(CLI::Range(static_cast<Index>(1), static_cast<Index>(16)));
@@ -402,7 +409,7 @@ int main(int argc, char** argv) {
     if (*run) return tools::run_command(ra);
     if (*ev) return tools::evaluate_command(ea);
     if (*acc)
-      return accuracy(examples, sample_counts, sequences, heading_bins, subcells, reference);
+      return accuracy(examples, sample_counts, sequences, heading_bins, subcells, reference, seeds);
     return table(examples, episodes, seed, out, !no_sweep);
   } catch (const SpecError& e) {
     std::cerr << "reach-surveillance: spec error: " << e.what() << "\n";
