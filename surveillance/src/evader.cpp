@@ -34,7 +34,7 @@ TurnRateSampler::TurnRateSampler(const UnicycleModel& m)
 }
 
 double TurnRateSampler::operator()(std::mt19937_64& rng) const {
-  if (sigma_ == 0) return 0;
+  if (sigma_ == 0) return 0;  // no draw taken: the stream of a noiseless model is as before
   return from_uniform(uniform_open01(rng));
 }
 
@@ -107,6 +107,8 @@ struct StepCounts {
 // Points of the Sobol sequence with a random digital shift: the shift (one random 64-bit word
 // per dimension, XORed into every point) keeps the net's structure and makes each coordinate
 // uniform on (0, 1), so averages over the points are unbiased (randomised quasi-Monte Carlo).
+static_assert(kSobolMaxDimension == BOOST_RANDOM_SOBOL_MAX_DIMENSION,
+              "evader.h states the Sobol tables' dimension without including Boost");
 class QuasiRandomDraws {
  public:
   QuasiRandomDraws(Index dimensions, std::mt19937_64& rng)
@@ -151,10 +153,10 @@ void append_cell(Marginal& m, Index cell, double probability, const Eigen::Vecto
 void pin_exact_positions(std::vector<Marginal>& marginals, const EvaderState& start,
                          const StartUncertainty& start_sd) {
   // (For k >= 1 the cells stand for their samples; docs/surveillance.md measures that effect.)
+  const bool uncertain = start_sd.position_sd > 0 || start_sd.heading_sd > 0;
   for (std::size_t k = 0; k < marginals.size(); ++k) {
     Marginal& mk = marginals[k];
     if (mk.cells.size() != 1 || mk.outside != 0) continue;
-    const bool uncertain = start_sd.position_sd > 0 || start_sd.heading_sd > 0;
     mk.center[0] = k == 0 && !uncertain ? Eigen::Vector2d(start.x, start.y) : mk.mean;
     mk.lo = mk.hi = mk.center[0];
   }
