@@ -40,6 +40,32 @@ TEST_CASE("KernelBuilder in order produces row-grouped CSR", "[model]") {
   CHECK(k.expectation(0, v.data()) == Approx(0.75 * 2 + 0.25 * 4));
 }
 
+TEST_CASE("A kernel knows when all its rows have the same length", "[model]") {
+  // rows of 3 and 1 entries: as many entries as two rows of 2, yet not uniform
+  auto kernel = [](std::vector<Index> row_start, Index nnz) {
+    std::vector<StateId> col;
+    std::vector<Real> val;
+    for (Index r = 0; r + 1 < static_cast<Index>(row_start.size()); ++r)
+      for (Index e = row_start[static_cast<std::size_t>(r)];
+           e < row_start[static_cast<std::size_t>(r) + 1]; ++e) {
+        col.push_back(static_cast<StateId>(e - row_start[static_cast<std::size_t>(r)]));
+        val.push_back(0.25);
+      }
+    REQUIRE(static_cast<Index>(val.size()) == nnz);
+    const auto rows = static_cast<Index>(row_start.size()) - 1;
+    std::vector<Index> group(static_cast<std::size_t>(rows) + 1);
+    for (Index r = 0; r <= rows; ++r)
+      group[static_cast<std::size_t>(r)] = r;
+    return TransitionKernel::from_csr(rows, 1, std::move(group),
+                                      std::vector<ActionId>(static_cast<std::size_t>(rows), 0),
+                                      std::move(row_start), std::move(col), std::move(val));
+  };
+  CHECK(kernel({0, 2, 4, 6}, 6).uniform_row_length() == 2);
+  CHECK(kernel({0, 3, 4, 6}, 6).uniform_row_length() == 0);
+  CHECK(kernel({0, 1, 2, 3}, 3).uniform_row_length() == 1);
+  CHECK(kernel({0, 0, 0, 0}, 0).uniform_row_length() == 0);  // empty rows: nothing to unroll
+}
+
 TEST_CASE("KernelBuilder from triplets sorts and sums repeats", "[model]") {
   KernelBuilder b(2, 2);
   b.add(1, 0, 0, 0.5);

@@ -1,6 +1,8 @@
 // The fused, kind-specialised sweep of BackwardRecursion against its reference loop
 // (SolverSettings::reference_sweep): the same values and policy bit for bit, for every
-// combination of covering-function kinds, objective and direction, on 1 and 2 threads.
+// combination of covering-function kinds, objective and direction, on 1 and 2 threads; on rows of
+// mixed lengths (the general loop) and on kernels whose rows all have L entries (the unrolled
+// loops for L = 1..8, and L = 9, which has none).
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -14,10 +16,11 @@ using namespace reach;
 
 namespace {
 
-// 600 states; 1 to 4 enabled actions of 1 to 6 successors, some rows sub-stochastic.
-std::shared_ptr<const TransitionKernel> random_kernel() {
+// 600 states; 1 to 4 enabled actions of 1 to 6 successors (or exactly `row_length`), some rows
+// sub-stochastic.
+std::shared_ptr<const TransitionKernel> random_kernel(Index row_length = 0) {
   const Index n = 600;
-  std::mt19937_64 rng(11);
+  std::mt19937_64 rng(11 + static_cast<unsigned>(row_length));
   std::uniform_int_distribution<Index> state(0, n - 1), len(1, 6), actions(1, 4);
   std::uniform_real_distribution<Real> w(0.05, 1);
   KernelBuilder b(n, 4);
@@ -26,9 +29,16 @@ std::shared_ptr<const TransitionKernel> random_kernel() {
     for (ActionId a = 0; a < static_cast<ActionId>(m); ++a) {
       b.add_row(s, a);
       std::vector<Index> ys;
-      for (Index i = len(rng); i > 0; --i) {
-        Index y = state(rng);
-        if (std::find(ys.begin(), ys.end(), y) == ys.end()) ys.push_back(y);
+      if (row_length > 0) {
+        while (static_cast<Index>(ys.size()) < row_length) {
+          Index y = state(rng);
+          if (std::find(ys.begin(), ys.end(), y) == ys.end()) ys.push_back(y);
+        }
+      } else {
+        for (Index i = len(rng); i > 0; --i) {
+          Index y = state(rng);
+          if (std::find(ys.begin(), ys.end(), y) == ys.end()) ys.push_back(y);
+        }
       }
       std::vector<Real> p(ys.size());
       Real total = 0;
@@ -64,10 +74,7 @@ CoveringFunction of_kind(CoveringFunction::Kind kind, Index n, unsigned seed, bo
   return CoveringFunction::dense(std::move(p));
 }
 
-}  // namespace
-
-TEST_CASE("the fused sweep equals the reference loop bit for bit", "[solve][sweep]") {
-  const auto kernel = random_kernel();
+void check_fused_equals_reference(const std::shared_ptr<const TransitionKernel>& kernel) {
   const Index n = kernel->num_states();
   using Kind = CoveringFunction::Kind;
   int cases = 0;
@@ -103,4 +110,22 @@ TEST_CASE("the fused sweep equals the reference loop bit for bit", "[solve][swee
           ++cases;
         }
   CHECK(cases == 36);
+}
+
+}  // namespace
+
+TEST_CASE("the fused sweep equals the reference loop bit for bit", "[solve][sweep]") {
+  const auto kernel = random_kernel();
+  REQUIRE(kernel->uniform_row_length() == 0);
+  check_fused_equals_reference(kernel);
+}
+
+TEST_CASE("the unrolled sweep for equal row lengths equals the reference loop bit for bit",
+          "[solve][sweep]") {
+  for (Index length = 1; length <= 9; ++length) {
+    INFO(length << " successors per row");
+    const auto kernel = random_kernel(length);
+    REQUIRE(kernel->uniform_row_length() == length);
+    check_fused_equals_reference(kernel);
+  }
 }

@@ -150,6 +150,17 @@ void TransitionKernel::validate(TransitionKernel& k) {
       k.deficit_.worst_row = d.worst_row;
     }
   }
+  // Equal row lengths: the total is the first length times #rows, and then every row is checked.
+  const Index first_length = row_start[1] - row_start[0];
+  bool uniform = first_length >= 1 && first_length * num_rows == static_cast<Index>(value.size());
+  if (uniform) {
+#ifdef REACH_HAVE_OPENMP
+#pragma omp parallel for schedule(static) reduction(&& : uniform) if (num_rows > (1 << 16))
+#endif
+    for (Index r = 1; r < num_rows; ++r)
+      uniform = uniform && row_start[static_cast<std::size_t>(r)] == first_length * r;
+  }
+  k.uniform_row_length_ = uniform ? first_length : 0;
 }
 
 Index TransitionKernel::memory_bytes() const {

@@ -86,6 +86,71 @@ struct CoverAt {
   }
 };
 
+// The optimum over the rows [first, end) of one state: each row's expectation, the first row as
+// the incumbent and only a strict improvement replacing it (ties go to the lowest action id).
+// RowLength > 0 says every row of the kernel has exactly that many entries, so row r starts at
+// entry RowLength * r: no row offsets are read and the entry loop is unrolled. On the random
+// MDP of bench/ that is 1.2-1.4x faster; on the banded one, which moves the matrix at about the
+// stream bandwidth, it makes no difference (docs/performance.md). Either way every sum is the
+// same terms added in the same order as TransitionKernel::expectation, so the values are the
+// same bit for bit.
+template <int RowLength, bool Sup>
+[[gnu::always_inline]] inline Index best_row_of(Index first, Index end, const Index* row,
+                                                const StateId* col, const Real* val,
+                                                const Real* next, Real& best) {
+  auto expectation = [&](Index r) {
+    Real h = 0;
+    if constexpr (RowLength > 0) {
+      const Index e = r * RowLength;
+      for (int i = 0; i < RowLength; ++i)
+        h += val[e + i] * next[col[e + i]];
+    } else {
+      for (Index e = row[r]; e < row[r + 1]; ++e)
+        h += val[e] * next[col[e]];
+    }
+    return h;
+  };
+  Index best_row = first;
+  best = expectation(first);
+  for (Index r = first + 1; r < end; ++r) {
+    const Real h = expectation(r);
+    // Selects, not a branch: which row wins is data-dependent and mispredicts.
+    const bool better = Sup ? h > best : h < best;
+    best = better ? h : best;
+    best_row = better ? r : best_row;
+  }
+  return best_row;
+}
+
+// Row lengths with an unrolled loop (1 to 8 successors per row covers the usual fixed-branching
+// models); any other kernel takes the general loop.
+template <bool Sup>
+[[gnu::always_inline]] inline Index best_row_dispatch(Index row_length, Index first, Index end,
+                                                      const Index* row, const StateId* col,
+                                                      const Real* val, const Real* next,
+                                                      Real& best) {
+  switch (row_length) {
+    case 1:
+      return best_row_of<1, Sup>(first, end, row, col, val, next, best);
+    case 2:
+      return best_row_of<2, Sup>(first, end, row, col, val, next, best);
+    case 3:
+      return best_row_of<3, Sup>(first, end, row, col, val, next, best);
+    case 4:
+      return best_row_of<4, Sup>(first, end, row, col, val, next, best);
+    case 5:
+      return best_row_of<5, Sup>(first, end, row, col, val, next, best);
+    case 6:
+      return best_row_of<6, Sup>(first, end, row, col, val, next, best);
+    case 7:
+      return best_row_of<7, Sup>(first, end, row, col, val, next, best);
+    case 8:
+      return best_row_of<8, Sup>(first, end, row, col, val, next, best);
+    default:
+      return best_row_of<0, Sup>(first, end, row, col, val, next, best);
+  }
+}
+
 // The fused stage on an explicit matrix: per state, every row's expectation, the optimum, its
 // action and V_k in one pass over the row group. (Software prefetching of the successors a few
 // states ahead was measured slower on both MDPs of bench/, docs/performance.md.) Same arithmetic
@@ -103,6 +168,7 @@ void sparse_stage_kinds(const ReachAvoidProblem& problem, Index k, const Real* n
   const StateId* col = kernel.columns().data();
   const Real* val = kernel.values().data();
   const Index n = kernel.num_states();
+  const Index row_length = kernel.uniform_row_length();
   Real largest = 0;
   Index count = 0;
 #ifdef REACH_HAVE_OPENMP
@@ -114,19 +180,9 @@ void sparse_stage_kinds(const ReachAvoidProblem& problem, Index k, const Real* n
     const Real b = Safety ? safe[s] : safe[s] - target[s];
     Index best_row = group[s];
     Real best = 0;
-    if (b > 0) {
-      for (Index e = row[best_row]; e < row[best_row + 1]; ++e)
-        best += val[e] * next[col[e]];
-      for (Index r = best_row + 1; r < group[s + 1]; ++r) {
-        Real h = 0;
-        for (Index e = row[r]; e < row[r + 1]; ++e)
-          h += val[e] * next[col[e]];
-        if (Sup ? h > best : h < best) {
-          best = h;
-          best_row = r;
-        }
-      }
-    }
+    if (b > 0)
+      best_row =
+          best_row_dispatch<Sup>(row_length, group[s], group[s + 1], row, col, val, next, best);
     Real excess = 0;
     const Real v = clamp_probability(a + b * best, excess);
     if (excess > 0) {

@@ -125,6 +125,9 @@ class TransitionKernel {
   std::span<const StateId> columns() const { return column_.span(); }
   std::span<const Real> values() const { return value_.span(); }
   const KernelDeficit& deficit() const { return deficit_; }
+  /// L if every row has exactly L >= 1 entries (so row r starts at entry L * r), else 0. The
+  /// sweep uses it to skip the row offsets and unroll the entry loop (docs/performance.md).
+  Index uniform_row_length() const { return uniform_row_length_; }
 
  private:
   TransitionKernel() = default;
@@ -140,6 +143,7 @@ class TransitionKernel {
   detail::KernelArray<Real> value_;
   std::shared_ptr<const void> keep_alive_;  ///< owner of borrowed arrays
   KernelDeficit deficit_;
+  Index uniform_row_length_ = 0;
 };
 
 }  // namespace reach
