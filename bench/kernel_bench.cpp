@@ -70,7 +70,8 @@ struct Mdp {
   std::vector<double> target, safe;
 };
 
-// 10^6 states, 9 choices of 4 successors; `band` = 0: uniform successors, else within +-band.
+// 10^6 states, 9 choices of 4 successors; `band` = 0: uniform successors, > 0: within +-band,
+// -1: uniform successors, 2 to 6 per row (rows of unequal length: the sweep's general loop).
 const Mdp& mdp(int band) {
   static std::map<int, Mdp> cache;
   auto it = cache.find(band);
@@ -82,15 +83,17 @@ const Mdp& mdp(int band) {
   Mdp out;
   out.plain.group.push_back(0);
   out.plain.row.push_back(0);
-  std::uniform_int_distribution<Index> any(0, n - 1), near(-band, band);
+  const Index spread = std::max(band, 0);
+  std::uniform_int_distribution<Index> any(0, n - 1), near(-spread, spread), length(2, 6);
   std::uniform_real_distribution<double> w(0.1, 1);
   for (Index s = 0; s < n; ++s) {
     for (ActionId a = 0; a < m; ++a) {
       b.add_row(s, a);
       std::vector<std::pair<Index, double>> e;
       double total = 0;
-      while (static_cast<Index>(e.size()) < succ) {
-        Index y = band == 0 ? any(rng) : std::clamp<Index>(s + near(rng), 0, n - 1);
+      const Index row_length = band < 0 ? length(rng) : succ;
+      while (static_cast<Index>(e.size()) < row_length) {
+        Index y = band <= 0 ? any(rng) : std::clamp<Index>(s + near(rng), 0, n - 1);
         bool seen = false;
         for (auto& p : e)
           seen = seen || p.first == y;
@@ -314,7 +317,7 @@ BENCHMARK(BM_MdpReachReference)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_MdpSideBySide)
-    ->ArgsProduct({{0, 60}, {1, 2}})
+    ->ArgsProduct({{0, 60, -1}, {1, 2}})
     ->ArgNames({"band", "threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()

@@ -22,6 +22,7 @@ GROUPS = [
     ("stream", "reach_kernel_bench", "BM_Stream"),
     ("mdp random", "reach_kernel_bench", "BM_MdpSideBySide/band:0/"),
     ("mdp banded", "reach_kernel_bench", "BM_MdpSideBySide/band:60/"),
+    ("mdp random, 2-6 successors", "reach_kernel_bench", "BM_MdpSideBySide/band:-1/"),
     ("cube3d factored", "reach_kernel_bench", "BM_Cube3dFactored"),
     ("cube3d sparse", "reach_kernel_bench", "BM_Cube3dSparse"),
     ("grid 200^3", "reach_kernel_bench", "BM_Grid200"),
