@@ -89,31 +89,33 @@ struct CoverAt {
 // The optimum over the rows [first, end) of one state: each row's expectation, the first row as
 // the incumbent and only a strict improvement replacing it (ties go to the lowest action id).
 // RowLength > 0 says every row of the kernel has exactly that many entries, so row r starts at
-// entry RowLength * r: no row offsets are read and the entry loop is unrolled. On the random
-// MDP of bench/ that is 1.2-1.4x faster; on the banded one, which moves the matrix at about the
-// stream bandwidth, it makes no difference (docs/performance.md). Either way every sum is the
-// same terms added in the same order as TransitionKernel::expectation, so the values are the
-// same bit for bit.
+// entry RowLength * r: no row offsets are read and the entry loop is unrolled (with the selects
+// below, 1.2-1.5x the plain loop on both MDPs of bench/, docs/performance.md). Either way every
+// sum is the same terms added in the same order as TransitionKernel::expectation, so the values
+// are the same bit for bit.
+template <int RowLength>
+[[gnu::always_inline]] inline Real row_expectation(Index r, const Index* row, const StateId* col,
+                                                   const Real* val, const Real* next) {
+  Real h = 0;
+  if constexpr (RowLength > 0) {
+    const Index e = r * RowLength;
+    for (int i = 0; i < RowLength; ++i)
+      h += val[e + i] * next[col[e + i]];
+  } else {
+    for (Index e = row[r]; e < row[r + 1]; ++e)
+      h += val[e] * next[col[e]];
+  }
+  return h;
+}
+
 template <int RowLength, bool Sup>
 [[gnu::always_inline]] inline Index best_row_of(Index first, Index end, const Index* row,
                                                 const StateId* col, const Real* val,
                                                 const Real* next, Real& best) {
-  auto expectation = [&](Index r) {
-    Real h = 0;
-    if constexpr (RowLength > 0) {
-      const Index e = r * RowLength;
-      for (int i = 0; i < RowLength; ++i)
-        h += val[e + i] * next[col[e + i]];
-    } else {
-      for (Index e = row[r]; e < row[r + 1]; ++e)
-        h += val[e] * next[col[e]];
-    }
-    return h;
-  };
   Index best_row = first;
-  best = expectation(first);
+  best = row_expectation<RowLength>(first, row, col, val, next);
   for (Index r = first + 1; r < end; ++r) {
-    const Real h = expectation(r);
+    const Real h = row_expectation<RowLength>(r, row, col, val, next);
     // Selects, not a branch: which row wins is data-dependent and mispredicts.
     const bool better = Sup ? h > best : h < best;
     best = better ? h : best;
