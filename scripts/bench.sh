@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the benchmarks (Release) and prints the table of docs/performance.md: for every row the
 # median time, throughput, peak memory of its process and the ratio to its reference measured
-# in the same run. Never part of the tests. Takes about 10 minutes on the project machine.
+# in the same run. Never part of the tests. Takes 5 to 10 minutes on the project machine.
 #
 #   bash scripts/bench.sh [--repetitions N] [--skip GROUP] ...   (arguments go to bench/run_bench.py)
 #
