@@ -29,17 +29,16 @@ std::shared_ptr<const TransitionKernel> random_kernel(Index row_length = 0) {
     for (ActionId a = 0; a < static_cast<ActionId>(m); ++a) {
       b.add_row(s, a);
       std::vector<Index> ys;
-      if (row_length > 0) {
-        while (static_cast<Index>(ys.size()) < row_length) {
-          Index y = state(rng);
-          if (std::find(ys.begin(), ys.end(), y) == ys.end()) ys.push_back(y);
-        }
-      } else {
-        for (Index i = len(rng); i > 0; --i) {
-          Index y = state(rng);
-          if (std::find(ys.begin(), ys.end(), y) == ys.end()) ys.push_back(y);
-        }
-      }
+      auto draw = [&] {  // a successor, kept unless already drawn
+        Index y = state(rng);
+        if (std::find(ys.begin(), ys.end(), y) == ys.end()) ys.push_back(y);
+      };
+      if (row_length > 0)
+        while (static_cast<Index>(ys.size()) < row_length)
+          draw();
+      else
+        for (Index i = len(rng); i > 0; --i)
+          draw();
       std::vector<Real> p(ys.size());
       Real total = 0;
       for (auto& x : p)
