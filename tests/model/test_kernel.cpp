@@ -197,6 +197,77 @@ TEST_CASE("Borrowed arrays are validated like owned ones", "[model][errors]") {
                     Contains("successor 7 out of range [0, 2)"));
 }
 
+// Few states with long rows (BAS-4D: 3600 states, 8.9e7 entries): validation and the builder's
+// row pass cut such kernels into blocks by entries and run them on all threads. The fault they
+// report must still be the first in state order.
+TEST_CASE("Faults in a kernel of long rows are reported in state order", "[model][errors]") {
+  // 4000 states (one block of 4096 states), 4 actions, rows of 100: 1.6e6 entries, 7 blocks.
+  const Index n = 4000, m = 4, row = 100;
+  auto arrays = [&] {
+    struct {
+      std::vector<Index> groups, rows;
+      std::vector<ActionId> actions;
+      std::vector<StateId> columns;
+      std::vector<Real> values;
+    } a;
+    for (Index s = 0; s <= n; ++s)
+      a.groups.push_back(s * m);
+    for (Index r = 0; r <= n * m; ++r)
+      a.rows.push_back(r * row);
+    for (Index r = 0; r < n * m; ++r) {
+      a.actions.push_back(static_cast<ActionId>(r % m));
+      for (Index e = 0; e < row; ++e) {
+        a.columns.push_back(static_cast<StateId>(40 * e));
+        a.values.push_back(0.5 / static_cast<Real>(row));  // deficit 0.5 in every row
+      }
+    }
+    return a;
+  };
+  auto from = [&](auto a) {
+    return TransitionKernel::from_csr(n, m, std::move(a.groups), std::move(a.actions),
+                                      std::move(a.rows), std::move(a.columns), std::move(a.values));
+  };
+  auto entry = [&](Index state, Index action, Index e) {
+    return static_cast<std::size_t>((state * m + action) * row + e);
+  };
+  SECTION("the first state with a fault is named, not a later one") {
+    auto a = arrays();
+    a.values[entry(3900, 1, 7)] = 0.9;  // state 3900: row sum above 1
+    a.columns[entry(9, 2, 4)] = 80;     // state 9: columns 120, 80 not sorted
+    CHECK_THROWS_WITH(from(a), Contains("state 9, action 2: successor 80 repeated or columns not "
+                                        "sorted"));
+  }
+  SECTION("the worst deficit is the first of equals") {
+    auto a = arrays();
+    a.values[entry(3500, 3, 0)] = 0;  // two rows lose the same mass, in different blocks
+    a.values[entry(20, 1, 0)] = 0;
+    const TransitionKernel k = from(a);
+    CHECK(k.deficit().worst_row == 20 * m + 1);
+    CHECK(k.deficit().rows_with_deficit == n * m);
+    // validate and row_sum add a row alike, so the record and the row agree to the last bit.
+    CHECK(k.deficit().max_row_deficit == 1 - k.row_sum(20 * m + 1));
+  }
+  SECTION("rows and groups outside the arrays are refused before they are read") {
+    auto a = arrays();
+    a.rows[1] = n * m * row + 5;  // row 0 would end beyond the entries
+    CHECK_THROWS_WITH(from(a), Contains("row 0 spans entries [0, 1600005), outside"));
+    auto b = arrays();
+    b.groups[1] = n * m + 3;  // state 0 would own rows beyond the last
+    CHECK_THROWS_WITH(from(b), Contains("state 0 has rows [0, 16003), outside [0, #rows = 16000)"));
+  }
+  SECTION("the builder names the first row with a repeated successor") {
+    KernelBuilder b(n, m);
+    for (Index s = 0; s < n; ++s)
+      for (ActionId act = 0; act < m; ++act) {
+        b.add_row(s, act);
+        for (Index e = row; e-- > 0;)  // descending: the builder sorts every row
+          b.add_entry(e == 3 && act == 2 && (s == 3001 || s == 13) ? 160 : 40 * e,
+                      0.5 / static_cast<Real>(row));
+      }
+    CHECK_THROWS_WITH(b.build(), Contains("state 13, action 2: successor 160 given twice"));
+  }
+}
+
 TEST_CASE("ActionSpace grid enumerates inputs in C order", "[model]") {
   auto a = ActionSpace::grid({{"u1", -1, 1, 3}, {"u2", 0, 1, 2}});
   REQUIRE(a.size() == 6);

@@ -373,12 +373,16 @@ GridKernel build_grid_kernel(const GridModel& model, const std::function<void(do
   // Unless a count is asked for, small kernels are built on one thread. Their ordered hand-off of
   // chunks gains little when the machine is idle (the camera kernel, 21 060 rows: 3.7 ms on two
   // threads, 4.5 ms on one, bench/surveillance_bench.cpp) and collapses when the other core is
-  // busy (64% of the time spinning in libgomp, perf).
+  // busy (64% of the time spinning in libgomp, perf). "Small" counts rows and entries: BAS-4D
+  // has only 28 800 rows but 8.9e7 entries, and on one thread it built in 1.8-2.0 s, against
+  // 1.0 s on two (bench/kernel_bench.cpp, 2026-12-17).
   constexpr Index kRowsPerThread = Index{1} << 17;
-  const int threads =
-      requested_threads > 0
-          ? worker_threads(requested_threads)
-          : static_cast<int>(std::clamp<Index>(n * m / kRowsPerThread, 1, worker_threads(0)));
+  constexpr double kEntriesPerThread = 1 << 22;
+  const Index work_threads = std::max(
+      n * m / kRowsPerThread, static_cast<Index>(std::min(nnz_estimate, 4e9) / kEntriesPerThread));
+  const int threads = requested_threads > 0
+                          ? worker_threads(requested_threads)
+                          : static_cast<int>(std::clamp<Index>(work_threads, 1, worker_threads(0)));
   std::vector<std::unique_ptr<RowWorker>> workers;
   for (int t = 0; t < threads; ++t)
     workers.push_back(std::make_unique<RowWorker>(model));

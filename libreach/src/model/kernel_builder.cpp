@@ -109,12 +109,17 @@ void KernelBuilder::add_entries(std::span<const StateId> next, std::span<const R
   REACH_THROW_UNLESS(next.size() == probability.size(), ModelError,
                      "kernel builder: " << next.size() << " successors for " << probability.size()
                                         << " probabilities");
+  // The largest successor first (a loop the compiler vectorises), the culprit only if it fails.
+  StateId largest = 0;
   for (StateId y : next)
-    REACH_THROW_UNLESS(static_cast<Index>(y) < num_states_, ModelError,
-                       "kernel builder: state " << row_state_.back() << ", action "
-                                                << describe_action(row_action_.back())
-                                                << ": successor " << y << " out of range [0, "
-                                                << num_states_ << ")");
+    largest = std::max(largest, y);
+  if (static_cast<Index>(largest) >= num_states_)
+    for (StateId y : next)
+      REACH_THROW_UNLESS(static_cast<Index>(y) < num_states_, ModelError,
+                         "kernel builder: state " << row_state_.back() << ", action "
+                                                  << describe_action(row_action_.back())
+                                                  << ": successor " << y << " out of range [0, "
+                                                  << num_states_ << ")");
   column_.insert(column_.end(), next.begin(), next.end());
   value_.insert(value_.end(), probability.begin(), probability.end());
   row_start_.back() = static_cast<Index>(value_.size());
@@ -163,22 +168,38 @@ TransitionKernel KernelBuilder::build_from_triplets() {
 TransitionKernel KernelBuilder::build() {
   if (!triplets_.empty()) return build_from_triplets();
   // Sort each row by column (in-order mode allows any column order within a row) and reject
-  // repeats with a message that names the row.
-  std::vector<std::pair<StateId, Real>> scratch;
-  for (std::size_t r = 0; r + 1 < row_start_.size(); ++r) {
-    auto b = static_cast<std::size_t>(row_start_[r]);
-    auto e = static_cast<std::size_t>(row_start_[r + 1]);
-    if (std::is_sorted(column_.begin() + static_cast<std::ptrdiff_t>(b),
-                       column_.begin() + static_cast<std::ptrdiff_t>(e)))
-      continue;
-    scratch.clear();
-    for (std::size_t i = b; i < e; ++i)
-      scratch.emplace_back(column_[i], value_[i]);
-    std::sort(scratch.begin(), scratch.end());
-    for (std::size_t i = b; i < e; ++i)
-      std::tie(column_[i], value_[i]) = scratch[i - b];
+  // repeats with a message that names the row. Rows are independent, so this runs on every
+  // thread; the error is that of the first row with a repeat, as in one pass in row order.
+  const auto rows = static_cast<Index>(row_start_.size()) - 1;
+  Index first_repeat = rows;
+#ifdef REACH_HAVE_OPENMP
+#pragma omp parallel if (value_.size() > (std::size_t{1} << 20))
+#endif
+  {
+    std::vector<std::pair<StateId, Real>> scratch;
+#ifdef REACH_HAVE_OPENMP
+#pragma omp for schedule(dynamic, 64) reduction(min : first_repeat)
+#endif
+    for (Index r = 0; r < rows; ++r) {
+      const auto b = static_cast<std::size_t>(row_start_[static_cast<std::size_t>(r)]);
+      const auto e = static_cast<std::size_t>(row_start_[static_cast<std::size_t>(r) + 1]);
+      const StateId* c = column_.data();
+      bool increasing = true;  // the usual case, checked in one branch-free pass
+      for (std::size_t i = b + 1; i < e; ++i)
+        increasing &= c[i] > c[i - 1];
+      if (increasing) continue;
+      scratch.clear();
+      for (std::size_t i = b; i < e; ++i)
+        scratch.emplace_back(column_[i], value_[i]);
+      std::sort(scratch.begin(), scratch.end());
+      for (std::size_t i = b; i < e; ++i)
+        std::tie(column_[i], value_[i]) = scratch[i - b];
+      for (std::size_t i = b + 1; i < e; ++i)
+        if (column_[i] == column_[i - 1]) first_repeat = std::min(first_repeat, r);
+    }
   }
-  for (std::size_t r = 0; r + 1 < row_start_.size(); ++r) {
+  if (first_repeat < rows) {
+    const auto r = static_cast<std::size_t>(first_repeat);
     for (auto i = static_cast<std::size_t>(row_start_[r]) + 1;
          i < static_cast<std::size_t>(row_start_[r + 1]); ++i)
       REACH_THROW_UNLESS(column_[i] != column_[i - 1], ModelError,

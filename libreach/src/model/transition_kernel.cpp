@@ -4,6 +4,7 @@
 #include <cmath>
 #include <exception>
 #include <iomanip>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -48,6 +49,26 @@ TransitionKernel TransitionKernel::from_csr_view(Index num_states, Index num_act
   return k;
 }
 
+namespace {
+
+// A row's sum in four interleaved partial sums: one chain of additions costs an addition's
+// latency per entry, most of the validation of long rows (BAS-4D: 3089 entries a row). Rows of
+// fewer than 4 entries are summed in order. validate and row_sum share it, so the deficit they
+// report is the same number.
+Real sum_of_row(const Real* v, Index n) {
+  Real lane[4] = {0, 0, 0, 0};
+  Index i = 0;
+  for (; i + 4 <= n; i += 4)
+    for (int j = 0; j < 4; ++j)
+      lane[j] += v[i + j];
+  Real sum = (lane[0] + lane[1]) + (lane[2] + lane[3]);
+  for (; i < n; ++i)
+    sum += v[i];
+  return sum;
+}
+
+}  // namespace
+
 void TransitionKernel::validate(TransitionKernel& k) {
   const Index num_states = k.num_states_;
   const Index num_actions = k.num_actions_;
@@ -86,6 +107,9 @@ void TransitionKernel::validate(TransitionKernel& k) {
     REACH_THROW_UNLESS(g1 > g0, ModelError,
                        "kernel: state " << s << " has no enabled action (every state needs one; "
                                         << "model an absorbing state with a self-loop)");
+    REACH_THROW_UNLESS(g0 >= 0 && g1 <= num_rows, ModelError,
+                       "kernel: state " << s << " has rows [" << g0 << ", " << g1
+                                        << "), outside [0, #rows = " << num_rows << ")");
     for (Index r = g0; r < g1; ++r) {
       ActionId a = row_action[static_cast<std::size_t>(r)];
       REACH_THROW_UNLESS(static_cast<Index>(a) < num_actions, ModelError,
@@ -97,8 +121,22 @@ void TransitionKernel::validate(TransitionKernel& k) {
       Index e0 = row_start[static_cast<std::size_t>(r)];
       Index e1 = row_start[static_cast<std::size_t>(r) + 1];
       REACH_THROW_UNLESS(e1 >= e0, ModelError, "kernel: row " << r << " has a negative length");
+      REACH_THROW_UNLESS(e0 >= 0 && e1 <= static_cast<Index>(value.size()), ModelError,
+                         "kernel: row " << r << " spans entries [" << e0 << ", " << e1
+                                        << "), outside [0, #nonzeros = " << value.size() << ")");
+      // One branch-free pass (vectorised) finds whether the row has any fault, and the row sum
+      // is the sum in entry order; the detailed checks below only run to name a fault.
       Real sum = 0;
+      bool fault = false;
+      const StateId* c = column.span().data();
+      const Real* v = value.span().data();
       for (Index e = e0; e < e1; ++e) {
+        fault |= static_cast<Index>(c[e]) >= num_states;
+        fault |= e > e0 && c[e] <= c[e - 1];
+        fault |= !(v[e] >= 0 && v[e] <= std::numeric_limits<Real>::max());
+      }
+      if (!fault) sum = sum_of_row(v + e0, e1 - e0);
+      for (Index e = e0; fault && e < e1; ++e) {
         StateId y = column[static_cast<std::size_t>(e)];
         Real p = value[static_cast<std::size_t>(e)];
         REACH_THROW_UNLESS(static_cast<Index>(y) < num_states, ModelError,
@@ -125,16 +163,41 @@ void TransitionKernel::validate(TransitionKernel& k) {
       }
     }
   };
-  constexpr Index kBlock = 4096;
-  const Index blocks = (num_states + kBlock - 1) / kBlock;
+  // Blocks of equal work, a state weighing as 64 entries, in at least one block per 4096 states
+  // and per 2^18 entries: a kernel of few states with long rows (BAS-4D: 3600 states, 8.9e7
+  // entries) is checked on every thread too. The cuts depend on the kernel alone, never on the
+  // thread count. (The arrays are not checked yet: indices are clamped, cuts made monotone.)
+  const auto nonzeros = static_cast<Index>(value.size());
+  auto work_before = [&](Index s) {
+    const Index row = std::clamp<Index>(row_group_start[static_cast<std::size_t>(s)], 0, num_rows);
+    return 64 * s + std::clamp<Index>(row_start[static_cast<std::size_t>(row)], 0, nonzeros);
+  };
+  const Index blocks = std::max((num_states + 4095) / 4096, (nonzeros >> 18) + 1);
+  const double total_work = static_cast<double>(work_before(num_states));
+  std::vector<Index> cut(static_cast<std::size_t>(blocks) + 1, num_states);
+  cut[0] = 0;
+  for (Index blk = 1; blk < blocks; ++blk) {
+    const double goal = total_work * static_cast<double>(blk) / static_cast<double>(blocks);
+    Index lo = cut[static_cast<std::size_t>(blk) - 1],
+          hi = num_states;  // first s with work >= goal
+    while (lo < hi) {
+      const Index mid = lo + (hi - lo) / 2;
+      if (static_cast<double>(work_before(mid)) < goal)
+        lo = mid + 1;
+      else
+        hi = mid;
+    }
+    cut[static_cast<std::size_t>(blk)] = lo;
+  }
   std::vector<KernelDeficit> partial(static_cast<std::size_t>(blocks));
   std::vector<std::exception_ptr> error(static_cast<std::size_t>(blocks));
 #ifdef REACH_HAVE_OPENMP
-#pragma omp parallel for schedule(static) if (blocks > 1)
+#pragma omp parallel for schedule(dynamic, 1) if (blocks > 1)
 #endif
   for (Index blk = 0; blk < blocks; ++blk) {
     try {
-      for (Index s = blk * kBlock; s < std::min(num_states, (blk + 1) * kBlock); ++s)
+      for (Index s = cut[static_cast<std::size_t>(blk)]; s < cut[static_cast<std::size_t>(blk) + 1];
+           ++s)
         check_state(s, partial[static_cast<std::size_t>(blk)]);
     } catch (...) {
       error[static_cast<std::size_t>(blk)] = std::current_exception();
@@ -177,10 +240,7 @@ Index TransitionKernel::find_row(Index s, ActionId a) const {
 }
 
 Real TransitionKernel::row_sum(Index r) const {
-  Real sum = 0;
-  for (Index e = row_begin(r); e < row_end(r); ++e)
-    sum += value_[static_cast<std::size_t>(e)];
-  return sum;
+  return sum_of_row(value_.span().data() + row_begin(r), row_end(r) - row_begin(r));
 }
 
 }  // namespace reach
