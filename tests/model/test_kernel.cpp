@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -195,6 +196,44 @@ TEST_CASE("Borrowed arrays are validated like owned ones", "[model][errors]") {
   std::vector<Real> ok{0.25, 0.75, 1.0};
   CHECK_THROWS_WITH(TransitionKernel::from_csr_view(2, 1, groups, actions, rows, far, ok, nullptr),
                     Contains("successor 7 out of range [0, 2)"));
+}
+
+TEST_CASE("A row of 16 or more entries is summed in four lanes as documented", "[model]") {
+  // One state, rows of 15, 16 and 19 entries, against values of mixed magnitude so that the order
+  // of the additions shows in the last bits.
+  for (const Index length : {15, 16, 19}) {
+    INFO(length << " entries");
+    KernelBuilder b(length, 1);
+    std::vector<Real> p(static_cast<std::size_t>(length), 1.0 / static_cast<Real>(length));
+    std::vector<Real> v(p.size());
+    for (std::size_t i = 0; i < v.size(); ++i)
+      v[i] = (i % 3 == 0 ? 1e8 : 1) * (1 + 1e-3 * static_cast<Real>(i * i)) * (i % 2 ? -1 : 1);
+    for (Index s = 0; s < length; ++s) {
+      b.add_row(s, 0);
+      if (s == 0)
+        for (Index e = 0; e < length; ++e)
+          b.add_entry(e, p[static_cast<std::size_t>(e)]);
+      else
+        b.add_entry(s, 1.0);
+    }
+    const TransitionKernel k = b.build();
+    Real expected = 0;  // the documented order: lanes, (s0 + s1) + (s2 + s3), then the rest
+    std::size_t e = 0;
+    if (length >= 16) {
+      Real lane[4] = {0, 0, 0, 0};
+      for (; e + 4 <= p.size(); e += 4)
+        for (std::size_t j = 0; j < 4; ++j)
+          lane[j] += p[e + j] * v[e + j];
+      expected = (lane[0] + lane[1]) + (lane[2] + lane[3]);
+    }
+    for (; e < p.size(); ++e)
+      expected += p[e] * v[e];
+    CHECK(k.expectation(0, v.data()) == expected);
+    long double exact = 0;  // and within rounding of the exact sum
+    for (std::size_t i = 0; i < p.size(); ++i)
+      exact += static_cast<long double>(p[i]) * v[i];
+    CHECK(std::abs(static_cast<long double>(k.expectation(0, v.data())) - exact) < 1e-7L);
+  }
 }
 
 // Few states with long rows (BAS-4D: 3600 states, 8.9e7 entries): validation and the builder's

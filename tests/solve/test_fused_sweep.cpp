@@ -1,8 +1,8 @@
 // The fused, kind-specialised sweep of BackwardRecursion against its reference loop
 // (SolverSettings::reference_sweep): the same values and policy bit for bit, for every
 // combination of covering-function kinds, objective and direction, on 1 and 2 threads; on rows of
-// mixed lengths (the general loop) and on kernels whose rows all have L entries (the unrolled
-// loops for L = 1..8, and L = 9, which has none).
+// mixed lengths (the general loop), of 14 to 40 entries (four-lane sums from 16) and on kernels
+// whose rows all have L entries (the unrolled loops for L = 1..8, and L = 9, which has none).
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -16,12 +16,14 @@ using namespace reach;
 
 namespace {
 
-// 600 states; 1 to 4 enabled actions of 1 to 6 successors (or exactly `row_length`), some rows
+// 600 states; 1 to 4 enabled actions of 1 to 6 successors (or exactly `row_length`, or 14 to 40
+// if it is -1: rows on both sides of the 16 entries where sums go to four lanes), some rows
 // sub-stochastic.
 std::shared_ptr<const TransitionKernel> random_kernel(Index row_length = 0) {
   const Index n = 600;
-  std::mt19937_64 rng(11 + static_cast<unsigned>(row_length));
-  std::uniform_int_distribution<Index> state(0, n - 1), len(1, 6), actions(1, 4);
+  std::mt19937_64 rng(static_cast<unsigned>(11 + row_length));
+  std::uniform_int_distribution<Index> state(0, n - 1),
+      len(row_length < 0 ? 14 : 1, row_length < 0 ? 40 : 6), actions(1, 4);
   std::uniform_real_distribution<Real> w(0.05, 1);
   KernelBuilder b(n, 4);
   for (Index s = 0; s < n; ++s) {
@@ -115,6 +117,13 @@ void check_fused_equals_reference(const std::shared_ptr<const TransitionKernel>&
 
 TEST_CASE("the fused sweep equals the reference loop bit for bit", "[solve][sweep]") {
   const auto kernel = random_kernel();
+  REQUIRE(kernel->uniform_row_length() == 0);
+  check_fused_equals_reference(kernel);
+}
+
+TEST_CASE("the sweep over long rows (four-lane sums) equals the reference loop bit for bit",
+          "[solve][sweep]") {
+  const auto kernel = random_kernel(-1);
   REQUIRE(kernel->uniform_row_length() == 0);
   check_fused_equals_reference(kernel);
 }

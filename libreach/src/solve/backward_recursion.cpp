@@ -91,8 +91,8 @@ struct CoverAt {
 // RowLength > 0 says every row of the kernel has exactly that many entries, so row r starts at
 // entry RowLength * r: no row offsets are read and the entry loop is unrolled (with the selects
 // below, 1.2-1.5x the plain loop on both MDPs of bench/, docs/performance.md). Either way every
-// sum is the same terms added in the same order as TransitionKernel::expectation, so the values
-// are the same bit for bit.
+// sum is the same terms added in the same order as TransitionKernel::expectation (rows of 16 or
+// more in the four lanes of detail::row_dot), so the values are the same bit for bit.
 template <int RowLength>
 [[gnu::always_inline]] inline Real row_expectation(Index r, const Index* row, const StateId* col,
                                                    const Real* val, const Real* next) {
@@ -102,8 +102,7 @@ template <int RowLength>
     for (int i = 0; i < RowLength; ++i)
       h += val[e + i] * next[col[e + i]];
   } else {
-    for (Index e = row[r]; e < row[r + 1]; ++e)
-      h += val[e] * next[col[e]];
+    h = detail::row_dot(val, col, row[r], row[r + 1], next);
   }
   return h;
 }

@@ -33,6 +33,28 @@ struct KernelDeficit {
 
 namespace detail {
 
+/// The sum of val[e] * v[col[e]] over the entries [begin, end) of one row: the one definition of
+/// a row's expectation, shared by TransitionKernel::expectation and the fused sweep so that
+/// they agree bit for bit. Rows of 16 or more entries are added in four interleaved partial sums,
+/// combined as (s0 + s1) + (s2 + s3), then the remaining entries in order: one chain of additions
+/// would cost an addition's latency per entry (BAS-4D, 3089 entries a row: its solve 1.3-1.6x
+/// faster, docs/performance.md). Shorter rows are added in order.
+[[gnu::always_inline]] inline Real row_dot(const Real* val, const StateId* col, Index begin,
+                                           Index end, const Real* v) {
+  Real sum = 0;
+  Index e = begin;
+  if (end - begin >= 16) {
+    Real lane[4] = {0, 0, 0, 0};
+    for (; e + 4 <= end; e += 4)
+      for (int j = 0; j < 4; ++j)
+        lane[j] += val[e + j] * v[col[e + j]];
+    sum = (lane[0] + lane[1]) + (lane[2] + lane[3]);
+  }
+  for (; e < end; ++e)
+    sum += val[e] * v[col[e]];
+  return sum;
+}
+
 /// An array a kernel owns or borrows; reads go through one span in both cases.
 template <class T>
 class KernelArray {
@@ -108,13 +130,10 @@ class TransitionKernel {
   Index find_row(Index s, ActionId a) const;
 
   /// Expected value sum_y Q(y | row) v(y) of row r (the operator H of paper eq. (2)).
+  /// Rows of 16 or more entries are summed in four lanes (detail::row_dot).
   Real expectation(Index r, const Real* v) const {
-    Real sum = 0;
-    for (Index e = row_start_[static_cast<std::size_t>(r)],
-               end = row_start_[static_cast<std::size_t>(r) + 1];
-         e < end; ++e)
-      sum += value_[static_cast<std::size_t>(e)] * v[column_[static_cast<std::size_t>(e)]];
-    return sum;
+    return detail::row_dot(value_.span().data(), column_.span().data(), row_begin(r), row_end(r),
+                           v);
   }
   /// Sum of row r's entries.
   Real row_sum(Index r) const;
