@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include <algorithm>
+#include <exception>
 #include <numeric>
 #include <utility>
 
@@ -172,6 +173,7 @@ TransitionKernel KernelBuilder::build() {
   // thread; the error is that of the first row with a repeat, as in one pass in row order.
   const auto rows = static_cast<Index>(row_start_.size()) - 1;
   Index first_repeat = rows;
+  std::exception_ptr failure;
 #ifdef REACH_HAVE_OPENMP
 #pragma omp parallel if (value_.size() > (std::size_t{1} << 20))
 #endif
@@ -188,9 +190,17 @@ TransitionKernel KernelBuilder::build() {
       for (std::size_t i = b + 1; i < e; ++i)
         increasing &= c[i] > c[i - 1];
       if (increasing) continue;
-      scratch.clear();
-      for (std::size_t i = b; i < e; ++i)
-        scratch.emplace_back(column_[i], value_[i]);
+      try {  // nothing may leave an OpenMP region; only the allocation can throw
+        scratch.clear();
+        for (std::size_t i = b; i < e; ++i)
+          scratch.emplace_back(column_[i], value_[i]);
+      } catch (...) {
+#ifdef REACH_HAVE_OPENMP
+#pragma omp critical(reach_kernel_builder_error)
+#endif
+        if (!failure) failure = std::current_exception();
+        continue;
+      }
       std::sort(scratch.begin(), scratch.end());
       for (std::size_t i = b; i < e; ++i)
         std::tie(column_[i], value_[i]) = scratch[i - b];
@@ -198,6 +208,7 @@ TransitionKernel KernelBuilder::build() {
         if (column_[i] == column_[i - 1]) first_repeat = std::min(first_repeat, r);
     }
   }
+  if (failure) std::rethrow_exception(failure);
   if (first_repeat < rows) {
     const auto r = static_cast<std::size_t>(first_repeat);
     for (auto i = static_cast<std::size_t>(row_start_[r]) + 1;
