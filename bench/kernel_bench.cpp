@@ -8,6 +8,7 @@
 //                        kernel (exact) against the explicit matrix (truncation 1e-5)
 //   BM_Grid200           a 200^3 grid, 27 actions, noise of 2 cells per axis, factored
 //   BM_Bas4dBuild        building the BAS-4D kernel (examples/arch/bas4d_sigma_variance.json)
+//                        on 1 thread (the reference) and on 2
 //
 // Counters: nnz_per_s (nonzeros, or multiply-adds for factored kernels, per second) and
 // bytes (what the kernel holds).
@@ -22,6 +23,10 @@
 #include <map>
 #include <random>
 #include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "reach/build/builtin_types.h"
 #include "reach/build/pipeline.h"
@@ -288,14 +293,22 @@ void BM_Grid200(benchmark::State& state) {
   run_spec(state, j, 0);
 }
 
+// The build on `threads` threads (1: the reference, the sequential loop's work).
 void BM_Bas4dBuild(benchmark::State& state) {
   auto j = spec_json("examples/arch/bas4d_sigma_variance.json");
   j["model"]["kernel"] = "sparse";
+#ifdef _OPENMP
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(static_cast<int>(state.range(0)));
+#endif
   for (auto _ : state) {
     auto p = load(j);
     benchmark::DoNotOptimize(p.built.problem.get());
     state.counters["nnz"] = static_cast<double>(p.built.problem->kernel().num_nonzeros());
   }
+#ifdef _OPENMP
+  omp_set_num_threads(before);
+#endif
 }
 
 }  // namespace
@@ -340,6 +353,11 @@ BENCHMARK(BM_Grid200)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(1);
-BENCHMARK(BM_Bas4dBuild)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Bas4dBuild)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -117,7 +117,8 @@ def main():
                     if q[1] == ref:
                         r[6] = f"{q[2] / r[2]:.2f}x plain"
                 break
-        if "threads:2" in r[1] and (r[0].startswith("mdp") or r[1].startswith("BM_Cube")):
+        if "threads:2" in r[1] and (r[0].startswith("mdp") or r[1].startswith("BM_Cube")
+                                    or r[1].startswith("BM_Bas4d")):
             one = r[1].replace("threads:2", "threads:1")
             for q in table:
                 if q[1] == one:
