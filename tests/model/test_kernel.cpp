@@ -233,6 +233,9 @@ TEST_CASE("A row of 16 or more entries is summed in four lanes as documented", "
     for (std::size_t i = 0; i < p.size(); ++i)
       exact += static_cast<long double>(p[i]) * v[i];
     CHECK(std::abs(static_cast<long double>(k.expectation(0, v.data())) - exact) < 1e-7L);
+    // A row sum is added the same way: the expectation of 1.
+    const std::vector<Real> ones(p.size(), 1.0);
+    CHECK(k.row_sum(0) == k.expectation(0, ones.data()));
   }
 }
 

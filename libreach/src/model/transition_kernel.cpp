@@ -49,26 +49,6 @@ TransitionKernel TransitionKernel::from_csr_view(Index num_states, Index num_act
   return k;
 }
 
-namespace {
-
-// A row's sum in four interleaved partial sums: one chain of additions costs an addition's
-// latency per entry, most of the validation of long rows (BAS-4D: 3089 entries a row). Rows of
-// fewer than 4 entries are summed in order. validate and row_sum share it, so the deficit they
-// report is the same number.
-Real sum_of_row(const Real* v, Index n) {
-  Real lane[4] = {0, 0, 0, 0};
-  Index i = 0;
-  for (; i + 4 <= n; i += 4)
-    for (int j = 0; j < 4; ++j)
-      lane[j] += v[i + j];
-  Real sum = (lane[0] + lane[1]) + (lane[2] + lane[3]);
-  for (; i < n; ++i)
-    sum += v[i];
-  return sum;
-}
-
-}  // namespace
-
 void TransitionKernel::validate(TransitionKernel& k) {
   const Index num_states = k.num_states_;
   const Index num_actions = k.num_actions_;
@@ -124,8 +104,9 @@ void TransitionKernel::validate(TransitionKernel& k) {
       REACH_THROW_UNLESS(e0 >= 0 && e1 <= static_cast<Index>(value.size()), ModelError,
                          "kernel: row " << r << " spans entries [" << e0 << ", " << e1
                                         << "), outside [0, #nonzeros = " << value.size() << ")");
-      // One branch-free pass (vectorised) finds whether the row has any fault, and the row sum
-      // is the sum in entry order; the detailed checks below only run to name a fault.
+      // One branch-free pass (vectorised) finds whether the row has any fault; the detailed
+      // checks below only run to name one. The row sum is added as row_sum adds it, so the
+      // deficit record and row_sum agree to the bit.
       Real sum = 0;
       bool fault = false;
       const StateId* c = column.span().data();
@@ -135,7 +116,7 @@ void TransitionKernel::validate(TransitionKernel& k) {
         fault |= e > e0 && c[e] <= c[e - 1];
         fault |= !(v[e] >= 0 && v[e] <= std::numeric_limits<Real>::max());
       }
-      if (!fault) sum = sum_of_row(v + e0, e1 - e0);
+      if (!fault) sum = detail::sum_over_row(e0, e1, [v](Index e) { return v[e]; });
       for (Index e = e0; fault && e < e1; ++e) {
         StateId y = column[static_cast<std::size_t>(e)];
         Real p = value[static_cast<std::size_t>(e)];
@@ -240,7 +221,8 @@ Index TransitionKernel::find_row(Index s, ActionId a) const {
 }
 
 Real TransitionKernel::row_sum(Index r) const {
-  return sum_of_row(value_.span().data() + row_begin(r), row_end(r) - row_begin(r));
+  const Real* v = value_.span().data();
+  return detail::sum_over_row(row_begin(r), row_end(r), [v](Index e) { return v[e]; });
 }
 
 }  // namespace reach

@@ -33,26 +33,32 @@ struct KernelDeficit {
 
 namespace detail {
 
-/// The sum of val[e] * v[col[e]] over the entries [begin, end) of one row: the one definition of
-/// a row's expectation, shared by TransitionKernel::expectation and the fused sweep so that
-/// they agree bit for bit. Rows of 16 or more entries are added in four interleaved partial sums,
+/// The sum of term(e) over the entries [begin, end) of one row, in the order every row sum of
+/// the kernel uses. Rows of 16 or more entries are added in four interleaved partial sums,
 /// combined as (s0 + s1) + (s2 + s3), then the remaining entries in order: one chain of additions
 /// would cost an addition's latency per entry (BAS-4D, 3089 entries a row: its solve 1.3-1.6x
 /// faster, docs/performance.md). Shorter rows are added in order.
-[[gnu::always_inline]] inline Real row_dot(const Real* val, const StateId* col, Index begin,
-                                           Index end, const Real* v) {
+template <class Term>
+[[gnu::always_inline]] inline Real sum_over_row(Index begin, Index end, Term term) {
   Real sum = 0;
   Index e = begin;
   if (end - begin >= 16) {
     Real lane[4] = {0, 0, 0, 0};
     for (; e + 4 <= end; e += 4)
       for (int j = 0; j < 4; ++j)
-        lane[j] += val[e + j] * v[col[e + j]];
+        lane[j] += term(e + j);
     sum = (lane[0] + lane[1]) + (lane[2] + lane[3]);
   }
   for (; e < end; ++e)
-    sum += val[e] * v[col[e]];
+    sum += term(e);
   return sum;
+}
+
+/// A row's expectation sum val[e] v[col[e]]: the one definition, shared by
+/// TransitionKernel::expectation and the fused sweep so that they agree bit for bit.
+[[gnu::always_inline]] inline Real row_dot(const Real* val, const StateId* col, Index begin,
+                                           Index end, const Real* v) {
+  return sum_over_row(begin, end, [&](Index e) { return val[e] * v[col[e]]; });
 }
 
 /// An array a kernel owns or borrows; reads go through one span in both cases.
@@ -135,7 +141,8 @@ class TransitionKernel {
     return detail::row_dot(value_.span().data(), column_.span().data(), row_begin(r), row_end(r),
                            v);
   }
-  /// Sum of row r's entries.
+  /// Sum of row r's entries, added as every row sum is (detail::sum_over_row): the same number
+  /// as expectation(r, v) for v = 1.
   Real row_sum(Index r) const;
 
   std::span<const Index> row_group_start() const { return row_group_start_.span(); }
