@@ -11,10 +11,23 @@
 # (The sanitizer pass leaves out the tests labelled heavy: a 10^8-nonzero kernel.)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/install-deps.sh
 jobs=2
 log=$(mktemp)
 passed=0
+# Each stage's wall time, printed as it ends and again at the end (CI must stay under 25 min).
+timings=()
+stage_name=""
+stage_start=$SECONDS
+stage() {
+  if [ -n "$stage_name" ]; then
+    timings+=("$(printf '%5d s  %s' $((SECONDS - stage_start)) "$stage_name")")
+    echo "-- $stage_name: $((SECONDS - stage_start)) s"
+  fi
+  stage_name=$1
+  stage_start=$SECONDS
+  [ -z "$1" ] || echo "== $1 =="
+}
+stage "install dependencies (scripts/install-deps.sh)"
 # Runs ctest, keeping its output, and adds its count of passed tests to the total.
 run_ctest() {
   ctest "$@" 2>&1 | tee "$log"
@@ -24,28 +37,32 @@ run_ctest() {
   passed=$((passed + n))
 }
 
-echo "== release build, -Werror =="
+bash scripts/install-deps.sh
+
+stage "release build, -Werror"
 # Debian's python3 (the one python3-numpy, -scipy and pybind11-dev are for), whatever is on PATH.
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DREACH_WERROR=ON -DPython3_EXECUTABLE=/usr/bin/python3
 cmake --build build -j"$jobs"
+stage "release tests"
 run_ctest --test-dir build -j"$jobs" --output-on-failure
 
-echo "== cross-check with PRISM or Storm, where installed (scripts/crosscheck-prism.sh) =="
+stage "cross-check with PRISM or Storm, where installed (scripts/crosscheck-prism.sh)"
 bash scripts/crosscheck-prism.sh build
 
 if [ "${REACH_SKIP_SANITIZE:-0}" != 1 ]; then
-  echo "== ASan + UBSan build =="
+  stage "ASan + UBSan build"
   # -O1 -g1 (the sanitizers' recommended level, line tables for their stack traces) and the tests
   # compiled in unity batches: 19 minutes of building at -O2 -g became about 10.
   cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo \
         "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DREACH_UNITY_TESTS=ON \
         -DREACH_WERROR=ON -DREACH_SANITIZE=ON -DREACH_BUILD_BENCH=OFF
   cmake --build build-sanitize -j"$jobs"
+  stage "ASan + UBSan tests"
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
     run_ctest --test-dir build-sanitize -j"$jobs" --output-on-failure -LE heavy
 fi
 
-echo "== consumer project against the installed package =="
+stage "consumer project against the installed package"
 prefix=$(mktemp -d)
 cmake --install build --prefix "$prefix" >/dev/null
 cmake -S tests/consumer -B build-consumer -DCMAKE_PREFIX_PATH="$prefix" -DREACH_WERROR=ON
@@ -53,7 +70,7 @@ cmake --build build-consumer -j"$jobs"
 ./build-consumer/consumer
 passed=$((passed + 1))
 
-echo "== out-of-tree plugin against the installed package =="
+stage "out-of-tree plugin against the installed package"
 rm -rf build-example-plugin
 cmake -S plugins/example -B build-example-plugin -DCMAKE_PREFIX_PATH="$prefix" \
       -DCMAKE_CXX_FLAGS="-Werror"
@@ -73,7 +90,7 @@ grep -q "\"path\": \"$prefix/lib/reach/plugins/reach-plugin-surveillance.so\"" \
 echo "installed reach: example plugin 0.24 / 0.36, surveillance plugin from $prefix/lib/reach/plugins"
 passed=$((passed + 1))
 
-echo "== the C API from C99 through pkg-config, and the Python module, installed =="
+stage "the C API from C99 through pkg-config, and the Python module, installed"
 export PKG_CONFIG_PATH="$prefix/lib/pkgconfig"
 pkg-config --cflags --libs reach
 c_dir=$(mktemp -d)
@@ -104,8 +121,10 @@ unset PKG_CONFIG_PATH
 rm -rf "$prefix" "$log" "$c_dir"
 
 if [ "${REACH_SKIP_SANITIZE:-0}" != 1 ]; then
-  echo "== fuzzing the spec path for 60 s (scripts/fuzz.sh) =="
+  stage "fuzzing the spec path for 60 s (scripts/fuzz.sh)"
   bash scripts/fuzz.sh 60
   passed=$((passed + 1))
 fi
+stage ""
+printf '%s\n' "${timings[@]}"
 echo "total: $passed passed, 0 failed"
