@@ -6,42 +6,47 @@
 # escaped exception or a timeout; the input is left in build-fuzz/findings/ to be turned into a
 # regression fixture (tests/fuzz/regressions/, replayed by the tests).
 #   bash scripts/fuzz.sh [SECONDS] [extra libFuzzer flags...]
-# The corpus grows in build-fuzz/corpus/ across runs.
+# The corpus grows in build-fuzz/corpus/ across runs. REACH_FUZZ_BUILD_DIR=DIR uses another
+# build tree configured with -DREACH_FUZZ=ON instead of build-fuzz/ (scripts/test.sh passes its
+# sanitizer build, which is one: the library is then compiled once for both).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
-CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DREACH_FUZZ=ON \
-  -DREACH_BUILD_TESTS=OFF -DREACH_BUILD_CLI=OFF -DREACH_BUILD_BENCH=OFF >/dev/null
-cmake --build build-fuzz -j2 --target fuzz_spec fuzz_explicit
-mkdir -p build-fuzz/corpus build-fuzz/seeds build-fuzz/findings
+build=${REACH_FUZZ_BUILD_DIR:-build-fuzz}
+if ! grep -q '^REACH_FUZZ:BOOL=ON$' "$build/CMakeCache.txt" 2>/dev/null; then
+  CC=clang CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DREACH_FUZZ=ON \
+    -DREACH_BUILD_TESTS=OFF -DREACH_BUILD_CLI=OFF -DREACH_BUILD_BENCH=OFF >/dev/null
+fi
+cmake --build "$build" -j2 --target fuzz_spec fuzz_explicit
+mkdir -p "$build"/corpus "$build"/seeds "$build"/findings
 find examples plugins/example tests/spec_errors tests/fuzz/regressions -name '*.json' \
-  -exec cp {} build-fuzz/seeds/ \; 2>/dev/null || true
+  -exec cp {} "$build"/seeds/ \; 2>/dev/null || true
 # A dictionary of the spec's keys and type names, taken from the generated schema.
 {
   grep -o '"[a-z_][a-z0-9_]*"' docs/schema/reach-spec.schema.json | sort -u
   printf '"{"\n"}"\n"["\n"]"\n":"\n","\n"true"\n"false"\n"null"\n"1e308"\n"-0"\n'
-} > build-fuzz/spec.dict
+} > "$build"/spec.dict
 ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ./build-fuzz/tests/fuzz/fuzz_spec build-fuzz/corpus build-fuzz/seeds \
-  -dict=build-fuzz/spec.dict -max_total_time="$seconds" -timeout=20 -rss_limit_mb=4096 \
-  -max_len=65536 -artifact_prefix=build-fuzz/findings/ -print_final_stats=1 "$@"
+  "$build"/tests/fuzz/fuzz_spec "$build"/corpus "$build"/seeds \
+  -dict="$build"/spec.dict -max_total_time="$seconds" -timeout=20 -rss_limit_mb=4096 \
+  -max_len=65536 -artifact_prefix="$build"/findings/ -print_final_stats=1 "$@"
 
 # The model-file readers (PRISM/Storm explicit, Matrix Market, properties) for a third as long,
 # seeded with the interchange fixtures: each seed is NAME.tra, then NAME.lab and NAME.sta after
 # lines "---" (the target's input format, tests/fuzz/fuzz_explicit.cpp).
-mkdir -p build-fuzz/corpus-explicit build-fuzz/seeds-explicit
+mkdir -p "$build"/corpus-explicit "$build"/seeds-explicit
 for tra in tests/interchange/fixtures/*.tra tests/interchange/bad/*.tra; do
   base=${tra%.tra}
   {
     cat "$tra"
     if [ -f "$base.lab" ] || [ -f "$base.sta" ]; then printf -- '---\n'; cat "$base.lab" 2>/dev/null || true; fi
     if [ -f "$base.sta" ]; then printf -- '---\n'; cat "$base.sta"; fi
-  } > "build-fuzz/seeds-explicit/$(basename "$base")"
+  } > "$build/seeds-explicit/$(basename "$base")"
 done
-printf 'Pmax=? [ "safe" U<=9 "target" ]\n' > build-fuzz/seeds-explicit/property
+printf 'Pmax=? [ "safe" U<=9 "target" ]\n' > "$build"/seeds-explicit/property
 ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ./build-fuzz/tests/fuzz/fuzz_explicit build-fuzz/corpus-explicit build-fuzz/seeds-explicit \
+  "$build"/tests/fuzz/fuzz_explicit "$build"/corpus-explicit "$build"/seeds-explicit \
   -max_total_time="$(( (seconds + 2) / 3 ))" -timeout=20 -rss_limit_mb=4096 -max_len=16384 \
-  -artifact_prefix=build-fuzz/findings/explicit- -print_final_stats=1 "$@"
+  -artifact_prefix="$build"/findings/explicit- -print_final_stats=1 "$@"

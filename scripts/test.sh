@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Install dependencies, build with warnings as errors, and run the whole test suite; then the
-# same tests under AddressSanitizer + UndefinedBehaviorSanitizer; then build a consumer project
-# against the installed package, and the example plugin built out of tree against it and run by
-# the installed reach; then fuzzing (clang, libFuzzer, ASan + UBSan; scripts/fuzz.sh): the spec
-# path for 60 s, the model-file readers for 20 s. Where PRISM or Storm is on PATH,
-# scripts/crosscheck-prism.sh compares their values with libreach's. The Python suite (pytest)
-# runs inside the release ctest; the C API is also compiled as a plain C99 program against the installed package through pkg-config, and the
-# installed Python module is imported from the prefix. Set REACH_SKIP_SANITIZE=1 to skip the
-# sanitizer pass and the fuzzing.
+# same tests under AddressSanitizer + UndefinedBehaviorSanitizer (built with clang); then build a
+# consumer project against the installed package, and the example plugin built out of tree
+# against it and run by the installed reach; then fuzzing (libFuzzer, ASan + UBSan, the targets
+# from the sanitizer build; scripts/fuzz.sh): the spec path for 60 s, the model-file readers for
+# 20 s. Where PRISM or Storm is on PATH, scripts/crosscheck-prism.sh compares their values with
+# libreach's. The Python suite (pytest) runs inside the release ctest; the C API is also compiled
+# as a plain C99 program against the installed package through pkg-config, and the installed
+# Python module is imported from the prefix. Set REACH_SKIP_SANITIZE=1 to skip the sanitizer
+# pass and the fuzzing. Each stage's wall time is printed at the end.
 # (The sanitizer pass leaves out the tests labelled heavy: a 10^8-nonzero kernel.)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -50,12 +51,14 @@ stage "cross-check with PRISM or Storm, where installed (scripts/crosscheck-pris
 bash scripts/crosscheck-prism.sh build
 
 if [ "${REACH_SKIP_SANITIZE:-0}" != 1 ]; then
-  stage "ASan + UBSan build"
-  # -O1 -g1 (the sanitizers' recommended level, line tables for their stack traces) and the tests
-  # compiled in unity batches: 19 minutes of building at -O2 -g became about 10.
-  cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  stage "ASan + UBSan build (clang, with the fuzz targets)"
+  # clang, so that one build serves the tests under the sanitizers and the libFuzzer targets
+  # (REACH_FUZZ: coverage instrumentation everywhere, libFuzzer linked into the fuzz targets
+  # only), and the code meets a second compiler's -Werror. -O1 -g1 (the sanitizers' recommended
+  # level, line tables for their stack traces); the tests compiled in unity batches.
+  CC=clang CXX=clang++ cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo \
         "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DREACH_UNITY_TESTS=ON \
-        -DREACH_WERROR=ON -DREACH_SANITIZE=ON -DREACH_BUILD_BENCH=OFF
+        -DREACH_WERROR=ON -DREACH_FUZZ=ON -DREACH_BUILD_BENCH=OFF
   cmake --build build-sanitize -j"$jobs"
   stage "ASan + UBSan tests"
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
@@ -122,7 +125,7 @@ rm -rf "$prefix" "$log" "$c_dir"
 
 if [ "${REACH_SKIP_SANITIZE:-0}" != 1 ]; then
   stage "fuzzing the spec path for 60 s (scripts/fuzz.sh)"
-  bash scripts/fuzz.sh 60
+  REACH_FUZZ_BUILD_DIR=build-sanitize bash scripts/fuzz.sh 60
   passed=$((passed + 1))
 fi
 stage ""

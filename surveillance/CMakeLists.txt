@@ -63,6 +63,10 @@ add_library(reach_surveillance_devices
   src/devices/observations.cpp
 )
 add_library(reach::surveillance_devices ALIAS reach_surveillance_devices)
+# cpp-httplib pulls in <resolv.h>, whose macro _res breaks Eigen's headers in any unity batch
+# that includes them after it.
+set_source_files_properties(src/devices/onvif_simulator.cpp PROPERTIES
+                            SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(reach_surveillance_devices PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

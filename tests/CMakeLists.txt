@@ -249,5 +249,11 @@ endif()
 add_executable(test_c_api c_api/test_c_api.c)
 set_target_properties(test_c_api PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_link_libraries(test_c_api PRIVATE reach::reach_c m reach_build_flags)
+# Under clang's UBSan a C link gets the sanitizer's C runtime only, without the C++ handlers the
+# library needs; the C program is still compiled as C99 (and linked by a C toolchain in
+# scripts/test.sh, from the installed package).
+if(REACH_FUZZ)
+  set_target_properties(test_c_api PROPERTIES LINKER_LANGUAGE CXX)
+endif()
 add_test(NAME c_api COMMAND test_c_api ${PROJECT_SOURCE_DIR}/examples/explicit/corridor.json
                                        ${CMAKE_CURRENT_SOURCE_DIR}/spec_errors/bad_objective_type.json)

@@ -274,12 +274,14 @@ TEST_CASE("Correlated Gaussian rows against independent integrals, with the repo
 
 TEST_CASE("Correlated Gaussian rows in three dimensions against the one-factor integral",
           "[model][grid][noise]") {
-  // Equicorrelated noise (rho = 0.6, sigma = 0.25) on 6^3 cells of [0, 1.5]^3, next = x + w,
-  // absorbing: every entry against the independent one-factor integral of
-  // tests/support/gaussian_reference.h; the row's summed error within the reported bound.
+  // Equicorrelated noise (rho = 0.6, sigma = 0.25) on 5^3 cells of [0, 1.25]^3, next = x + w,
+  // absorbing: every entry of the rows of a corner cell, its diagonal neighbour and the centre
+  // against the independent one-factor integral of tests/support/gaussian_reference.h; each
+  // row's summed error within the reported bound. (5^3, not more: the build integrates every
+  // cell pair at truncation 0, which took 40-85 s under the sanitizers at 6^3.)
   using namespace reach::test;
   Grid grid(
-      {Axis::cells("a", 0, 1.5, 6), Axis::cells("b", 0, 1.5, 6), Axis::cells("c", 0, 1.5, 6)});
+      {Axis::cells("a", 0, 1.25, 5), Axis::cells("b", 0, 1.25, 5), Axis::cells("c", 0, 1.25, 5)});
   auto identity = std::make_shared<AffineDynamics>(
       Eigen::MatrixXd::Identity(3, 3), Eigen::MatrixXd::Zero(3, 1), Eigen::VectorXd::Zero(3));
   const Real rho = 0.6, s = 0.25;
@@ -296,7 +298,7 @@ TEST_CASE("Correlated Gaussian rows in three dimensions against the one-factor i
   const Real error = built.report.max_row_integration_error;
   CHECK(error < 1e-8);
   std::vector<Real> x(3);
-  for (Index state : {Index{0}, Index{43}, Index{129}}) {
+  for (Index state : {Index{0}, Index{31}, Index{62}}) {  // cells (0,0,0), (1,1,1), (2,2,2)
     grid.center(state, x);
     Real row_error = 0;
     for (Index c = 0; c < grid.size(); ++c) {

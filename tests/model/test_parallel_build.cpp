@@ -55,7 +55,10 @@ TEST_CASE("kernel building gives the same kernel on any number of threads", "[mo
   const GridModel m = model();
   const GridKernel one = build_grid_kernel(m, {}, 1);
   REQUIRE(one.report.dropped_entries > 0);  // the truncation is exercised
-  for (int threads : {2, 3, 7}) {
+  // Up to 4 threads (more than the cores of the project machine): LLVM's libomp 14, which the
+  // clang sanitizer pass links, loses a team's thread arrays when a team of 4 or fewer grows past
+  // 4, and LeakSanitizer reports it (a 2-then-5-thread program shows it without libreach).
+  for (int threads : {2, 3, 4}) {
     INFO(threads << " threads");
     const GridKernel many = build_grid_kernel(m, {}, threads);
     const TransitionKernel &a = *one.kernel, &b = *many.kernel;

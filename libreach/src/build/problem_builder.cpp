@@ -6,17 +6,15 @@
 #include <set>
 #include <sstream>
 
+#include "../core/stopwatch.h"
 #include "reach/core/error.h"
 
 namespace reach {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using detail::Clock;
+using detail::seconds_since;
 
 class SpecBuildContext final : public BuildContext {
  public:

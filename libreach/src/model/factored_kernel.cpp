@@ -15,7 +15,9 @@
 
 namespace reach {
 
-namespace {
+// Named, not anonymous: FactoredKernel::ModeTables holds one (and unity builds would see it
+// as a header type using an anonymous namespace, -Wsubobject-linkage).
+namespace detail {
 
 // One contraction step (axis i): which source axes it needs and how its tensors are laid out.
 // A tensor after step i is indexed by (src multi-index in ascending axis order, then the
@@ -28,6 +30,12 @@ struct LevelShape {
   std::vector<Index> row_stride;     // per src axis: stride into the factor table's row flat
   Index src_size = 1, rem_size = 1, rows = 1;
 };
+
+}  // namespace detail
+
+namespace {
+
+using detail::LevelShape;
 
 std::vector<LevelShape> level_shapes(const GridModel& model, const Dynamics& f) {
   const Index d = model.grid.dimension();

@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "../core/stopwatch.h"
 #include "reach/core/error.h"
 #include "reach/core/probability.h"
 #include "reach/core/threads.h"
@@ -286,9 +287,7 @@ void write_terminal(const ReachAvoidProblem& problem, Real* out) {
     out[s] = problem.terminal_value(s);
 }
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using detail::seconds_since;
 
 }  // namespace
 

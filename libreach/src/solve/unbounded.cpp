@@ -17,6 +17,7 @@
 #include <sstream>
 #include <string>
 
+#include "../core/stopwatch.h"
 #include "reach/core/error.h"
 #include "reverse_graph.h"
 
@@ -24,12 +25,9 @@ namespace reach {
 
 namespace {
 
+using detail::Clock;
 using detail::ReverseGraph;
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using detail::seconds_since;
 
 // The numerical part, shared by both methods: x = 1 on One, 0 on Zero, opt over rows of
 // q(r) = sum_y P(y|r) x(y) (+ the deficit if the sink is the target) on Maybe.
