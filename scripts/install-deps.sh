@@ -2,7 +2,8 @@
 # Installs libreach's build dependencies from Debian 12's packages (run as root).
 set -euo pipefail
 packages=(build-essential cmake libeigen3-dev nlohmann-json3-dev catch2 libcli11-dev libmuparser-dev
-          libboost-dev libssl-dev libbenchmark-dev clang libclang-rt-14-dev python3 python3-jsonschema python3-numpy python3-matplotlib
+          libboost-dev libssl-dev libbenchmark-dev clang libclang-rt-14-dev libomp-14-dev
+          python3 python3-jsonschema python3-numpy python3-matplotlib
           python3-dev pybind11-dev python3-scipy python3-pytest pkgconf libsuitesparse-dev
           libcurl4-openssl-dev libxml2-dev libcpp-httplib-dev)
 # The ONVIF cross-test runs the npm client onvif@0.8.3 (tests/devices/onvif_npm.sh): Node.js

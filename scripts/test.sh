@@ -59,6 +59,9 @@ if [ "${REACH_SKIP_SANITIZE:-0}" != 1 ]; then
   CC=clang CXX=clang++ cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo \
         "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DREACH_UNITY_TESTS=ON \
         -DREACH_WERROR=ON -DREACH_FUZZ=ON -DREACH_BUILD_BENCH=OFF
+  # Without OpenMP the parallel paths would run on one thread and their tests pass untested.
+  grep -q '^OpenMP_CXX_FLAGS:STRING=-fopenmp' build-sanitize/CMakeCache.txt ||
+    { echo "the sanitizer build found no OpenMP for clang (Debian's libomp-14-dev)" >&2; exit 1; }
   cmake --build build-sanitize -j"$jobs"
   stage "ASan + UBSan tests"
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
