@@ -144,6 +144,13 @@ void BM_Kernel(benchmark::State& state) {
                                                static_cast<int>(state.range(0))));
 }
 
+void BM_KernelEstimate(benchmark::State& state) {
+  // The nonzero count that sizes the kernel's arrays (and the memory estimate) beforehand.
+  auto spec = load(task_json(0, 1000), false);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(estimate_nonzeros(*spec.built.model->grid_model()));
+}
+
 void BM_DynamicProgramming(benchmark::State& state) {
   auto spec = load(task_json(static_cast<int>(state.range(0)), 100000), true);
   for (auto _ : state)
@@ -175,6 +182,7 @@ BENCHMARK(BM_Marginals)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Covering)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Kernel)->Arg(0)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KernelEstimate)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DynamicProgramming)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WholeSolve)
     ->ArgsProduct({{0, 1, 2, 3}, {5000, 20000, 100000}})

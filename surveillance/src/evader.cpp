@@ -41,9 +41,26 @@ double TurnRateSampler::operator()(std::mt19937_64& rng) const {
 double TurnRateSampler::from_uniform(double u) const {
   if (sigma_ == 0) return 0;
   // The truncated normal by inversion: one draw per sample, portable (core/random.h), and no
-  // rejection loop, so any bound > 0 works.
-  const double w = sigma_ * normal_quantile(below_ + u * (1 - 2 * below_));
-  return std::clamp(w, -bound_, bound_);
+  // rejection loop, so any bound > 0 works. Through from_uniforms, so that a turn drawn alone
+  // is the same to the last bit as one drawn in a batch.
+  double w = 0;
+  from_uniforms(std::span<const double>(&u, 1), std::span<double>(&w, 1));
+  return w;
+}
+
+void TurnRateSampler::from_uniforms(std::span<const double> u, std::span<double> omega) const {
+  REACH_THROW_UNLESS(u.size() == omega.size(), ModelError,
+                     "evader: " << u.size() << " uniforms for " << omega.size() << " turn rates");
+  if (sigma_ == 0) {
+    std::fill(omega.begin(), omega.end(), 0.0);
+    return;
+  }
+  // As from_uniform, lane by lane, with the batch quantile (core/normal.h).
+  for (std::size_t t = 0; t < u.size(); ++t)
+    omega[t] = below_ + u[t] * (1 - 2 * below_);
+  normal_quantiles(omega, omega);
+  for (auto& w : omega)
+    w = std::clamp(sigma_ * w, -bound_, bound_);
 }
 
 double sample_turn_rate(const UnicycleModel& m, std::mt19937_64& rng) {
@@ -132,6 +149,62 @@ class QuasiRandomDraws {
   std::vector<std::uint64_t> shift_, point_;
 };
 
+// sin a and cos a for |a| <= kSmallTurn by their Taylor series to a^17 and a^18 (the first terms
+// left out are below 2e-19 there): straight-line arithmetic, vectorised over a block.
+constexpr double kSmallTurn = 0.8;
+inline void small_angle_sincos(double a, double& sin_a, double& cos_a) {
+  // (-1)^n / (2n+1)! and (-1)^n / (2n)!, highest n first.
+  constexpr double kSin[] = {1.0 / 355687428096000.0,
+                             -1.0 / 1307674368000.0,
+                             1.0 / 6227020800.0,
+                             -1.0 / 39916800.0,
+                             1.0 / 362880.0,
+                             -1.0 / 5040.0,
+                             1.0 / 120.0,
+                             -1.0 / 6.0,
+                             1.0};
+  constexpr double kCos[] = {-1.0 / 6402373705728000.0,
+                             1.0 / 20922789888000.0,
+                             -1.0 / 87178291200.0,
+                             1.0 / 479001600.0,
+                             -1.0 / 3628800.0,
+                             1.0 / 40320.0,
+                             -1.0 / 720.0,
+                             1.0 / 24.0,
+                             -1.0 / 2.0,
+                             1.0};
+  const double a2 = a * a;
+  double s = 0, c = 0;
+  for (double k : kSin)
+    s = s * a2 + k;
+  for (double k : kCos)
+    c = c * a2 + k;
+  sin_a = a * s;
+  cos_a = c;
+}
+
+// The sines and cosines of the headings after a turn by omega[t] dt (t < lanes), by the
+// angle-addition formulas: no call per draw, and the same values as sin and cos of the summed
+// heading to a few ulp (positions move by under 1e-15 m over a horizon).
+void turn_headings(const std::vector<double>& omega, double dt, std::vector<double>& sin_phi,
+                   std::vector<double>& cos_phi, std::size_t lanes, bool small_turns) {
+  auto turn = [&](std::size_t t, double sa, double ca) {
+    const double s = sin_phi[t], c = cos_phi[t];
+    sin_phi[t] = s * ca + c * sa;
+    cos_phi[t] = c * ca - s * sa;
+  };
+  if (small_turns) {
+    for (std::size_t t = 0; t < lanes; ++t) {
+      double sa, ca;
+      small_angle_sincos(omega[t] * dt, sa, ca);
+      turn(t, sa, ca);
+    }
+  } else {
+    for (std::size_t t = 0; t < lanes; ++t)
+      turn(t, std::sin(omega[t] * dt), std::cos(omega[t] * dt));
+  }
+}
+
 }  // namespace
 
 namespace detail {
@@ -207,35 +280,61 @@ std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState
   auto uniform = [&](Index d) {
     return sequence == SampleSequence::Sobol ? quasi.at(d) : uniform_open01(rng);
   };
-  // The inner loop runs samples x (N + 1) times: grid constants are hoisted out of it.
-  for (Index s = 0; s < samples; ++s) {
-    EvaderState e = start;
-    if (sequence == SampleSequence::Sobol) quasi.next_point();
-    if (uncertain) {
-      // Inversion draws, as everywhere in the samplers (portable across standard libraries).
-      e.x += start_sd.position_sd * normal_quantile(uniform(0));
-      e.y += start_sd.position_sd * normal_quantile(uniform(1));
-      e.phi += start_sd.heading_sd * normal_quantile(uniform(2));
+  const Index first_turn = uncertain ? 3 : 0;
+  const bool noiseless = turn_rate.noiseless();
+  // Trajectories go in blocks, step by step across the block, so that the turn rates' quantiles
+  // and the headings' sines are straight-line loops over the block (vectorised) rather than one
+  // call per draw. The draws are taken in the order of trajectory after trajectory, as always.
+  constexpr Index kBlock = 64;
+  const auto turns = static_cast<std::size_t>(horizon);
+  std::vector<double> u(turns * kBlock), omega(kBlock), px(kBlock), py(kBlock), sin_phi(kBlock),
+      cos_phi(kBlock);
+  const bool small_turns = m.turn_rate_bound * m.dt <= kSmallTurn;
+  for (Index first = 0; first < samples; first += kBlock) {
+    const Index n = std::min(kBlock, samples - first);
+    const auto lanes = static_cast<std::size_t>(n);
+    for (std::size_t t = 0; t < lanes; ++t) {
+      EvaderState e = start;
+      if (sequence == SampleSequence::Sobol) quasi.next_point();
+      if (uncertain) {
+        // Inversion draws, as everywhere in the samplers (portable across standard libraries).
+        e.x += start_sd.position_sd * normal_quantile(uniform(0));
+        e.y += start_sd.position_sd * normal_quantile(uniform(1));
+        e.phi += start_sd.heading_sd * normal_quantile(uniform(2));
+      }
+      // A noiseless model draws no turns (the stream is as before the option existed).
+      for (std::size_t k = 0; k < turns && !noiseless; ++k)
+        u[k * kBlock + t] = uniform(first_turn + static_cast<Index>(k));
+      px[t] = e.x;
+      py[t] = e.y;
+      sin_phi[t] = std::sin(e.phi);
+      cos_phi[t] = std::cos(e.phi);
     }
-    const Index first_turn = uncertain ? 3 : 0;
     for (Index k = 0; k <= horizon; ++k) {
       if (k > 0) {
-        // (The pseudo-random path draws as before this option existed: the pins stand.)
-        e = step(m, e,
-                 sequence == SampleSequence::Sobol
-                     ? turn_rate.from_uniform(quasi.at(first_turn + k - 1))
-                     : turn_rate(rng));
+        // Eq. (10): the position moves along the current heading, then the heading turns.
+        for (std::size_t t = 0; t < lanes; ++t) {
+          px[t] += m.speed * sin_phi[t] * m.dt;
+          py[t] += m.speed * cos_phi[t] * m.dt;
+        }
+        if (!noiseless) {
+          const std::span<const double> uk(u.data() + (k - 1) * kBlock, lanes);
+          turn_rate.from_uniforms(uk, std::span<double>(omega.data(), lanes));
+          turn_headings(omega, m.dt, sin_phi, cos_phi, lanes, small_turns);
+        }
       }
       StepCounts& c = steps[static_cast<std::size_t>(k)];
-      const double x = e.x, y = e.y;
-      c.total += Eigen::Vector2d(x, y);
-      if (!(x >= grid.x_lo && x <= grid.x_hi && y >= grid.y_lo && y <= grid.y_hi)) {
-        ++c.outside;
-        continue;
+      for (std::size_t t = 0; t < lanes; ++t) {
+        const double x = px[t], y = py[t];
+        c.total += Eigen::Vector2d(x, y);
+        if (!(x >= grid.x_lo && x <= grid.x_hi && y >= grid.y_lo && y <= grid.y_hi)) {
+          ++c.outside;
+          continue;
+        }
+        const Index i = std::min(nx - 1, static_cast<Index>((x - grid.x_lo) * inv_cell));
+        const Index j = std::min(ny - 1, static_cast<Index>((y - grid.y_lo) * inv_cell));
+        c.add(i, j, nx, Eigen::Vector2d(x, y), means);
       }
-      const Index i = std::min(nx - 1, static_cast<Index>((x - grid.x_lo) * inv_cell));
-      const Index j = std::min(ny - 1, static_cast<Index>((y - grid.y_lo) * inv_cell));
-      c.add(i, j, nx, Eigen::Vector2d(x, y), means);
     }
   }
   std::vector<Marginal> out(static_cast<std::size_t>(horizon) + 1);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "../support/gaussian_reference.h"
 #include "reach/core/error.h"
@@ -21,6 +22,38 @@ TEST_CASE("normal_interval keeps relative accuracy in the far tails", "[model][n
   CHECK(normal_interval(1, 1) == 0);
   CHECK(normal_quantile(0.975) == Approx(1.959963984540054).epsilon(1e-13));
   CHECK(normal_quantile(1e-20) == Approx(-9.262340089798408).epsilon(1e-10));
+}
+
+TEST_CASE("normal_quantiles (AS 241, in batches) agrees with normal_quantile", "[model][noise]") {
+  // Boost's erfc_inv (normal_quantile) and AS 241 are independent approximations, each accurate
+  // to a few ulp: they must agree to a few ulp everywhere, and both invert erfc (normal_cdf).
+  std::vector<Real> p = {1e-300,    1e-100, 1e-20,     1.3e-11, 1.4e-11,  1e-5,       0.01,
+                         0.0749999, 0.075,  0.0750001, 0.2,     0.4999,   0.5,        0.5001,
+                         0.7,       0.925,  0.9250001, 0.99,    1 - 1e-9, 1 - 0x1p-53};
+  std::mt19937_64 rng(7);
+  for (int i = 0; i < 100000; ++i)
+    p.push_back((static_cast<Real>(rng() >> 11) + 0.5) * 0x1p-53);
+  for (int e = 1; e <= 1000; ++e)
+    p.push_back(std::pow(10.0, -0.3 * e));  // down to 1e-300: both tail branches
+  std::vector<Real> z(p.size());
+  normal_quantiles(p, z);
+  double worst_ulp = 0, worst_cdf = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Real ref = normal_quantile(p[i]);
+    const Real ulp = std::nextafter(std::abs(ref), INFINITY) - std::abs(ref);
+    worst_ulp = std::max(worst_ulp, std::abs(z[i] - ref) / ulp);
+    if (p[i] < 1e-300 || p[i] > 1 - 1e-15) continue;
+    worst_cdf = std::max(worst_cdf, std::abs(normal_cdf(z[i]) / p[i] - 1));
+  }
+  CHECK(worst_ulp <= 8);
+  CHECK(worst_cdf < 1e-12);  // d log Phi / dz is up to 37 at p = 1e-300: 1e-12 allows 10 ulp of z
+  CHECK(z[12] == 0);         // p = 0.5
+  std::vector<Real> edge = {0, 1, NAN}, out(3);
+  normal_quantiles(edge, out);
+  CHECK(out[0] == -INFINITY);
+  CHECK(out[1] == INFINITY);
+  CHECK(std::isnan(out[2]));
+  CHECK_THROWS_AS(normal_quantiles(edge, std::span<Real>(out).first(2)), Error);
 }
 
 using namespace reach::test;

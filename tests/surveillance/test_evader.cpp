@@ -205,63 +205,75 @@ TEST_CASE("Box-local counters give the dense histogram exactly, starts far out i
   // order of evader.cpp: three start draws, then one turn rate per step) into counters over the
   // whole arena; the two must agree exactly. The start is 3 sd from the arena's left edge, so some
   // samples leave the arena and some stay in it beyond the box (both counted below).
-  UnicycleModel m;
-  GroundGrid g{0.0, 2.0, 0.0, 2.0, 0.01};
-  const EvaderState start{0.3, 1.0, 0.7};
-  const StartUncertainty sd{0.1, 0.3};
-  const Index M = 5000, N = 4;
-  for (CellPosition position : {CellPosition::Center, CellPosition::SampleMean}) {
-    const auto marg = evader_marginals(m, start, N, g, M, 17, position, sd);
-    std::mt19937_64 rng(17);
-    const auto cells = static_cast<std::size_t>(g.nx() * g.ny());
-    std::vector<std::vector<Index>> count(N + 1, std::vector<Index>(cells, 0));
-    std::vector<std::vector<Eigen::Vector2d>> sum(
-        N + 1, std::vector<Eigen::Vector2d>(cells, Eigen::Vector2d::Zero()));
-    std::vector<Index> outside(N + 1, 0);
-    Index beyond_box = 0;
-    for (Index s = 0; s < M; ++s) {
-      EvaderState e = start;
-      e.x += sd.position_sd * normal_quantile(uniform_open01(rng));
-      e.y += sd.position_sd * normal_quantile(uniform_open01(rng));
-      e.phi += sd.heading_sd * normal_quantile(uniform_open01(rng));
-      for (Index k = 0; k <= N; ++k) {
-        if (k > 0) e = step(m, e, sample_turn_rate(m, rng));
-        const Index c = g.cell_of(e.x, e.y);
-        if (c < 0) {
-          ++outside[static_cast<std::size_t>(k)];
-          continue;
+  // The sampler carries each heading's sine and cosine by angle addition, with a series for
+  // turns of at most 0.8 rad a step and std::sin and std::cos otherwise; the replay takes
+  // std::sin of the summed heading (eq. (10), step()). Positions agree to a few ulp, so the
+  // sample means are compared to 1e-14 m, and both kinds of turn are replayed: the default
+  // model (|turn| <= pi dt = 0.785) and one whose turns reach pi.
+  UnicycleModel wide;
+  wide.dt = 0.5;
+  wide.turn_rate_bound = 2 * M_PI;
+  wide.turn_rate_variance = 2.0;
+  for (const UnicycleModel& m : {UnicycleModel{}, wide}) {
+    INFO("dt " << m.dt << ", turn-rate bound " << m.turn_rate_bound);
+    GroundGrid g{0.0, 2.0, 0.0, 2.0, 0.01};
+    const EvaderState start{0.3, 1.0, 0.7};
+    const StartUncertainty sd{0.1, 0.3};
+    const Index M = 5000, N = 4;
+    for (CellPosition position : {CellPosition::Center, CellPosition::SampleMean}) {
+      const auto marg = evader_marginals(m, start, N, g, M, 17, position, sd);
+      std::mt19937_64 rng(17);
+      const auto cells = static_cast<std::size_t>(g.nx() * g.ny());
+      std::vector<std::vector<Index>> count(N + 1, std::vector<Index>(cells, 0));
+      std::vector<std::vector<Eigen::Vector2d>> sum(
+          N + 1, std::vector<Eigen::Vector2d>(cells, Eigen::Vector2d::Zero()));
+      std::vector<Index> outside(N + 1, 0);
+      Index beyond_box = 0;
+      for (Index s = 0; s < M; ++s) {
+        EvaderState e = start;
+        e.x += sd.position_sd * normal_quantile(uniform_open01(rng));
+        e.y += sd.position_sd * normal_quantile(uniform_open01(rng));
+        e.phi += sd.heading_sd * normal_quantile(uniform_open01(rng));
+        for (Index k = 0; k <= N; ++k) {
+          if (k > 0) e = step(m, e, sample_turn_rate(m, rng));
+          const Index c = g.cell_of(e.x, e.y);
+          if (c < 0) {
+            ++outside[static_cast<std::size_t>(k)];
+            continue;
+          }
+          // The box reaches at most two cells past start +- reach.
+          const double reach = m.speed * m.dt * static_cast<double>(k) + 3 * sd.position_sd;
+          beyond_box +=
+              std::max(std::abs(e.x - start.x), std::abs(e.y - start.y)) > reach + 2 * g.cell;
+          ++count[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)];
+          sum[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)] +=
+              Eigen::Vector2d(e.x, e.y);
         }
-        // The box reaches at most two cells past start +- reach.
-        const double reach = m.speed * m.dt * static_cast<double>(k) + 3 * sd.position_sd;
-        beyond_box +=
-            std::max(std::abs(e.x - start.x), std::abs(e.y - start.y)) > reach + 2 * g.cell;
-        ++count[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)];
-        sum[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)] += Eigen::Vector2d(e.x, e.y);
       }
-    }
-    for (Index k = 0; k <= N; ++k) {
-      const auto& mk = marg[static_cast<std::size_t>(k)];
-      INFO("step " << k);
-      // (Probabilities are counts times 1/M, as evader_marginals computes them.)
-      CHECK(mk.outside == static_cast<double>(outside[static_cast<std::size_t>(k)]) * (1.0 / M));
-      std::size_t listed = 0;
-      for (std::size_t c = 0; c < cells; ++c) {
-        const Index n = count[static_cast<std::size_t>(k)][c];
-        if (n == 0) continue;
-        REQUIRE(listed < mk.cells.size());
-        CHECK(mk.cells[listed] == static_cast<Index>(c));
-        CHECK(mk.probability[listed] == static_cast<double>(n) * (1.0 / M));
-        if (position == CellPosition::SampleMean)
-          CHECK((mk.center[listed] - sum[static_cast<std::size_t>(k)][c] / static_cast<double>(n))
-                    .norm() == 0);
-        ++listed;
+      for (Index k = 0; k <= N; ++k) {
+        const auto& mk = marg[static_cast<std::size_t>(k)];
+        INFO("step " << k);
+        // (Probabilities are counts times 1/M, as evader_marginals computes them.)
+        CHECK(mk.outside == static_cast<double>(outside[static_cast<std::size_t>(k)]) * (1.0 / M));
+        std::size_t listed = 0;
+        for (std::size_t c = 0; c < cells; ++c) {
+          const Index n = count[static_cast<std::size_t>(k)][c];
+          if (n == 0) continue;
+          REQUIRE(listed < mk.cells.size());
+          CHECK(mk.cells[listed] == static_cast<Index>(c));
+          CHECK(mk.probability[listed] == static_cast<double>(n) * (1.0 / M));
+          if (position == CellPosition::SampleMean)
+            CHECK((mk.center[listed] - sum[static_cast<std::size_t>(k)][c] / static_cast<double>(n))
+                      .norm() < 1e-14);
+          ++listed;
+        }
+        CHECK(listed == mk.cells.size());
       }
-      CHECK(listed == mk.cells.size());
+      // Both rare paths were taken: P(|z| > 3) per coordinate puts about 1% of the starts beyond
+      // the box, and 0.1% left of the arena.
+      CHECK(beyond_box > 10);
+      CHECK(outside[0] > 0);
     }
-    // Both rare paths were taken: P(|z| > 3) per coordinate puts about 1% of the starts beyond
-    // the box, and 0.1% left of the arena.
-    CHECK(beyond_box > 10);
-    CHECK(outside[0] > 0);
   }
 }
 

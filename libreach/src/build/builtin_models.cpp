@@ -5,6 +5,7 @@
 #include <chrono>
 #include <iomanip>
 #include <map>
+#include <mutex>
 #include <set>
 #include <sstream>
 
@@ -283,9 +284,10 @@ class GridModelDefinition final : public ModelDefinition {
   CoveringSequence covering(const StateSet& set, Index horizon) const override {
     return covering_on_grid(set, model_, horizon);
   }
-  NonzeroEstimate estimate_nonzeros() const override { return plan_kernel(model_, request_); }
+  NonzeroEstimate estimate_nonzeros() const override { return plan(); }
   BuiltKernel build_kernel(const std::function<void(double)>& progress) const override {
-    if (plan_kernel(model_, request_).factored) {
+    const NonzeroEstimate& estimate = plan();
+    if (estimate.factored) {
       const auto t0 = std::chrono::steady_clock::now();
       BuiltKernel out;
       out.factored = std::make_shared<const FactoredKernel>(model_);
@@ -294,7 +296,7 @@ class GridModelDefinition final : public ModelDefinition {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       return out;  // exact: nothing truncated
     }
-    GridKernel k = build_grid_kernel(model_, progress);
+    GridKernel k = build_grid_kernel(model_, progress, 0, &estimate);
     return {k.kernel, k.report, nullptr};
   }
   InitialState initial_state(const JsonNode& p) const override {
@@ -334,9 +336,18 @@ class GridModelDefinition final : public ModelDefinition {
   const GridModel* grid_model() const override { return &model_; }
 
  private:
+  // The plan samples thousands of rows (1.1 ms for the camera kernel), and a solve asks for it
+  // three times: for the memory estimate, to choose the storage, and to size the arrays.
+  const NonzeroEstimate& plan() const {
+    std::call_once(planned_, [this] { plan_ = plan_kernel(model_, request_); });
+    return plan_;
+  }
+
   GridModel model_;
   KernelRequest request_;
   SetSpace space_;
+  mutable std::once_flag planned_;
+  mutable NonzeroEstimate plan_;
 };
 
 // State names of an explicit model, with lookup by name or index.

@@ -7,6 +7,8 @@
 #include <boost/math/quadrature/gauss.hpp>
 #include <boost/math/special_functions/erf.hpp>
 
+#include "reach/core/error.h"
+
 namespace reach {
 
 Real normal_quantile(Real p) {
@@ -17,6 +19,119 @@ Real normal_quantile(Real p) {
   // are accurate to a few ulp.
   using DoublePolicy = boost::math::policies::policy<boost::math::policies::promote_double<false>>;
   return -M_SQRT2 * boost::math::erfc_inv(2 * p, DoublePolicy());
+}
+
+namespace {
+
+// AS 241's three rational approximations, its coefficients as published (checked against
+// Boost's erfc_inv by tests/model/test_noise.cpp, which a mistyped digit would fail).
+inline Real as241_central(Real q) {  // |q| <= 0.425, q = p - 0.5
+  const Real r = 0.180625 - q * q;
+  return q *
+         (((((((r * 2509.0809287301226727 + 33430.575583588128105) * r + 67265.770927008700853) *
+                  r +
+              45921.953931549871457) *
+                 r +
+             13731.693765509461125) *
+                r +
+            1971.5909503065514427) *
+               r +
+           133.14166789178437745) *
+              r +
+          3.387132872796366608) /
+         (((((((r * 5226.495278852854561 + 28729.085735721942674) * r + 39307.89580009271061) * r +
+              21213.794301586595867) *
+                 r +
+             5394.1960214247511077) *
+                r +
+            687.1870074920579083) *
+               r +
+           42.313330701600911252) *
+              r +
+          1.0);
+}
+
+Real as241_tail(Real p) {  // |p - 0.5| > 0.425, or NaN
+  if (p <= 0) return -INFINITY;
+  if (p >= 1) return INFINITY;
+  const Real q = p - 0.5;
+  Real r = std::sqrt(-std::log(q < 0 ? p : 1 - p));
+  Real v;
+  if (r <= 5) {
+    r -= 1.6;
+    v = (((((((r * 7.7454501427834140764e-4 + 0.0227238449892691845833) * r +
+              0.24178072517745061177) *
+                 r +
+             1.27045825245236838258) *
+                r +
+            3.64784832476320460504) *
+               r +
+           5.7694972214606914055) *
+              r +
+          4.6303378461565452959) *
+             r +
+         1.42343711074968357734) /
+        (((((((r * 1.05075007164441684324e-9 + 5.475938084995344946e-4) * r +
+              0.0151986665636164571966) *
+                 r +
+             0.14810397642748007459) *
+                r +
+            0.68976733498510000455) *
+               r +
+           1.6763848301838038494) *
+              r +
+          2.05319162663775882187) *
+             r +
+         1.0);
+  } else {
+    r -= 5;
+    v = (((((((r * 2.01033439929228813265e-7 + 2.71155556874348757815e-5) * r +
+              0.0012426609473880784386) *
+                 r +
+             0.026532189526576123093) *
+                r +
+            0.29656057182850489123) *
+               r +
+           1.7848265399172913358) *
+              r +
+          5.4637849111641143699) *
+             r +
+         6.6579046435011037772) /
+        (((((((r * 2.04426310338993978564e-15 + 1.4215117583164458887e-7) * r +
+              1.8463183175100546818e-5) *
+                 r +
+             7.868691311456132591e-4) *
+                r +
+            0.0148753612908506148525) *
+               r +
+           0.13692988092273580531) *
+              r +
+          0.59983220655588793769) *
+             r +
+         1.0);
+  }
+  return q < 0 ? -v : v;
+}
+
+}  // namespace
+
+void normal_quantiles(std::span<const Real> p, std::span<Real> z) {
+  REACH_THROW_UNLESS(
+      p.size() == z.size(), Error,
+      "normal_quantiles: " << p.size() << " probabilities for " << z.size() << " results");
+  // In chunks of 64 (z may be p itself): every lane through the central branch first (a plain
+  // loop, vectorised), then the few outside it again through the tails.
+  constexpr std::size_t kChunk = 64;
+  std::array<Real, kChunk> in{};
+  for (std::size_t first = 0; first < p.size(); first += kChunk) {
+    const std::size_t n = std::min(kChunk, p.size() - first);
+    std::copy_n(p.begin() + static_cast<std::ptrdiff_t>(first), n, in.begin());
+    Real* out = z.data() + first;
+    for (std::size_t i = 0; i < n; ++i)
+      out[i] = as241_central(in[i] - 0.5);
+    for (std::size_t i = 0; i < n; ++i)
+      if (!(std::fabs(in[i] - 0.5) <= 0.425)) out[i] = as241_tail(in[i]);
+  }
 }
 
 namespace {

@@ -354,7 +354,7 @@ struct RowWorker {
 }  // namespace
 
 GridKernel build_grid_kernel(const GridModel& model, const std::function<void(double)>& progress,
-                             int requested_threads) {
+                             int requested_threads, const NonzeroEstimate* estimate) {
   // States are cut into fixed chunks (independent of the thread count), computed in parallel
   // and appended in chunk order: the kernel, the report and any error are those of the
   // sequential loop, and at most one chunk per thread is held besides the final arrays.
@@ -363,7 +363,7 @@ GridKernel build_grid_kernel(const GridModel& model, const std::function<void(do
   const Index n = model.num_states();
   const Index m = model.actions.size();
   KernelBuilder builder(n, model.actions);
-  const Real nnz_estimate = estimate_nonzeros(model).nonzeros;
+  const Real nnz_estimate = (estimate ? *estimate : estimate_nonzeros(model)).nonzeros;
   builder.reserve(n * m, static_cast<Index>(std::min(nnz_estimate, 4e9)));
 
   KernelBuildReport report;

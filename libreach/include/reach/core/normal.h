@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <span>
 
 #include "reach/core/types.h"
 
@@ -24,6 +25,16 @@ inline Real normal_interval(Real a, Real b) {
 
 /// z with P(Z <= z) = p, p in (0, 1) (Boost.Math's inverse complementary error function).
 Real normal_quantile(Real p);
+
+/// normal_quantile of every p[i] into z[i] (equal sizes; z may be p), for batches of draws:
+/// Wichura's algorithm AS 241, PPND16 (Applied Statistics 37 (1988) 477-484), rational
+/// approximations accurate to about 1e-16 relative. Its central branch (0.075 <= p <= 0.925, 85% of
+/// uniform draws) is straight-line arithmetic that the compiler vectorises across the batch; the
+/// tails take a logarithm each. Where normal_quantile's calls and branches are most of the time
+/// (the evader sampler, issue 9) this is 3-4x faster. It agrees with normal_quantile to a few ulp
+/// (tests/model/test_noise.cpp), so results that depend on the draws only through
+/// comparisons, such as histograms, are the same but for a draw within ulps of an edge.
+void normal_quantiles(std::span<const Real> p, std::span<Real> z);
 
 /// P(X > h, Y > k) for standard normals X, Y with correlation rho in [-1, 1]; h, k may be
 /// infinite. Genz's algorithm (A. Genz, "Numerical computation of rectangular bivariate and

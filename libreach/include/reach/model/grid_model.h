@@ -92,12 +92,17 @@ struct GridKernel {
   KernelBuildReport report;
 };
 
+struct NonzeroEstimate;
+
 /// Builds the abstraction. `progress(fraction)` is called now and then if given. Rows are
 /// computed on `threads` threads (0: all, or one for fewer than 2^17 rows per thread, where the
 /// hand-off costs more than the rows); the kernel, the report and any error are the same for
-/// every thread count.
+/// every thread count. `estimate`, if given, is estimate_nonzeros(model) computed already: it
+/// sizes the arrays and picks the threads, and is otherwise computed here (for the camera
+/// kernel, 1.1 ms of a 5.5 ms build).
 GridKernel build_grid_kernel(const GridModel& model,
-                             const std::function<void(double)>& progress = {}, int threads = 0);
+                             const std::function<void(double)>& progress = {}, int threads = 0,
+                             const NonzeroEstimate* estimate = nullptr);
 
 /// The kernel's size before building it (for `reach check` and the memory guard).
 struct NonzeroEstimate {

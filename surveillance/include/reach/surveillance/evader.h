@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <random>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -44,6 +45,11 @@ class TurnRateSampler {
   double operator()(std::mt19937_64& rng) const;
   /// The turn rate at uniform u in (0, 1): the truncated normal's quantile.
   double from_uniform(double u) const;
+  /// from_uniform of every u[t] into omega[t] (equal sizes; may be the same span), with the
+  /// batch quantile: the same values to a few ulp, several times faster (core/normal.h).
+  void from_uniforms(std::span<const double> u, std::span<double> omega) const;
+  /// No noise: every turn rate is 0, and operator() draws nothing.
+  bool noiseless() const { return sigma_ == 0; }
 
  private:
   double sigma_ = 0, bound_ = 0, below_ = 0;
