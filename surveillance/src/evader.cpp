@@ -317,7 +317,8 @@ std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState
           px[t] += m.speed * sin_phi[t] * m.dt;
           py[t] += m.speed * cos_phi[t] * m.dt;
         }
-        if (!noiseless) {
+        // (The last turn moves no position within the horizon: its draw is taken, not used.)
+        if (!noiseless && k < horizon) {
           const std::span<const double> uk(u.data() + (k - 1) * kBlock, lanes);
           turn_rate.from_uniforms(uk, std::span<double>(omega.data(), lanes));
           turn_headings(omega, m.dt, sin_phi, cos_phi, lanes, small_turns);

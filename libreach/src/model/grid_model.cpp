@@ -464,10 +464,11 @@ class SeparableRowCounter {
   double prepare(const Noise& noise, const Real* m) {
     const auto d = per_axis_.size();
     double work = 0, product = 1;
-    std::vector<Entry> list;
     for (std::size_t j = 0; j < d; ++j) {
-      axis_distribution(model_.grid.axis(static_cast<Index>(j)), model_.boundaries[j], noise,
-                        static_cast<Index>(j), m[j], list);
+      // Remembered as the builder remembers them: the camera model's 4096 sampled rows have
+      // a few hundred distinct means per axis (1.1 ms without the cache, for 21 060 rows).
+      const auto& list = cache_.get(model_.grid.axis(static_cast<Index>(j)), model_.boundaries[j],
+                                    noise, static_cast<Index>(j), m[j], scratch_);
       auto& v = per_axis_[j];
       v.clear();
       for (const auto& e : list)
@@ -505,6 +506,8 @@ class SeparableRowCounter {
   const GridModel& model_;
   std::vector<std::vector<Real>> per_axis_;
   std::vector<Real> max_suffix_;
+  detail::AxisDistributionCache cache_;
+  std::vector<Entry> scratch_;
 };
 
 }  // namespace
