@@ -28,16 +28,21 @@ GROUPS = [
     ("grid 200^3", "reach_kernel_bench", "BM_Grid200"),
     ("bas4d build", "reach_kernel_bench", "BM_Bas4dBuild"),
     ("surveillance", "reach_bench", "BM_(Marginals/[0-9]/100000|Covering|Kernel|DynamicProgramming|WholeSolve/[0-9]/(20000|100000))"),
+    # Issue 9's aim is a whole task on one core: the sampler against the previous one (same
+    # trajectories), and whole tasks with Sobol points (docs/surveillance.md, their errors).
+    ("surveillance 1 core", "reach_bench",
+     "BM_(MarginalsReference/100000|MarginalsAlone/100000|MarginalsSobol|WholeSolveSobol/.*)",
+     {"OMP_NUM_THREADS": "1"}),
 ]
 
 
-def run_group(build, binary, flt, reps):
+def run_group(build, binary, flt, reps, env=None):
     exe = build / "bench" / binary
     with tempfile.NamedTemporaryFile(suffix=".json") as out:
         cmd = [str(exe), f"--benchmark_filter={flt}", f"--benchmark_repetitions={reps}",
                "--benchmark_report_aggregates_only=true", f"--benchmark_out={out.name}",
                "--benchmark_out_format=json"]
-        p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL)
+        p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, env={**os.environ, **(env or {})})
         _, status, usage = os.wait4(p.pid, 0)
         if os.waitstatus_to_exitcode(status) != 0:
             sys.exit(f"{' '.join(cmd)} failed")
@@ -80,13 +85,13 @@ def main():
     args = ap.parse_args()
     table = []  # (group, row, median ms, throughput, peak MiB, ratio text, note)
     collected = {}
-    for group, binary, flt in GROUPS:
+    for group, binary, flt, *env in GROUPS:
         if group in args.skip:
             continue
         reps = 1 if group in ("cube3d sparse", "grid 200^3") or group.startswith("mdp") \
             else args.repetitions
         print(f"running {group} ...", file=sys.stderr, flush=True)
-        rows, peak = run_group(args.build, binary, flt, reps)
+        rows, peak = run_group(args.build, binary, flt, reps, env[0] if env else None)
         collected[group] = {"rows": rows, "peak_bytes": peak}
         for name, b in rows.items():
             if "fused_ms" in b:
@@ -123,6 +128,12 @@ def main():
             for q in table:
                 if q[1] == one:
                     r[7] = (r[7] + "; " if r[7] else "") + f"2 threads: {q[2] / r[2]:.2f}x 1 thread"
+    # The evader sampler against the previous one (the same trajectories, in the same process).
+    for r in table:
+        if r[1] == "BM_MarginalsAlone/100000":
+            for q in table:
+                if q[1] == "BM_MarginalsReference/100000" and q[0] == r[0]:
+                    r[6] = f"{q[2] / r[2]:.2f}x previous"
     if "numpy" not in args.skip:
         print("running numpy baseline ...", file=sys.stderr, flush=True)
         nb, peak = numpy_baseline(args.build, 3)

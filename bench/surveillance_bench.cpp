@@ -198,5 +198,11 @@ void BM_WholeSolveSobol(benchmark::State& state) {
   }
   state.SetLabel(kTasks[state.range(0)]);
 }
-BENCHMARK(BM_WholeSolveSobol)->ArgsProduct({{0, 1, 2, 3}, {32768}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WholeSolveSobol)
+    ->ArgsProduct({{0, 1, 2, 3}, {32768}})
+    // The counts at which acquire_1 and track_1_and_2 come near an error of 0.001 over the
+    // whole camera grid (docs/surveillance.md).
+    ->Args({0, 131072})
+    ->Args({3, 65536})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
