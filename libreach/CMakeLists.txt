@@ -23,6 +23,7 @@ add_library(reach
   src/model/correlated_rows.cpp
   src/model/dynamics.cpp
   src/model/axis_distribution.cpp
+  src/model/axis_list_table.cpp
   src/model/grid_model.cpp
   src/model/factored_kernel.cpp
   src/sets/covering_function.cpp

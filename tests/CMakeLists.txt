@@ -18,6 +18,7 @@ add_executable(reach_tests
   model/test_factored_kernel.cpp
   model/test_parallel_build.cpp
   model/test_axis_cache.cpp
+  model/test_axis_list_table.cpp
   sets/test_state_set.cpp
   surveillance/test_geometry.cpp
   surveillance/test_evader.cpp

@@ -41,6 +41,54 @@ TEST_CASE("KernelBuilder in order produces row-grouped CSR", "[model]") {
   CHECK(k.expectation(0, v.data()) == Approx(0.75 * 2 + 0.25 * 4));
 }
 
+TEST_CASE("KernelBuilder::add_rows appends runs of rows as add_row and add_entries do", "[model]") {
+  // The rows of the test above, in two runs (the second starts mid-state), and one empty run.
+  KernelBuilder b(3, 2);
+  const std::vector<Index> s1{0}, s2{0, 1, 2}, len1{2}, len2{1, 1, 1};
+  const std::vector<ActionId> a1{0}, a2{1, 1, 0};
+  const std::vector<StateId> c1{2, 1}, c2{0, 1, 2};
+  const std::vector<Real> p1{0.25, 0.75}, p2{1.0, 0.5, 1.0};
+  b.add_rows(s1, a1, len1, c1, p1);
+  b.add_rows({}, {}, {}, {}, {});
+  b.add_rows(s2, a2, len2, c2, p2);
+  const TransitionKernel k = b.build();
+  CHECK(std::vector<Index>(k.row_group_start().begin(), k.row_group_start().end()) ==
+        std::vector<Index>{0, 2, 3, 4});
+  CHECK(std::vector<Index>(k.row_start().begin(), k.row_start().end()) ==
+        std::vector<Index>{0, 2, 3, 4, 5});
+  CHECK(std::vector<StateId>(k.columns().begin(), k.columns().end()) ==
+        std::vector<StateId>{1, 2, 0, 1, 2});
+  CHECK(std::vector<Real>(k.values().begin(), k.values().end()) ==
+        std::vector<Real>{0.75, 0.25, 1.0, 0.5, 1.0});
+}
+
+TEST_CASE("KernelBuilder::add_rows reports the first bad row and keeps the rows before",
+          "[model][errors]") {
+  KernelBuilder b(3, 3);
+  for (Index s = 0; s < 3; ++s) {
+    b.add_row(s, 0);
+    b.add_entry(s, 1.0);
+  }
+  const std::vector<Index> states{2, 2}, lengths{1, 1};
+  const std::vector<ActionId> actions{1, 2};
+  const std::vector<Real> p{1.0, 1.0};
+  // A successor out of range in the second row, named as add_entries names it.
+  CHECK_THROWS_WITH(b.add_rows(states, actions, lengths, std::vector<StateId>{2, 3}, p),
+                    Contains("state 2, action 2: successor 3 out of range [0, 3)"));
+  // Rows out of order, as add_row reports them.
+  CHECK_THROWS_WITH(
+      b.add_rows(std::vector<Index>{2, 1}, actions, lengths, std::vector<StateId>{0, 0}, p),
+      Contains("row (state 1, action 2) comes after (state 2, action 1)"));
+  // Lengths that do not add up to the entries given.
+  CHECK_THROWS_WITH(
+      b.add_rows(states, actions, std::vector<Index>{1, 2}, std::vector<StateId>{0, 0}, p),
+      Contains("rows of 3 entries in all, given 2"));
+  // After each error the builder holds only the rows before the calls.
+  const TransitionKernel k = b.build();
+  CHECK(k.num_rows() == 3);
+  CHECK(k.num_nonzeros() == 3);
+}
+
 TEST_CASE("A kernel knows when all its rows have the same length", "[model]") {
   // rows of 3 and 1 entries: as many entries as two rows of 2, yet not uniform
   auto kernel = [](std::vector<Index> row_start, Index nnz) {

@@ -6,25 +6,25 @@
 #include <exception>
 #include <functional>
 #include <iomanip>
-#include <map>
 #include <memory>
+#include <optional>
 #include <random>
 #include <span>
 #include <sstream>
 
 #include "axis_distribution.h"
-#include "correlated_rows.h"
+#include "axis_list_table.h"
 #include "reach/core/error.h"
 #include "reach/core/threads.h"
 #include "reach/model/kernel_builder.h"
+#include "spatial_distribution.h"
 
 namespace reach {
 
 namespace {
 
-using detail::axis_distribution;
 using detail::Entry;
-using detail::sort_and_merge;
+using detail::SpatialDistribution;
 
 std::string describe_point(const Grid& grid, const Real* x) {
   std::ostringstream s;
@@ -34,120 +34,6 @@ std::string describe_point(const Grid& grid, const Real* x) {
   s << ")";
   return s.str();
 }
-
-// Builds one row's spatial distribution over grid cells (sorted, merged, truncated).
-class SpatialDistribution {
- public:
-  SpatialDistribution(const GridModel& model) : model_(model) {
-    per_axis_.resize(static_cast<std::size_t>(model.grid.dimension()));
-  }
-
-  // Fills `out` with (cell, p) for mean m under `noise`; adds dropped mass to `dropped`.
-  void compute(const Noise& noise, const Real* m, Real threshold, std::vector<Entry>& out,
-               Real& dropped, Index& dropped_entries) {
-    out.clear();
-    row_error = 0;
-    if (noise_is_separable(noise))
-      separable(noise, m, threshold, out, dropped, dropped_entries);
-    else if (const auto* g = std::get_if<CorrelatedGaussianNoise>(&noise))
-      correlated(*g, m, threshold, out, dropped, dropped_entries);
-    else
-      discrete(std::get<DiscreteNoise>(noise), m, threshold, out, dropped, dropped_entries);
-  }
-
- private:
-  void separable(const Noise& noise, const Real* m, Real threshold, std::vector<Entry>& out,
-                 Real& dropped, Index& dropped_entries) {
-    const Grid& grid = model_.grid;
-    const auto d = static_cast<std::size_t>(grid.dimension());
-    max_suffix_.assign(d + 1, 1.0);
-    sum_suffix_.assign(d + 1, 1.0);
-    lists_.resize(d);
-    for (std::size_t j = 0; j < d; ++j)
-      lists_[j] = &cache_.get(grid.axis(static_cast<Index>(j)), model_.boundaries[j], noise,
-                              static_cast<Index>(j), m[j], per_axis_[j]);
-    for (std::size_t j = d; j-- > 0;) {
-      Real mx = 0, sm = 0;
-      for (const auto& e : *lists_[j]) {
-        mx = std::max(mx, e.second);
-        sm += e.second;
-      }
-      max_suffix_[j] = mx * max_suffix_[j + 1];
-      sum_suffix_[j] = sm * sum_suffix_[j + 1];
-    }
-    recurse(0, 1.0, 0, threshold, out, dropped, dropped_entries);
-  }
-
-  // Tensor product of the per-axis lists in C order (so cells come out sorted), pruning
-  // subtrees whose largest possible entry is below the threshold.
-  void recurse(std::size_t j, Real partial, Index index, Real threshold, std::vector<Entry>& out,
-               Real& dropped, Index& dropped_entries) {
-    const std::size_t d = per_axis_.size();
-    if (j == d) {
-      if (partial >= threshold) {
-        out.emplace_back(index, partial);
-      } else {
-        dropped += partial;
-        ++dropped_entries;
-      }
-      return;
-    }
-    if (partial * max_suffix_[j] < threshold) {
-      dropped += partial * sum_suffix_[j];
-      ++dropped_entries;
-      return;
-    }
-    const Index stride = model_.grid.layout().stride(static_cast<Index>(j));
-    for (const auto& [i, p] : *lists_[j])
-      recurse(j + 1, partial * p, index + i * stride, threshold, out, dropped, dropped_entries);
-  }
-
-  void correlated(const CorrelatedGaussianNoise& g, const Real* m, Real threshold,
-                  std::vector<Entry>& out, Real& dropped, Index& dropped_entries) {
-    correlated_rows(g).compute(m, threshold, out, dropped, dropped_entries, row_error);
-  }
-
- public:
-  detail::CorrelatedRows& correlated_rows(const CorrelatedGaussianNoise& g) {
-    auto& rows = correlated_[&g];
-    if (!rows) rows = std::make_unique<detail::CorrelatedRows>(model_.grid, model_.boundaries, g);
-    return *rows;
-  }
-  /// Numerical integration error bound of the last row computed (correlated noise only).
-  Real row_error = 0;
-
- private:
-  void discrete(const DiscreteNoise& noise, const Real* m, Real threshold, std::vector<Entry>& out,
-                Real& dropped, Index& dropped_entries) {
-    const Index d = model_.grid.dimension();
-    std::vector<Real> y(static_cast<std::size_t>(d));
-    for (Eigen::Index k = 0; k < noise.points.rows(); ++k) {
-      for (Index j = 0; j < d; ++j)
-        y[static_cast<std::size_t>(j)] = m[j] + noise.points(k, j);
-      if (!model_.apply_boundaries(y.data())) continue;  // absorbed
-      Index cell = model_.locate(y.data());
-      if (cell >= 0) out.emplace_back(cell, noise.probabilities(k));
-    }
-    sort_and_merge(out);
-    std::size_t kept = 0;
-    for (const auto& e : out) {
-      if (e.second >= threshold) {
-        out[kept++] = e;
-      } else {
-        dropped += e.second;
-        ++dropped_entries;
-      }
-    }
-    out.resize(kept);
-  }
-
-  const GridModel& model_;
-  std::vector<std::vector<Entry>> per_axis_;      // scratch lists
-  std::vector<const std::vector<Entry>*> lists_;  // this row's, in the cache or the scratch
-  detail::AxisDistributionCache cache_;
-  std::vector<Real> max_suffix_, sum_suffix_;
-  std::map<const CorrelatedGaussianNoise*, std::unique_ptr<detail::CorrelatedRows>> correlated_;
-};
 
 }  // namespace
 
@@ -270,7 +156,10 @@ GridModel thread_copy(const GridModel& model) {
 // Computes the rows of a run of states into its own buffers (one per thread).
 struct RowWorker {
   GridModel model;
+  const std::vector<std::optional<detail::AxisListTable>>& tables;  // per mode
   SpatialDistribution spatial;
+  std::vector<Index> cell_index;
+  std::vector<std::span<const Entry>> row_lists;
   std::vector<Entry> space;
   std::vector<Real> x, mean, switching;
   std::vector<Eigen::VectorXd> inputs;
@@ -284,9 +173,12 @@ struct RowWorker {
   Real max_row_absorbed = 0, max_row_integration_error = 0;
   std::exception_ptr error;
 
-  explicit RowWorker(const GridModel& shared)
+  RowWorker(const GridModel& shared, const std::vector<std::optional<detail::AxisListTable>>& t)
       : model(thread_copy(shared)),
+        tables(t),
         spatial(model),
+        cell_index(static_cast<std::size_t>(model.grid.dimension())),
+        row_lists(cell_index.size()),
         x(static_cast<std::size_t>(model.grid.dimension())),
         mean(x.size()),
         switching(static_cast<std::size_t>(model.num_modes())) {
@@ -310,18 +202,30 @@ struct RowWorker {
     const Index d = model.grid.dimension(), q = model.num_modes();
     const Index mode = model.mode_of(s);
     const ModeModel& mm = model.modes[static_cast<std::size_t>(mode)];
-    model.grid.center(model.cell_of_state(s), x);
+    const Index source = model.cell_of_state(s);
+    model.grid.center(source, x);
+    const auto& table = tables[static_cast<std::size_t>(mode)];
+    if (table)
+      for (Index j = 0; j < d; ++j)
+        cell_index[static_cast<std::size_t>(j)] =
+            source / model.grid.layout().stride(j) % model.grid.axis(j).size();
     for (ActionId a = 0; a < static_cast<ActionId>(inputs.size()); ++a) {
       const Real* u = inputs[a].data();
-      mm.dynamics->apply(x.data(), u, mean.data());
-      for (Index j = 0; j < d; ++j)
-        REACH_THROW_UNLESS(std::isfinite(mean[static_cast<std::size_t>(j)]), ModelError,
-                           "dynamics of mode '"
-                               << mm.name << "' give a non-finite " << model.grid.axis(j).name()
-                               << "' at " << describe_point(model.grid, x.data())
-                               << " under action '" << model.actions.label(a) << "'");
       Real dropped = 0;
-      spatial.compute(mm.noise, mean.data(), model.truncation, space, dropped, dropped_entries);
+      if (table) {
+        for (Index j = 0; j < d; ++j)
+          row_lists[static_cast<std::size_t>(j)] = table->list(j, a, cell_index.data());
+        spatial.compute_from_lists(row_lists, model.truncation, space, dropped, dropped_entries);
+      } else {
+        mm.dynamics->apply(x.data(), u, mean.data());
+        for (Index j = 0; j < d; ++j)
+          REACH_THROW_UNLESS(std::isfinite(mean[static_cast<std::size_t>(j)]), ModelError,
+                             "dynamics of mode '"
+                                 << mm.name << "' give a non-finite " << model.grid.axis(j).name()
+                                 << "' at " << describe_point(model.grid, x.data())
+                                 << " under action '" << model.actions.label(a) << "'");
+        spatial.compute(mm.noise, mean.data(), model.truncation, space, dropped, dropped_entries);
+      }
       max_row_integration_error = std::max(max_row_integration_error, spatial.row_error);
       Real spatial_mass = dropped;
       for (const auto& e : space)
@@ -383,9 +287,14 @@ GridKernel build_grid_kernel(const GridModel& model, const std::function<void(do
   const int threads = requested_threads > 0
                           ? worker_threads(requested_threads)
                           : static_cast<int>(std::clamp<Index>(work_threads, 1, worker_threads(0)));
+  // Per mode, the per-axis lists of all its rows when there are far fewer lists than rows.
+  std::vector<std::optional<detail::AxisListTable>> tables;
+  for (Index q = 0; q < model.num_modes(); ++q)
+    tables.push_back(
+        detail::AxisListTable::build(model, q, detail::AxisListTable::list_limit(model)));
   std::vector<std::unique_ptr<RowWorker>> workers;
   for (int t = 0; t < threads; ++t)
-    workers.push_back(std::make_unique<RowWorker>(model));
+    workers.push_back(std::make_unique<RowWorker>(model, tables));
   const Index report_every = std::max<Index>(1, chunks / 100);
   std::exception_ptr first_error;
   bool failed = false;  // read before computing a chunk: stop early after an error
@@ -421,15 +330,10 @@ GridKernel build_grid_kernel(const GridModel& model, const std::function<void(do
         failed = true;
       }
       if (!first_error) {
-        std::size_t e = 0;
-        for (std::size_t r = 0; r < w.row_state.size(); ++r) {
-          builder.add_row(w.row_state[r], w.row_action[r]);
-          const auto len = static_cast<std::size_t>(w.row_length[r]);
-          builder.add_entries(std::span<const StateId>(w.column).subspan(e, len),
-                              std::span<const Real>(w.value).subspan(e, len));
-          e += len;
-          report.max_row_dropped = std::max(report.max_row_dropped, w.row_dropped[r]);
-          report.total_dropped += w.row_dropped[r];
+        builder.add_rows(w.row_state, w.row_action, w.row_length, w.column, w.value);
+        for (Real dropped : w.row_dropped) {
+          report.max_row_dropped = std::max(report.max_row_dropped, dropped);
+          report.total_dropped += dropped;
         }
         report.dropped_entries += w.dropped_entries;
         report.max_row_absorbed = std::max(report.max_row_absorbed, w.max_row_absorbed);

@@ -73,6 +73,13 @@ void KernelBuilder::reserve(Index rows, Index nonzeros) {
 }
 
 void KernelBuilder::add_row(Index state, ActionId action) {
+  check_row(state, action);
+  row_state_.push_back(state);
+  row_action_.push_back(action);
+  row_start_.push_back(static_cast<Index>(value_.size()));
+}
+
+void KernelBuilder::check_row(Index state, ActionId action) const {
   REACH_THROW_UNLESS(triplets_.empty(), ModelError,
                      "kernel builder: add_row cannot be mixed with triplet add()");
   check_state(state, "state");
@@ -87,9 +94,6 @@ void KernelBuilder::add_row(Index state, ActionId action) {
                            << ") comes after (state " << prev << ", action " << row_action_.back()
                            << "); rows must be in increasing order");
   }
-  row_state_.push_back(state);
-  row_action_.push_back(action);
-  row_start_.push_back(static_cast<Index>(value_.size()));
 }
 
 void KernelBuilder::add_entry(Index next, Real probability) {
@@ -110,6 +114,57 @@ void KernelBuilder::add_entries(std::span<const StateId> next, std::span<const R
   REACH_THROW_UNLESS(next.size() == probability.size(), ModelError,
                      "kernel builder: " << next.size() << " successors for " << probability.size()
                                         << " probabilities");
+  check_successors(next);
+  column_.insert(column_.end(), next.begin(), next.end());
+  value_.insert(value_.end(), probability.begin(), probability.end());
+  row_start_.back() = static_cast<Index>(value_.size());
+}
+
+void KernelBuilder::add_rows(std::span<const Index> state, std::span<const ActionId> action,
+                             std::span<const Index> length, std::span<const StateId> next,
+                             std::span<const Real> probability) {
+  REACH_THROW_UNLESS(state.size() == action.size() && state.size() == length.size(), ModelError,
+                     "kernel builder: " << state.size() << " states, " << action.size()
+                                        << " actions and " << length.size()
+                                        << " lengths for one run of rows");
+  REACH_THROW_UNLESS(next.size() == probability.size(), ModelError,
+                     "kernel builder: " << next.size() << " successors for " << probability.size()
+                                        << " probabilities");
+  std::size_t total = 0;
+  for (Index len : length) {
+    REACH_THROW_UNLESS(len >= 0, ModelError, "kernel builder: a row of length " << len);
+    total += static_cast<std::size_t>(len);
+  }
+  REACH_THROW_UNLESS(
+      total == next.size(), ModelError,
+      "kernel builder: rows of " << total << " entries in all, given " << next.size());
+  // Row by row only for the checks; the entries are appended in one copy. After an error the
+  // builder is as before the call.
+  const std::size_t rows_before = row_state_.size();
+  try {
+    std::size_t e = 0;
+    for (std::size_t r = 0; r < state.size(); ++r) {
+      check_row(state[r], action[r]);
+      row_state_.push_back(state[r]);
+      row_action_.push_back(action[r]);
+      const auto len = static_cast<std::size_t>(length[r]);
+      check_successors(next.subspan(e, len));
+      e += len;
+      row_start_.push_back(static_cast<Index>(value_.size() + e));
+    }
+    column_.insert(column_.end(), next.begin(), next.end());
+    value_.insert(value_.end(), probability.begin(), probability.end());
+  } catch (...) {
+    row_state_.resize(rows_before);
+    row_action_.resize(rows_before);
+    row_start_.resize(rows_before + 1);
+    column_.resize(static_cast<std::size_t>(row_start_.back()));
+    value_.resize(column_.size());
+    throw;
+  }
+}
+
+void KernelBuilder::check_successors(std::span<const StateId> next) const {
   // The largest successor first (a loop the compiler vectorises), the culprit only if it fails.
   StateId largest = 0;
   for (StateId y : next)
@@ -121,9 +176,6 @@ void KernelBuilder::add_entries(std::span<const StateId> next, std::span<const R
                                                   << describe_action(row_action_.back())
                                                   << ": successor " << y << " out of range [0, "
                                                   << num_states_ << ")");
-  column_.insert(column_.end(), next.begin(), next.end());
-  value_.insert(value_.end(), probability.begin(), probability.end());
-  row_start_.back() = static_cast<Index>(value_.size());
 }
 
 void KernelBuilder::add(Index state, ActionId action, Index next, Real probability) {

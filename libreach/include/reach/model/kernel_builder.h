@@ -43,6 +43,12 @@ class KernelBuilder {
   void add_entry(Index next, Real probability);
   /// Adds several entries to the current row at once (next[i], probability[i]).
   void add_entries(std::span<const StateId> next, std::span<const Real> probability);
+  /// Appends many rows at once: row r is (state[r], action[r]) with the next length[r] entries
+  /// of `next` and `probability`. The same checks and errors as add_row and add_entries row by
+  /// row, in one pass; for rows of a few entries it costs a fraction of the calls.
+  void add_rows(std::span<const Index> state, std::span<const ActionId> action,
+                std::span<const Index> length, std::span<const StateId> next,
+                std::span<const Real> probability);
   /// Triplet mode: adds Q(next | state, action) += probability.
   void add(Index state, ActionId action, Index next, Real probability);
   void add(const Transition& t) { add(t.state, t.action, t.next, t.probability); }
@@ -53,6 +59,8 @@ class KernelBuilder {
  private:
   std::string describe_action(ActionId a) const;
   void check_state(Index s, const char* what) const;
+  void check_row(Index state, ActionId action) const;          // add_row's checks
+  void check_successors(std::span<const StateId> next) const;  // add_entries's
   TransitionKernel build_from_triplets();
 
   Index num_states_;
