@@ -65,11 +65,13 @@ Footprint footprint(const CameraGeometry& c, double pan, double tilt, double zoo
   const double w = 0.5 * c.sensor_width, h = 0.5 * c.sensor_height;
   Footprint f;
   const double corners[4][2] = {{w, h}, {-w, h}, {-w, -h}, {w, -h}};
+  // The rotation once for the five rays (ray_direction's, the same matrix to the last bit).
+  const Eigen::Matrix3d R = rotation(pan, tilt);
   for (int i = 0; i < 4; ++i)
     f.vertices[static_cast<std::size_t>(i)] = ground_point(
-        o, ray_direction(pan, tilt, lambda, corners[i][0], corners[i][1]), c.max_range, f.clipped);
+        o, R * Eigen::Vector3d(lambda, corners[i][0], -corners[i][1]), c.max_range, f.clipped);
   bool axis_clipped = false;
-  f.axis_point = ground_point(o, ray_direction(pan, tilt, lambda, 0, 0), c.max_range, axis_clipped);
+  f.axis_point = ground_point(o, R * Eigen::Vector3d(lambda, 0, -0.0), c.max_range, axis_clipped);
   // Orient counter-clockwise (the image-to-ground map may mirror).
   double area2 = 0;
   for (std::size_t i = 0; i < 4; ++i) {
