@@ -63,7 +63,6 @@ void advise_huge_pages(const std::vector<T>& v) {
 }  // namespace
 
 void KernelBuilder::reserve(Index rows, Index nonzeros) {
-  row_state_.reserve(static_cast<std::size_t>(rows));
   row_action_.reserve(static_cast<std::size_t>(rows));
   row_start_.reserve(static_cast<std::size_t>(rows) + 1);
   column_.reserve(static_cast<std::size_t>(nonzeros));
@@ -72,10 +71,28 @@ void KernelBuilder::reserve(Index rows, Index nonzeros) {
   advise_huge_pages(value_);
 }
 
+void KernelBuilder::push_row(Index state, ActionId action) {
+  // Rows per state, counted in a per-state array (not a state per row: 8 bytes a row less to
+  // hold and to write, a quarter of a camera kernel's row arrays).
+  if (group_.empty()) group_.assign(static_cast<std::size_t>(num_states_) + 1, 0);
+  row_action_.push_back(action);  // the only step that can throw, first
+  ++group_[static_cast<std::size_t>(state) + 1];
+  last_state_ = state;
+}
+
+Index KernelBuilder::state_of_row(Index row) const {
+  // (For error messages only: a walk over the per-state counts.)
+  Index rows = 0;
+  for (Index s = 0; s < num_states_; ++s) {
+    rows += group_[static_cast<std::size_t>(s) + 1];
+    if (rows > row) return s;
+  }
+  return num_states_;
+}
+
 void KernelBuilder::add_row(Index state, ActionId action) {
   check_row(state, action);
-  row_state_.push_back(state);
-  row_action_.push_back(action);
+  push_row(state, action);
   row_start_.push_back(static_cast<Index>(value_.size()));
 }
 
@@ -86,8 +103,8 @@ void KernelBuilder::check_row(Index state, ActionId action) const {
   REACH_THROW_UNLESS(static_cast<Index>(action) < num_actions_, ModelError,
                      "kernel builder: state " << state << ": action id " << action
                                               << " out of range [0, " << num_actions_ << ")");
-  if (!row_state_.empty()) {
-    Index prev = row_state_.back();
+  if (!row_action_.empty()) {
+    Index prev = last_state_;
     REACH_THROW_UNLESS(state > prev || (state == prev && action > row_action_.back()), ModelError,
                        "kernel builder: row (state "
                            << state << ", action " << describe_action(action)
@@ -97,11 +114,11 @@ void KernelBuilder::check_row(Index state, ActionId action) const {
 }
 
 void KernelBuilder::add_entry(Index next, Real probability) {
-  REACH_THROW_UNLESS(!row_state_.empty(), ModelError,
+  REACH_THROW_UNLESS(!row_action_.empty(), ModelError,
                      "kernel builder: add_entry before any add_row");
   REACH_THROW_UNLESS(next >= 0 && next < num_states_, ModelError,
                      "kernel builder: state "
-                         << row_state_.back() << ", action " << describe_action(row_action_.back())
+                         << last_state_ << ", action " << describe_action(row_action_.back())
                          << ": successor " << next << " out of range [0, " << num_states_ << ")");
   column_.push_back(static_cast<StateId>(next));
   value_.push_back(probability);
@@ -109,7 +126,7 @@ void KernelBuilder::add_entry(Index next, Real probability) {
 }
 
 void KernelBuilder::add_entries(std::span<const StateId> next, std::span<const Real> probability) {
-  REACH_THROW_UNLESS(!row_state_.empty(), ModelError,
+  REACH_THROW_UNLESS(!row_action_.empty(), ModelError,
                      "kernel builder: add_entries before any add_row");
   REACH_THROW_UNLESS(next.size() == probability.size(), ModelError,
                      "kernel builder: " << next.size() << " successors for " << probability.size()
@@ -140,13 +157,13 @@ void KernelBuilder::add_rows(std::span<const Index> state, std::span<const Actio
       "kernel builder: rows of " << total << " entries in all, given " << next.size());
   // Row by row only for the checks; the entries are appended in one copy. After an error the
   // builder is as before the call.
-  const std::size_t rows_before = row_state_.size();
+  const std::size_t rows_before = row_action_.size();
+  const Index last_before = last_state_;
   try {
     std::size_t e = 0;
     for (std::size_t r = 0; r < state.size(); ++r) {
       check_row(state[r], action[r]);
-      row_state_.push_back(state[r]);
-      row_action_.push_back(action[r]);
+      push_row(state[r], action[r]);
       const auto len = static_cast<std::size_t>(length[r]);
       check_successors(next.subspan(e, len));
       e += len;
@@ -155,7 +172,9 @@ void KernelBuilder::add_rows(std::span<const Index> state, std::span<const Actio
     column_.insert(column_.end(), next.begin(), next.end());
     value_.insert(value_.end(), probability.begin(), probability.end());
   } catch (...) {
-    row_state_.resize(rows_before);
+    for (std::size_t r = 0; r < row_action_.size() - rows_before; ++r)
+      --group_[static_cast<std::size_t>(state[r]) + 1];
+    last_state_ = last_before;
     row_action_.resize(rows_before);
     row_start_.resize(rows_before + 1);
     column_.resize(static_cast<std::size_t>(row_start_.back()));
@@ -172,14 +191,13 @@ void KernelBuilder::check_successors(std::span<const StateId> next) const {
   if (static_cast<Index>(largest) >= num_states_)
     for (StateId y : next)
       REACH_THROW_UNLESS(static_cast<Index>(y) < num_states_, ModelError,
-                         "kernel builder: state " << row_state_.back() << ", action "
-                                                  << describe_action(row_action_.back())
-                                                  << ": successor " << y << " out of range [0, "
-                                                  << num_states_ << ")");
+                         "kernel builder: state "
+                             << last_state_ << ", action " << describe_action(row_action_.back())
+                             << ": successor " << y << " out of range [0, " << num_states_ << ")");
 }
 
 void KernelBuilder::add(Index state, ActionId action, Index next, Real probability) {
-  REACH_THROW_UNLESS(row_state_.empty(), ModelError,
+  REACH_THROW_UNLESS(row_action_.empty(), ModelError,
                      "kernel builder: triplet add() cannot be mixed with add_row");
   check_state(state, "state");
   check_state(next, "successor");
@@ -197,9 +215,8 @@ TransitionKernel KernelBuilder::build_from_triplets() {
   });
   for (std::size_t i = 0; i < triplets_.size();) {
     const Transition& t = triplets_[i];
-    if (row_state_.empty() || row_state_.back() != t.state || row_action_.back() != t.action) {
-      row_state_.push_back(t.state);
-      row_action_.push_back(t.action);
+    if (row_action_.empty() || last_state_ != t.state || row_action_.back() != t.action) {
+      push_row(t.state, t.action);
       row_start_.push_back(static_cast<Index>(value_.size()));
     }
     Real p = 0;
@@ -266,16 +283,15 @@ TransitionKernel KernelBuilder::build() {
     for (auto i = static_cast<std::size_t>(row_start_[r]) + 1;
          i < static_cast<std::size_t>(row_start_[r + 1]); ++i)
       REACH_THROW_UNLESS(column_[i] != column_[i - 1], ModelError,
-                         "kernel builder: state "
-                             << row_state_[r] << ", action " << describe_action(row_action_[r])
-                             << ": successor " << column_[i] << " given twice");
+                         "kernel builder: state " << state_of_row(static_cast<Index>(r))
+                                                  << ", action " << describe_action(row_action_[r])
+                                                  << ": successor " << column_[i]
+                                                  << " given twice");
   }
-  // Row groups from the row states; states without rows are reported by from_csr.
-  std::vector<Index> group(static_cast<std::size_t>(num_states_) + 1, 0);
-  for (Index s : row_state_)
-    ++group[static_cast<std::size_t>(s) + 1];
+  // Row groups from the rows per state; states without rows are reported by from_csr.
+  std::vector<Index> group = std::move(group_);
+  group.resize(static_cast<std::size_t>(num_states_) + 1, 0);
   std::partial_sum(group.begin(), group.end(), group.begin());
-  std::vector<Index>().swap(row_state_);
   try {
     return TransitionKernel::from_csr(num_states_, num_actions_, std::move(group),
                                       std::move(row_action_), std::move(row_start_),

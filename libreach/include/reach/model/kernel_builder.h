@@ -59,7 +59,9 @@ class KernelBuilder {
  private:
   std::string describe_action(ActionId a) const;
   void check_state(Index s, const char* what) const;
-  void check_row(Index state, ActionId action) const;          // add_row's checks
+  void check_row(Index state, ActionId action) const;  // add_row's checks
+  void push_row(Index state, ActionId action);
+  Index state_of_row(Index row) const;
   void check_successors(std::span<const StateId> next) const;  // add_entries's
   TransitionKernel build_from_triplets();
 
@@ -67,7 +69,8 @@ class KernelBuilder {
   Index num_actions_;
   std::vector<std::string> labels_;
   // in-order mode
-  std::vector<Index> row_state_;
+  std::vector<Index> group_;  // group_[s + 1]: rows of state s (prefix sums at build())
+  Index last_state_ = -1;     // the state of the last row
   std::vector<ActionId> row_action_;
   std::vector<Index> row_start_;
   std::vector<StateId> column_;
