@@ -43,9 +43,10 @@ ActionSpace pan_tilt_inputs(double step) {
 }
 
 // The camera model's shape (paper eq. (9)): x' = x + u + w on pan x tilt x zoom, saturating.
-GridModel camera_like(double variance, double truncation) {
+GridModel camera_like(double variance, double truncation, Index pans = 12, Index tilts = 8) {
   const double h = 0.0262;
-  Grid grid({Axis::cells("pan", -1.0, -1.0 + 12 * h, 12), Axis::cells("tilt", 0.6, 0.6 + 8 * h, 8),
+  Grid grid({Axis::cells("pan", -1.0, -1.0 + static_cast<double>(pans) * h, pans),
+             Axis::cells("tilt", 0.6, 0.6 + static_cast<double>(tilts) * h, tilts),
              Axis::cells("zoom", 1.0, 2.0, 1)});
   Eigen::MatrixXd B = Eigen::MatrixXd::Zero(3, 2);
   B(0, 0) = B(1, 1) = 1;
@@ -121,6 +122,11 @@ void require_same_kernel(const GridModel& model) {
   CHECK(tables.report.total_dropped == rows.report.total_dropped);
   CHECK(tables.report.dropped_entries == rows.report.dropped_entries);
   CHECK(tables.report.max_row_absorbed == rows.report.max_row_absorbed);
+  // The nonzero estimate reads the same tables: the same counts.
+  const NonzeroEstimate e_tables = estimate_nonzeros(model),
+                        e_rows = estimate_nonzeros(opaque(model));
+  CHECK(e_tables.nonzeros == e_rows.nonzeros);
+  CHECK(e_tables.exact == e_rows.exact);
 }
 
 }  // namespace
@@ -135,6 +141,11 @@ TEST_CASE("a kernel built from per-axis list tables is the row-by-row kernel, bi
   }
   SECTION("every boundary, coupled axes, truncated") {
     require_same_kernel(mixed_affine());
+  }
+  SECTION("more rows than the estimate samples") {
+    const GridModel big = camera_like(3e-4, 1e-9, 40, 30);  // 10 800 rows, 4096 sampled
+    REQUIRE_FALSE(estimate_nonzeros(big).exact);
+    require_same_kernel(big);
   }
   SECTION("two modes, expressions and uniform noise") {
     require_same_kernel(hybrid());

@@ -362,17 +362,25 @@ class SeparableRowCounter {
  public:
   explicit SeparableRowCounter(const GridModel& model) : model_(model) {
     per_axis_.resize(static_cast<std::size_t>(model.grid.dimension()));
+    scratch_.resize(per_axis_.size());
   }
   // Prepares the row at `m`; returns the work it and its count take (in list elements, a CDF
   // evaluation weighing as 20).
   double prepare(const Noise& noise, const Real* m) {
+    lists_.resize(per_axis_.size());
+    for (std::size_t j = 0; j < lists_.size(); ++j)
+      // Remembered as the builder remembers them: the camera model's 4096 sampled rows have
+      // a few hundred distinct means per axis (1.1 ms without the cache, for 21 060 rows).
+      lists_[j] = cache_.get(model_.grid.axis(static_cast<Index>(j)), model_.boundaries[j], noise,
+                             static_cast<Index>(j), m[j], scratch_[j]);
+    return prepare_lists(lists_);
+  }
+  // The same for a row whose per-axis lists are known (the builder's tables).
+  double prepare_lists(std::span<const std::span<const Entry>> lists) {
     const auto d = per_axis_.size();
     double work = 0, product = 1;
     for (std::size_t j = 0; j < d; ++j) {
-      // Remembered as the builder remembers them: the camera model's 4096 sampled rows have
-      // a few hundred distinct means per axis (1.1 ms without the cache, for 21 060 rows).
-      const auto& list = cache_.get(model_.grid.axis(static_cast<Index>(j)), model_.boundaries[j],
-                                    noise, static_cast<Index>(j), m[j], scratch_);
+      const auto& list = lists[j];
       auto& v = per_axis_[j];
       v.clear();
       for (const auto& e : list)
@@ -411,7 +419,8 @@ class SeparableRowCounter {
   std::vector<std::vector<Real>> per_axis_;
   std::vector<Real> max_suffix_;
   detail::AxisDistributionCache cache_;
-  std::vector<Entry> scratch_;
+  std::vector<std::span<const Entry>> lists_;
+  std::vector<std::vector<Entry>> scratch_;  // per axis
 };
 
 }  // namespace
@@ -441,6 +450,15 @@ NonzeroEstimate estimate_nonzeros(const GridModel& model) {
   const bool all_rows = rows <= kSample;
   double counted = 0, work = 0;
   Index sampled = 0;
+  // The builder's per-axis list tables where it would use them (the same lists, so the same
+  // counts), instead of a mean and a cache lookup per row and axis; only small ones, since at
+  // most kSample rows are counted (a model refused for its size must be refused quickly).
+  std::vector<std::optional<detail::AxisListTable>> tables;
+  for (Index mode = 0; mode < q; ++mode)
+    tables.push_back(detail::AxisListTable::build(
+        model, mode, std::min<double>(kSample, detail::AxisListTable::list_limit(model))));
+  std::vector<Index> cell_index(static_cast<std::size_t>(d));
+  std::vector<std::span<const Entry>> lists(cell_index.size());
   for (Index i = 0; i < (all_rows ? static_cast<Index>(rows) : kSample); ++i) {
     if (!all_rows && sampled >= 64 && work > kWorkBudget) break;
     const Index row = all_rows ? i : pick(rng);
@@ -448,16 +466,30 @@ NonzeroEstimate estimate_nonzeros(const GridModel& model) {
     const auto a = static_cast<ActionId>(row % m);
     const Index mode = model.mode_of(s);
     const ModeModel& mm = model.modes[static_cast<std::size_t>(mode)];
-    model.grid.center(model.cell_of_state(s), x);
+    const Index cell = model.cell_of_state(s);
+    model.grid.center(cell, x);
     const Eigen::VectorXd u = model.actions.input(a);
-    mm.dynamics->apply(x.data(), u.data(), mean.data());
     ++sampled;
-    bool finite = true;
-    for (Real v : mean)
-      finite = finite && std::isfinite(v);
-    if (!finite) continue;  // the builder reports it
+    const auto& table = tables[static_cast<std::size_t>(mode)];
+    if (table) {
+      for (Index j = 0; j < d; ++j)
+        cell_index[static_cast<std::size_t>(j)] =
+            cell / model.grid.layout().stride(j) % model.grid.axis(j).size();
+      for (Index j = 0; j < d; ++j)
+        lists[static_cast<std::size_t>(j)] = table->list(j, a, cell_index.data());
+    } else {
+      mm.dynamics->apply(x.data(), u.data(), mean.data());
+      bool finite = true;
+      for (Real v : mean)
+        finite = finite && std::isfinite(v);
+      if (!finite) continue;  // the builder reports it
+    }
     model.switching_probabilities(mode, x.data(), u.data(), switching.data());
-    if (noise_is_separable(mm.noise)) {
+    if (table) {
+      work += counter.prepare_lists(lists);
+      for (Real w : switching)
+        if (w > 0) counted += counter.count(std::max(model.truncation, model.truncation / w));
+    } else if (noise_is_separable(mm.noise)) {
       work += counter.prepare(mm.noise, mean.data());
       for (Real w : switching)
         if (w > 0) counted += counter.count(std::max(model.truncation, model.truncation / w));
