@@ -109,6 +109,32 @@ TEST_CASE("Truncated mass is reported, never renormalised", "[model][grid]") {
   CHECK(built.report.max_row_dropped < 50 * 1e-4);
 }
 
+TEST_CASE("Rows of one cell per axis: kept, absorbed or truncated as by hand", "[model][grid]") {
+  // Uniform noise on [-0.02, 0.02] from cell centers of width 0.1: one cell per row (the
+  // builder's path for nearly deterministic dynamics). Hand values, from cell 9 (center 0.95):
+  //   shift 0:    [0.93, 0.97] inside cell 9, p = 1;
+  //   shift 0.06: [0.99, 1.03], a quarter in cell 9, three quarters absorbed;
+  //   shift 0.08: [1.01, 1.05], all absorbed: an empty row.
+  const UniformNoise noise{Eigen::VectorXd::Constant(1, -0.02), Eigen::VectorXd::Constant(1, 0.02)};
+  for (double shift : {0.0, 0.06, 0.08}) {
+    for (double truncation : {0.0, 0.3}) {
+      INFO("shift " << shift << ", truncation " << truncation);
+      const auto built = build_grid_kernel(line(10, Boundary::Absorb, noise, shift, truncation));
+      const auto& k = *built.kernel;
+      const Index r = k.find_row(9, 0);
+      const Real kept = shift == 0.0 ? 1.0 : shift == 0.06 ? 0.25 : 0.0;
+      const bool dropped = kept > 0 && kept < truncation;
+      CHECK(k.row_end(r) - k.row_begin(r) == (kept > 0 && !dropped ? 1 : 0));
+      CHECK(k.row_sum(r) == Approx(dropped ? 0.0 : kept).margin(1e-15));
+      CHECK(built.report.max_row_dropped == Approx(dropped ? kept : 0.0).margin(1e-15));
+      CHECK(built.report.max_row_absorbed == Approx(1 - kept).margin(1e-15));
+      if (shift == 0.0)  // every other row stays in its cell with p = 1
+        for (Index s = 0; s < 9; ++s)
+          CHECK(entry(k, k.find_row(s, 0), s) == Approx(1.0).margin(1e-15));
+    }
+  }
+}
+
 TEST_CASE("Expression dynamics and a diagonal covariance match the affine diagonal kernel",
           "[model][grid]") {
   Grid grid({Axis::cells("a", 0, 1, 6), Axis::cells("b", -1, 1, 5)});
