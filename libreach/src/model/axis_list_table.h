@@ -30,6 +30,16 @@ class AxisListTable {
            static_cast<double>(model.actions.size());
   }
 
+  /// The per-axis indices of flat cell `cell` (C order), written to `out` (dimension() entries).
+  static void cell_indices(const Grid& grid, Index cell, Index* out) {
+    for (Index j = 0; j < grid.dimension(); ++j)
+      out[j] = cell / grid.layout().stride(j) % grid.axis(j).size();
+  }
+  /// Every axis's list for action a at the cell with per-axis indices `cell`, into `out`.
+  void lists(ActionId a, const Index* cell, std::span<const Entry>* out) const {
+    for (std::size_t j = 0; j < axes_.size(); ++j)
+      out[j] = list(static_cast<Index>(j), a, cell);
+  }
   /// The list of axis j for action a at the cell with per-axis indices `cell`.
   std::span<const Entry> list(Index j, ActionId a, const Index* cell) const {
     const Axis& t = axes_[static_cast<std::size_t>(j)];

@@ -205,16 +205,12 @@ struct RowWorker {
     const Index source = model.cell_of_state(s);
     model.grid.center(source, x);
     const auto& table = tables[static_cast<std::size_t>(mode)];
-    if (table)
-      for (Index j = 0; j < d; ++j)
-        cell_index[static_cast<std::size_t>(j)] =
-            source / model.grid.layout().stride(j) % model.grid.axis(j).size();
+    if (table) detail::AxisListTable::cell_indices(model.grid, source, cell_index.data());
     for (ActionId a = 0; a < static_cast<ActionId>(inputs.size()); ++a) {
       const Real* u = inputs[a].data();
       Real dropped = 0;
       if (table) {
-        for (Index j = 0; j < d; ++j)
-          row_lists[static_cast<std::size_t>(j)] = table->list(j, a, cell_index.data());
+        table->lists(a, cell_index.data(), row_lists.data());
         spatial.compute_from_lists(row_lists, model.truncation, space, dropped, dropped_entries);
       } else {
         mm.dynamics->apply(x.data(), u, mean.data());
@@ -472,11 +468,8 @@ NonzeroEstimate estimate_nonzeros(const GridModel& model) {
     ++sampled;
     const auto& table = tables[static_cast<std::size_t>(mode)];
     if (table) {
-      for (Index j = 0; j < d; ++j)
-        cell_index[static_cast<std::size_t>(j)] =
-            cell / model.grid.layout().stride(j) % model.grid.axis(j).size();
-      for (Index j = 0; j < d; ++j)
-        lists[static_cast<std::size_t>(j)] = table->list(j, a, cell_index.data());
+      detail::AxisListTable::cell_indices(model.grid, cell, cell_index.data());
+      table->lists(a, cell_index.data(), lists.data());
     } else {
       mm.dynamics->apply(x.data(), u.data(), mean.data());
       bool finite = true;
