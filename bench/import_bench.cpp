@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "reach/io/prism_explicit.h"
+#include "reach/interchange/prism_explicit.h"
 
 namespace fs = std::filesystem;
 

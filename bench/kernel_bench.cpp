@@ -28,8 +28,8 @@
 #include <omp.h>
 #endif
 
-#include "reach/build/builtin_types.h"
-#include "reach/build/pipeline.h"
+#include "reach/builtin/builtin_types.h"
+#include "reach/pipeline.h"
 #include "reach/model/factored_kernel.h"
 #include "reach/model/kernel_builder.h"
 #include "reach/solve/backward_recursion.h"

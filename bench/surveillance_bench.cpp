@@ -12,10 +12,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "reach/build/builtin_types.h"
-#include "reach/build/pipeline.h"
+#include "reach/builtin/builtin_types.h"
+#include "reach/pipeline.h"
 #include "reach/core/random.h"
-#include "reach/sets/grid_covering.h"
+#include "reach/model/grid_covering.h"
 #include "reach/solve/backward_recursion.h"
 #include "reach/surveillance/plugin.h"
 

@@ -29,7 +29,7 @@ add_library(reach
   src/sets/covering_function.cpp
   src/sets/covering_sequence.cpp
   src/sets/state_set.cpp
-  src/sets/grid_covering.cpp
+  src/model/grid_covering.cpp
   src/problem/reach_avoid_problem.cpp
   src/result/value_function.cpp
   src/result/solve_result.cpp
@@ -40,32 +40,32 @@ add_library(reach
   src/solve/end_components.cpp
   src/sim/monte_carlo.cpp
   src/sim/continuous_simulation.cpp
-  src/io/npy.cpp
-  src/io/atomic_directory.cpp
+  src/output/npy.cpp
+  src/output/atomic_directory.cpp
   src/json/json_node.cpp
   src/json/read_helpers.cpp
   src/plugin/parameter.cpp
   src/plugin/registry.cpp
   src/plugin/loader.cpp
   src/plugin/model_definition.cpp
-  src/io/spec_reader.cpp
-  src/io/spec_schema.cpp
-  src/io/result_writer.cpp
-  src/io/prism_explicit.cpp
-  src/io/prism_transitions.cpp
-  src/io/prism_chunks.cpp
-  src/io/prism_writer.cpp
-  src/io/prism_export.cpp
-  src/io/matrix_market.cpp
-  src/io/property.cpp
-  src/build/builtin_models.cpp
-  src/build/builtin_imported_models.cpp
-  src/build/builtin_dynamics_noise.cpp
-  src/build/builtin_sets.cpp
-  src/build/builtin_solvers.cpp
-  src/build/memory_estimate.cpp
-  src/build/problem_builder.cpp
-  src/build/pipeline.cpp
+  src/spec/reader.cpp
+  src/spec/schema.cpp
+  src/output/result_writer.cpp
+  src/interchange/prism_explicit.cpp
+  src/interchange/prism_transitions.cpp
+  src/interchange/prism_chunks.cpp
+  src/interchange/prism_writer.cpp
+  src/interchange/prism_export.cpp
+  src/interchange/matrix_market.cpp
+  src/interchange/property.cpp
+  src/builtin/models.cpp
+  src/builtin/imported_models.cpp
+  src/builtin/dynamics_noise.cpp
+  src/builtin/sets.cpp
+  src/builtin/solvers.cpp
+  src/assemble/memory_estimate.cpp
+  src/assemble/problem_builder.cpp
+  src/pipeline.cpp
 )
 add_library(reach::reach ALIAS reach)
 # SONAME (docs/api.md): the C++ ABI is not stable before 1.0, so every 0.MINOR release has its

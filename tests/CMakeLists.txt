@@ -9,10 +9,10 @@ add_executable(reach_tests
   solve/test_fused_sweep.cpp
   solve/test_properties.cpp
   sim/test_monte_carlo.cpp
-  io/test_spec_errors.cpp
-  io/test_examples.cpp
-  io/test_output.cpp
-  io/test_grid_examples.cpp
+  spec/test_spec_errors.cpp
+  examples/test_examples.cpp
+  output/test_output.cpp
+  examples/test_grid_examples.cpp
   model/test_noise.cpp
   model/test_grid_model.cpp
   model/test_factored_kernel.cpp
@@ -24,11 +24,11 @@ add_executable(reach_tests
   surveillance/test_evader.cpp
   surveillance/test_evader_density.cpp
   surveillance/test_tasks.cpp
-  io/test_example_pins.cpp
-  io/test_schema.cpp
-  build/test_memory_estimate.cpp
+  examples/test_example_pins.cpp
+  spec/test_schema.cpp
+  assemble/test_memory_estimate.cpp
   plugin/test_loader.cpp
-  io/test_regressions.cpp
+  examples/test_regressions.cpp
   fuzz/test_fuzz_regressions.cpp
   solve/test_unbounded.cpp
   interchange/test_prism_files.cpp

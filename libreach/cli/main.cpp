@@ -12,13 +12,13 @@
 
 #include <CLI/CLI.hpp>
 
-#include "reach/build/builtin_types.h"
-#include "reach/build/pipeline.h"
+#include "reach/builtin/builtin_types.h"
+#include "reach/pipeline.h"
 #include "reach/core/error.h"
-#include "reach/io/matrix_market.h"
-#include "reach/io/prism_export.h"
-#include "reach/io/property.h"
-#include "reach/io/spec_schema.h"
+#include "reach/interchange/matrix_market.h"
+#include "reach/interchange/prism_export.h"
+#include "reach/interchange/property.h"
+#include "reach/spec/schema.h"
 #include "reach/model/factored_kernel.h"
 #include "reach/plugin/host.h"
 #include "reach/sim/continuous_simulation.h"

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <thread>
 
-#include "reach/build/memory_estimate.h"
+#include "reach/assemble/memory_estimate.h"
 #include "reach/core/error.h"
 #include "reach/core/format.h"
 #include "reach/core/threads.h"

@@ -1,6 +1,6 @@
 // The surveillance plugin's registry entries: the "surveillance" section and the "visible" set,
 // with the parameters `reach schema` and `reach describe` document (docs/types.md).
-#include "reach/build/builtin_types.h"
+#include "reach/builtin/builtin_types.h"
 #include "reach/surveillance/plugin.h"
 
 namespace reach::surveillance {

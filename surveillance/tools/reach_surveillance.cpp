@@ -21,11 +21,11 @@
 
 #include <CLI/CLI.hpp>
 
-#include "reach/build/builtin_types.h"
-#include "reach/build/pipeline.h"
+#include "reach/builtin/builtin_types.h"
+#include "reach/pipeline.h"
 #include "reach/core/error.h"
-#include "reach/io/npy.h"
-#include "reach/io/result_writer.h"
+#include "reach/output/npy.h"
+#include "reach/output/result_writer.h"
 #include "reach/sim/continuous_simulation.h"
 #include "reach/solve/backward_recursion.h"
 #include "reach/surveillance/plugin.h"

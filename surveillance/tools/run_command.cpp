@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "reach/build/builtin_types.h"
+#include "reach/builtin/builtin_types.h"
 #include "reach/core/error.h"
 #include "reach/surveillance/devices/controller.h"
 #include "reach/surveillance/devices/device_registry.h"

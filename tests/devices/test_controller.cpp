@@ -8,8 +8,8 @@
 #include <sstream>
 #include <thread>
 
-#include "reach/build/builtin_types.h"
-#include "reach/build/pipeline.h"
+#include "reach/builtin/builtin_types.h"
+#include "reach/pipeline.h"
 #include "reach/sim/continuous_simulation.h"
 #include "reach/surveillance/devices/controller.h"
 #include "reach/surveillance/devices/onvif_client.h"

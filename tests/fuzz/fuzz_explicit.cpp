@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "reach/core/error.h"
-#include "reach/io/matrix_market.h"
-#include "reach/io/prism_explicit.h"
-#include "reach/io/property.h"
+#include "reach/interchange/matrix_market.h"
+#include "reach/interchange/prism_explicit.h"
+#include "reach/interchange/property.h"
 #include "reach/solve/unbounded.h"
 
 namespace fs = std::filesystem;

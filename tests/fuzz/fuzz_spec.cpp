@@ -13,10 +13,10 @@
 #include <string_view>
 #include <typeinfo>
 
-#include "reach/build/builtin_types.h"
-#include "reach/build/pipeline.h"
+#include "reach/builtin/builtin_types.h"
+#include "reach/pipeline.h"
 #include "reach/core/error.h"
-#include "reach/io/spec.h"
+#include "reach/spec/spec.h"
 #include "reach/surveillance/plugin.h"
 
 namespace {

@@ -7,8 +7,8 @@
 
 #include "../support/files.h"
 #include "../support/load.h"
-#include "reach/io/prism_export.h"
-#include "reach/io/property.h"
+#include "reach/interchange/prism_export.h"
+#include "reach/interchange/property.h"
 #include "reach/solve/backward_recursion.h"
 
 namespace fs = std::filesystem;

@@ -7,7 +7,7 @@
 #include "../support/files.h"
 #include "../support/load.h"
 #include "reach/core/error.h"
-#include "reach/io/matrix_market.h"
+#include "reach/interchange/matrix_market.h"
 #include "reach/solve/backward_recursion.h"
 
 namespace fs = std::filesystem;

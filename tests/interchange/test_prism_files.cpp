@@ -11,7 +11,7 @@
 #include "../support/files.h"
 #include "../support/load.h"
 #include "reach/core/error.h"
-#include "reach/io/prism_explicit.h"
+#include "reach/interchange/prism_explicit.h"
 #include "reach/solve/backward_recursion.h"
 
 namespace fs = std::filesystem;

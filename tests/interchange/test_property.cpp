@@ -3,7 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include "reach/core/error.h"
-#include "reach/io/property.h"
+#include "reach/interchange/property.h"
 
 using namespace reach;
 using Catch::Matchers::Contains;

@@ -11,11 +11,12 @@ edges = {}
 long_files = []
 for path in list((root / "include/reach").rglob("*.h")) + list((root / "src").rglob("*.[ch]*")):
     rel = path.relative_to(root)
-    folder = rel.parts[2] if rel.parts[0] == "include" else rel.parts[1]
+    parts = rel.parts[2:] if rel.parts[0] == "include" else rel.parts[1:]
+    folder = parts[0] if len(parts) > 1 else "pipeline"  # top-level files: the pipeline
     text = path.read_text()
     if text.count("\n") > 600:
         long_files.append(f"{rel}: {text.count(chr(10))} lines")
-    for target in re.findall(r'#include "reach/([a-z_]+)/', text):
+    for target in re.findall(r'#include "reach/([a-z_]+)(?:/|\.h")', text):
         if target != folder:
             edges.setdefault(folder, set()).add(target)
 

@@ -5,8 +5,8 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "reach/build/builtin_types.h"
-#include "reach/build/pipeline.h"
+#include "reach/builtin/builtin_types.h"
+#include "reach/pipeline.h"
 #include "reach/core/error.h"
 #include "reach/plugin/host.h"
 

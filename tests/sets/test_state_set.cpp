@@ -4,7 +4,7 @@
 #include <random>
 
 #include "reach/core/error.h"
-#include "reach/sets/grid_covering.h"
+#include "reach/model/grid_covering.h"
 #include "reach/sets/state_set.h"
 
 using namespace reach;

@@ -7,8 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "reach/build/builtin_types.h"
-#include "reach/build/pipeline.h"
+#include "reach/builtin/builtin_types.h"
+#include "reach/pipeline.h"
 #include "reach/surveillance/plugin.h"
 
 namespace reach::test {

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "reach/build/builtin_types.h"
-#include "reach/build/pipeline.h"
+#include "reach/builtin/builtin_types.h"
+#include "reach/pipeline.h"
 #include "reach/plugin/host.h"
 #include "reach/sim/monte_carlo.h"
 #include "reach/solve/backward_recursion.h"

@@ -16,7 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "reach/build/pipeline.h"
+#include "reach/pipeline.h"
 #include "reach/model/grid_model.h"
 
 namespace reach::python {

@@ -5,7 +5,7 @@
 #include <exception>
 
 #include "bindings.h"
-#include "reach/build/builtin_types.h"
+#include "reach/builtin/builtin_types.h"
 #include "reach/plugin/host.h"
 #include "reach/solve/backward_recursion.h"
 #include "reach/surveillance/plugin.h"

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <thread>
 
-#include "reach/build/pipeline.h"
+#include "reach/pipeline.h"
 #include "reach/core/error.h"
 #include "reach/sim/verdict.h"
 #include "reach/surveillance/plugin.h"

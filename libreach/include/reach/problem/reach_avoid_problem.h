@@ -25,7 +25,7 @@
 
 #include "reach/core/types.h"
 #include "reach/model/transition_kernel.h"
-#include "reach/problem/direction.h"
+#include "reach/core/direction.h"
 #include "reach/sets/covering_sequence.h"
 
 namespace reach {

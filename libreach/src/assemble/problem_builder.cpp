@@ -1,0 +1,290 @@
+#include "reach/assemble/problem_builder.h"
+
+#include <algorithm>
+#include <chrono>
+#include <iomanip>
+#include <set>
+#include <sstream>
+
+#include "../core/stopwatch.h"
+#include "reach/core/error.h"
+
+namespace reach {
+
+namespace {
+
+using detail::Clock;
+using detail::seconds_since;
+
+class SpecBuildContext final : public BuildContext {
+ public:
+  SpecBuildContext(const Spec& spec, const Registry& registry, double memory_limit)
+      : spec_(spec), registry_(registry), memory_limit_(memory_limit) {}
+
+  Index horizon() const override { return spec_.objective.horizon; }
+  double memory_limit_bytes() const override { return memory_limit_; }
+  const ModelDefinition& model() const override {
+    REACH_THROW_UNLESS(model_ != nullptr, ModelError, "the model is not built yet");
+    return *model_;
+  }
+  const SetSpace& set_space() const override { return model().set_space(); }
+
+  std::shared_ptr<const ModelDefinition> build_model() {
+    const TypeEntry& e = entry(TypeKind::Model, spec_.model);
+    model_ = std::get<ModelFactory>(e.factory)(spec_.model, *this);
+    return model_;
+  }
+
+  std::shared_ptr<const Dynamics> dynamics(const JsonNode& node, const Grid& grid,
+                                           const ActionSpace& actions) override {
+    const TypeEntry& e = entry(TypeKind::Dynamics, node);
+    return std::get<DynamicsFactory>(e.factory)(node, DynamicsContext{grid, actions, *this});
+  }
+  Noise noise(const JsonNode& node, Index dimension) override {
+    const TypeEntry& e = entry(TypeKind::NoiseDistribution, node);
+    Noise n = std::get<NoiseFactory>(e.factory)(node, dimension);
+    try {
+      validate_noise(n, dimension);
+    } catch (const ModelError& err) {
+      node.fail(err.what());
+    }
+    return n;
+  }
+  StateSetPtr set(const JsonNode& node) override {
+    const TypeEntry& e = entry(TypeKind::Set, node);
+    StateSetPtr s = std::get<SetFactory>(e.factory)(node, *this);
+    REACH_THROW_UNLESS(s != nullptr, PluginError,
+                       "set type '" << e.name << "' (" << e.provider << ") built no set");
+    return s;
+  }
+  StateSetPtr named_set(const std::string& name, const JsonNode& where) override {
+    if (auto it = named_.find(name); it != named_.end()) return it->second;
+    auto def = std::find_if(spec_.named_sets.begin(), spec_.named_sets.end(),
+                            [&](const auto& p) { return p.first == name; });
+    if (def == spec_.named_sets.end())
+      where.fail("unknown set '" + name + "' (define it under /sets)");
+    if (!resolving_.insert(name).second) where.fail("set '" + name + "' refers to itself");
+    StateSetPtr s = set(def->second);
+    resolving_.erase(name);
+    named_[name] = s;
+    return s;
+  }
+  Index random_source(const std::string& key) override {
+    return sources_.emplace(key, static_cast<Index>(sources_.size())).first->second;
+  }
+  SectionInstance& section(const std::string& name, const JsonNode& where) override {
+    auto it = sections_.find(name);
+    if (it == sections_.end())
+      where.fail("this needs plugin '" + name + "': add \"plugin\": \"" + name +
+                 "\" and its section \"" + name + "\" to the spec");
+    return *it->second;
+  }
+
+  void build_sections() {
+    for (const auto& [name, node] : spec_.sections) {
+      const TypeEntry* e = registry_.find(TypeKind::Section, name);
+      sections_[name] = std::get<SectionFactory>(e->factory)(node, *this);
+    }
+  }
+  const std::map<std::string, std::shared_ptr<SectionInstance>>& sections() const {
+    return sections_;
+  }
+
+  /// A top-level set expression: no random source may occur twice in it.
+  StateSetPtr expression(const JsonNode& node) {
+    StateSetPtr s = set(node);
+    std::vector<Index> leaves;
+    s->collect_random_leaves(leaves);
+    std::sort(leaves.begin(), leaves.end());
+    if (std::adjacent_find(leaves.begin(), leaves.end()) != leaves.end())
+      node.fail(
+          "a random set occurs twice in this set expression; its covering function would "
+          "need the dependence between the occurrences (use it once)");
+    return s;
+  }
+
+ private:
+  const TypeEntry& entry(TypeKind kind, const JsonNode& node) const {
+    const TypeEntry* e = registry_.find(kind, node.at("type").as_string());
+    if (e == nullptr)
+      node.at("type").fail_expected("one of " + registry_.names(kind) + " (" +
+                                    std::string(to_string(kind)) + " types)");
+    return *e;
+  }
+
+  const Spec& spec_;
+  const Registry& registry_;
+  double memory_limit_ = 0;
+  std::shared_ptr<const ModelDefinition> model_;
+  std::map<std::string, StateSetPtr> named_;
+  std::set<std::string> resolving_;
+  std::map<std::string, Index> sources_;
+  std::map<std::string, std::shared_ptr<SectionInstance>> sections_;
+};
+
+bool all_zero(const CoveringSequence& s, Index horizon) {
+  for (Index k = 0; k <= horizon; ++k) {
+    const auto& f = s.at(k);
+    if (f.kind() == CoveringFunction::Kind::Constant) {
+      if (f[0] > 0) return false;
+      continue;
+    }
+    for (Index x = 0; x < f.size(); ++x)
+      if (f[x] > 0) return false;
+  }
+  return true;
+}
+
+bool is_nothing(const std::optional<JsonNode>& set) {
+  return set && set->at("type").as_string() == "nothing";
+}
+
+}  // namespace
+
+BuiltProblem build_problem(const Spec& spec, const Registry& registry,
+                           const BuildOptions& options) {
+  BuiltProblem out;
+  out.objective = spec.objective.kind;
+  out.horizon = spec.objective.horizon;
+  out.direction = spec.objective.direction;
+  const Index N = out.horizon;
+
+  auto t0 = Clock::now();
+  const double memory_limit =
+      options.memory_limit_bytes > 0 ? options.memory_limit_bytes : 0.9 * available_memory_bytes();
+  SpecBuildContext ctx(spec, registry, memory_limit);
+  out.model = ctx.build_model();
+  const ModelDefinition& model = *out.model;
+  ctx.build_sections();
+  // Named definitions are all built, so an unused one with an error is still reported.
+  for (const auto& [name, node] : spec.named_sets)
+    ctx.named_set(name, node);
+  out.safe_set = spec.objective.safe ? ctx.expression(*spec.objective.safe) : make_everything();
+  out.target_set = spec.objective.target ? ctx.expression(*spec.objective.target) : make_nothing();
+  out.sections = ctx.sections();
+
+  ProblemDescription& d = out.description;
+  d.name = spec.name;
+  d.model_type = model.type();
+  d.objective = std::string(to_string(spec.objective.kind));
+  d.action_labels = model.actions().labels();
+  for (const JsonNode& node : spec.initial_states)
+    d.initial_states.push_back(model.initial_state(node));
+  if (spec.initial_states.empty()) d.initial_states = model.default_initial_states();
+  d.model = model.describe();
+  out.timings.model_seconds = seconds_since(t0);
+
+  if (spec.objective.unbounded) {
+    // N = infinity needs time-invariant sets (their 0/1 values are checked once built).
+    const char* why = "an unbounded horizon needs a time-invariant set; this one changes with k";
+    if (out.safe_set->depends_on_step()) spec.objective.safe->fail(why);
+    if (out.target_set->depends_on_step()) spec.objective.target->fail(why);
+  }
+
+  // The memory guard, before anything large is allocated.
+  const Index steps = (out.safe_set->depends_on_step() ? N + 1 : 1) +
+                      (out.target_set->depends_on_step() ? N + 1 : 1);
+  out.memory =
+      estimate_memory(model.estimate_nonzeros(), model.num_states(), N, spec.settings, steps);
+  const double limit = memory_limit;
+  if (out.memory.total_bytes() > limit) {
+    std::ostringstream msg;
+    msg << std::setprecision(3) << "this problem needs about "
+        << out.memory.total_bytes() / (1 << 30) << " GiB (" << model.num_states()
+        << " states, about " << out.memory.nonzeros.nonzeros << " kernel nonzeros), more than the "
+        << limit / (1 << 30)
+        << " GiB available; use fewer cells, a larger /model/truncation, or \"output\": "
+           "{\"values\": \"first_stage\", \"policy\": false}";
+    spec.model.fail(msg.str());
+  }
+  if (!options.build_kernel) return out;
+
+  auto progress = [&](const char* stage) {
+    return [&options, stage](double f) {
+      if (options.progress) options.progress(stage, f);
+    };
+  };
+  t0 = Clock::now();
+  BuiltKernel built = model.build_kernel(progress("building the kernel"));
+  out.kernel_report = built.report;
+  out.timings.kernel_seconds = seconds_since(t0);
+
+  t0 = Clock::now();
+  if (options.progress) options.progress("covering functions", 0);
+  CoveringSequence safe = model.covering(*out.safe_set, N);
+  CoveringSequence target = model.covering(*out.target_set, N);
+  out.timings.covering_seconds = seconds_since(t0);
+  out.covering_standard_error =
+      std::max(out.safe_set->covering_standard_error(), out.target_set->covering_standard_error());
+  if (model.grid_model() != nullptr) {
+    const char* why =
+        "the set contains no grid cell center at any step (outside the grid, or thinner than a "
+        "cell?)";
+    if (spec.objective.target && !is_nothing(spec.objective.target) && all_zero(target, N))
+      spec.objective.target->fail(why);
+    if (spec.objective.safe && !is_nothing(spec.objective.safe) && all_zero(safe, N))
+      spec.objective.safe->fail(why);
+  }
+
+  const ProblemKernel kernel =
+      built.factored ? ProblemKernel(built.factored) : ProblemKernel(built.kernel);
+  try {
+    switch (spec.objective.kind) {
+      case ObjectiveKind::Reach:
+        out.problem = std::make_shared<const ReachAvoidProblem>(
+            ReachAvoidProblem::reach(kernel, std::move(target), N, out.direction));
+        break;
+      case ObjectiveKind::ReachAvoid:
+        out.problem = std::make_shared<const ReachAvoidProblem>(kernel, std::move(target),
+                                                                std::move(safe), N, out.direction);
+        break;
+      case ObjectiveKind::Safety:
+        out.problem = std::make_shared<const ReachAvoidProblem>(
+            ReachAvoidProblem::safety(kernel, std::move(safe), N, out.direction));
+        break;
+    }
+  } catch (const ModelError& e) {
+    spec.objective.node.fail(e.what());
+  }
+  if (spec.objective.unbounded) {
+    try {
+      out.problem = std::make_shared<const ReachAvoidProblem>(out.problem->as_unbounded());
+    } catch (const ModelError& e) {
+      const bool target_bad = std::string(e.what()).find("target") != std::string::npos;
+      const auto& node = target_bad ? spec.objective.target : spec.objective.safe;
+      (node ? *node : spec.objective.node).fail(e.what());
+    }
+  }
+
+  nlohmann::json& b = d.build;
+  if (model.grid_model() != nullptr) {
+    const auto& r = out.kernel_report;
+    const auto& nz = out.memory.nonzeros;
+    b["kernel"] = {
+        {"storage", built.factored ? "factored" : "sparse"},
+        {"estimated_sweep_seconds",
+         {{"sparse", nz.sparse_sweep_seconds}, {"factored", nz.factored_sweep_seconds}}}};
+    if (built.factored)
+      b["kernel"]["meaning"] =
+          "applied axis by axis without storing the matrix; exact: nothing is truncated";
+    b["truncation"] = {{"threshold", r.truncation},
+                       {"max_row_dropped", r.max_row_dropped},
+                       {"total_dropped", r.total_dropped},
+                       {"max_row_absorbed", r.max_row_absorbed},
+                       {"meaning", "dropped and absorbed mass counts as failure"}};
+    b["integration_error"] = {
+        {"max_row", r.max_row_integration_error},
+        {"meaning",
+         "bound on one kernel row's numerical integration error, summed over its entries "
+         "(correlated Gaussian noise; 0 when every noise is integrated in closed form)"}};
+    b["covering_standard_error"] = out.covering_standard_error;
+  }
+  b["memory_estimate"] = {{"nonzeros", out.memory.nonzeros.nonzeros},
+                          {"bytes", out.memory.total_bytes()},
+                          {"exact_count", out.memory.nonzeros.exact}};
+  for (const auto& [name, section] : out.sections)
+    if (auto s = section->summary(); !s.is_null()) b["sections"][name] = s;
+  return out;
+}
+
+}  // namespace reach

@@ -1,0 +1,596 @@
+// The built-in model types: "explicit" (states, actions and transitions listed) and "grid"
+// (x' = f_q(x, u) + w_q abstracted on a grid, model/grid_model.h).
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <iomanip>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+
+#include "indexed_states.h"
+#include "reach/builtin/builtin_types.h"
+#include "reach/core/error.h"
+#include "reach/core/format.h"
+#include "reach/core/memory.h"
+#include "reach/json/read_helpers.h"
+#include "reach/model/factored_kernel.h"
+#include "reach/model/kernel_builder.h"
+#include "reach/model/grid_covering.h"
+
+namespace reach::detail {
+
+namespace {
+
+inline constexpr std::pair<std::string_view, Boundary> kBoundaryNames[] = {
+    {"absorb", Boundary::Absorb},
+    {"saturate", Boundary::Saturate},
+    {"periodic", Boundary::Periodic}};
+
+bool is_identifier(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  return true;
+}
+
+const std::set<std::string>& reserved_names() {
+  static const std::set<std::string> r{"k", "pi", "_e", "mode"};
+  return r;
+}
+
+// Names declared so far (axes, inputs), to reject clashes.
+void check_name(const JsonNode& node, const std::string& name, std::set<std::string>& used,
+                const char* what) {
+  if (!is_identifier(name))
+    node.fail(std::string(what) + " name '" + name +
+              "' is not an identifier (letters, digits and _, not starting with a digit)");
+  if (reserved_names().count(name))
+    node.fail(std::string(what) + " name '" + name + "' is reserved (k, pi, _e, mode)");
+  if (!used.insert(name).second) node.fail("name '" + name + "' is used twice");
+}
+
+Axis parse_axis(const JsonNode& node, std::set<std::string>& names, Boundary& boundary) {
+  node.require_fields({"name", "lo", "hi"}, {"cells", "step", "boundary"});
+  JsonNode name_node = node.at("name");
+  std::string name = name_node.as_string();
+  check_name(name_node, name, names, "axis");
+  const Real lo = node.at("lo").as_real();
+  JsonNode hi_node = node.at("hi");
+  const Real hi = hi_node.as_real();
+  // Cells need a non-empty interval; nodes may be a single point (lo == hi: a fixed variable).
+  if (node.contains("step") ? !(lo <= hi) : !(lo < hi))
+    hi_node.fail("expected hi " + std::string(node.contains("step") ? ">=" : ">") +
+                 " lo = " + round_trip(lo) + ", got " + round_trip(hi));
+  boundary = Boundary::Absorb;
+  if (auto b = node.find("boundary")) boundary = b->as_enum(kBoundaryNames);
+  const bool has_cells = node.contains("cells"), has_step = node.contains("step");
+  if (has_cells == has_step)
+    node.fail("give exactly one of \"cells\" (a number of cells) or \"step\" (a node spacing)");
+  if (has_cells) return Axis::cells(name, lo, hi, node.at("cells").as_integer(1, 100'000'000));
+  JsonNode step = node.at("step");
+  const Real h = step.as_real();
+  if (!(h > 0)) step.fail_expected("a step > 0");
+  if (boundary == Boundary::Periodic)
+    node.at("boundary").fail("a periodic axis must be tiled by \"cells\" (the period is hi - lo)");
+  return Axis::nodes(name, lo, hi, h);
+}
+
+ActionSpace parse_inputs(const JsonNode* node, std::set<std::string>& names) {
+  if (node == nullptr) return ActionSpace::from_labels({"none"});
+  node->require_fields({}, {"axes", "names", "list"});
+  if (node->contains("axes")) {
+    if (node->contains("names") || node->contains("list"))
+      node->fail("give either \"axes\" (a grid of inputs) or \"names\" with \"list\", not both");
+    JsonNode axes = node->at("axes");
+    if (axes.array_size() == 0) axes.fail_expected("a non-empty array of input axes");
+    std::vector<InputAxis> list;
+    for (std::size_t i = 0; i < axes.array_size(); ++i) {
+      JsonNode a = axes.at(i);
+      a.require_fields({"name", "lo", "hi", "points"});
+      InputAxis ia;
+      ia.name = a.at("name").as_string();
+      check_name(a.at("name"), ia.name, names, "input");
+      ia.lo = a.at("lo").as_real();
+      ia.hi = a.at("hi").as_real();
+      if (ia.hi < ia.lo)
+        a.at("hi").fail("expected hi >= lo = " + round_trip(ia.lo) + ", got " + round_trip(ia.hi));
+      ia.n = a.at("points").as_integer(1, 100'000);
+      if (ia.n == 1 && ia.lo != ia.hi) a.at("points").fail("1 point needs lo == hi");
+      list.push_back(ia);
+    }
+    return ActionSpace::grid(list);
+  }
+  node->require_fields({"names", "list"});
+  JsonNode names_node = node->at("names");
+  std::vector<std::string> input_names;
+  for (std::size_t i = 0; i < names_node.array_size(); ++i) {
+    input_names.push_back(names_node.at(i).as_string());
+    check_name(names_node.at(i), input_names.back(), names, "input");
+  }
+  JsonNode list = node->at("list");
+  if (list.array_size() == 0) list.fail_expected("a non-empty array of actions");
+  std::vector<std::string> labels;
+  std::set<std::string> seen;
+  Eigen::MatrixXd inputs(static_cast<Eigen::Index>(list.array_size()),
+                         static_cast<Eigen::Index>(input_names.size()));
+  for (std::size_t i = 0; i < list.array_size(); ++i) {
+    JsonNode a = list.at(i);
+    a.require_fields({"label", "value"});
+    labels.push_back(a.at("label").as_string());
+    if (!seen.insert(labels.back()).second)
+      a.at("label").fail("action label '" + labels.back() + "' is used twice");
+    auto v = read_vector(a.at("value"), static_cast<Index>(input_names.size()), "input values");
+    for (std::size_t j = 0; j < v.size(); ++j)
+      inputs(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = v[j];
+  }
+  return ActionSpace::from_list(labels, input_names, inputs);
+}
+
+GridModel parse_grid_model(const JsonNode& node, BuildContext& ctx) {
+  std::set<std::string> names;
+  JsonNode state = node.at("state");
+  if (!state.is_array() || state.array_size() == 0)
+    state.fail_expected("a non-empty array of state axes");
+  std::vector<Axis> axes;
+  std::vector<Boundary> boundaries;
+  for (std::size_t i = 0; i < state.array_size(); ++i) {
+    Boundary b;
+    axes.push_back(parse_axis(state.at(i), names, b));
+    boundaries.push_back(b);
+  }
+  Grid grid;
+  try {
+    grid = Grid(axes);
+  } catch (const ModelError& e) {
+    state.fail(e.what());
+  }
+  std::vector<std::string> mode_names{"default"};
+  if (auto modes = node.find("modes")) {
+    mode_names.clear();
+    std::set<std::string> seen;
+    if (modes->array_size() == 0) modes->fail_expected("a non-empty array of mode names");
+    for (std::size_t i = 0; i < modes->array_size(); ++i) {
+      mode_names.push_back(modes->at(i).as_string());
+      if (!seen.insert(mode_names.back()).second)
+        modes->at(i).fail("mode name '" + mode_names.back() + "' is used twice");
+    }
+  }
+  auto input_node = node.find("inputs");
+  ActionSpace actions = parse_inputs(input_node ? &*input_node : nullptr, names);
+
+  JsonNode dyn = node.at("dynamics");
+  std::vector<ModeModel> modes;
+  const bool per_mode = dyn.is_object() && !dyn.contains("type");
+  if (per_mode) {
+    for (const auto& [key, v] : dyn.raw().items())
+      if (std::find(mode_names.begin(), mode_names.end(), key) == mode_names.end())
+        dyn.at(key).fail("unknown mode '" + key + "' (declared in /model/modes)");
+  } else if (node.contains("modes") && mode_names.size() > 1 && !dyn.is_object()) {
+    dyn.fail_expected("a dynamics object, or one per mode");
+  }
+  for (const auto& mode : mode_names) {
+    if (per_mode && !dyn.contains(mode)) dyn.fail("missing the dynamics of mode '" + mode + "'");
+    JsonNode dm = per_mode ? dyn.at(mode) : dyn;
+    ModeModel mm;
+    mm.name = mode;
+    mm.dynamics = ctx.dynamics(dm, grid, actions);
+    mm.noise = ctx.noise(dm.at("noise"), grid.dimension());
+    for (Index j = 0; j < grid.dimension(); ++j)
+      if (boundaries[static_cast<std::size_t>(j)] == Boundary::Periodic &&
+          std::holds_alternative<CorrelatedGaussianNoise>(mm.noise))
+        dm.at("noise").fail("periodic axis '" + grid.axis(j).name() +
+                            "' needs noise independent across axes (sigma or variance)");
+    modes.push_back(std::move(mm));
+  }
+
+  std::vector<ModeSwitch> switches;
+  if (auto sw = node.find("switching")) {
+    if (mode_names.size() < 2) sw->fail("switching needs at least two modes in /model/modes");
+    if (!sw->is_object()) sw->fail_expected("an object: {from mode: {to mode: probability}}");
+    std::vector<std::string> vars;
+    for (const auto& ax : grid.axes())
+      vars.push_back(ax.name());
+    for (const auto& in : actions.input_names())
+      vars.push_back(in);
+    for (const auto& [from, targets] : sw->raw().items()) {
+      JsonNode from_node = sw->at(from);
+      auto fi = std::find(mode_names.begin(), mode_names.end(), from);
+      if (fi == mode_names.end()) from_node.fail("unknown mode '" + from + "'");
+      if (!from_node.is_object()) from_node.fail_expected("an object {to mode: probability}");
+      for (const auto& [to, p] : targets.items()) {
+        JsonNode p_node = from_node.at(to);
+        auto ti = std::find(mode_names.begin(), mode_names.end(), to);
+        if (ti == mode_names.end()) p_node.fail("unknown mode '" + to + "'");
+        if (ti == fi)
+          p_node.fail(
+              "the probability of staying is what the switches leave; list other modes only");
+        ModeSwitch s;
+        s.from = fi - mode_names.begin();
+        s.to = ti - mode_names.begin();
+        if (p_node.is_string()) {
+          try {
+            s.probability = std::make_shared<const Expression>(p_node.as_string(), vars);
+          } catch (const ExpressionError& e) {
+            p_node.fail(e.what());
+          }
+        } else {
+          s.probability = p_node.as_probability();
+        }
+        switches.push_back(std::move(s));
+      }
+    }
+  }
+  Real truncation = 1e-12;
+  if (auto t = node.find("truncation")) truncation = t->as_real();
+  GridModel model{std::move(grid),    std::move(boundaries), std::move(modes),
+                  std::move(actions), std::move(switches),   truncation};
+  try {
+    model.validate();
+  } catch (const ModelError& e) {
+    node.fail(e.what());
+  }
+  return model;
+}
+
+std::string describe_point(const GridModel& model, const std::vector<Real>& x, Index mode) {
+  std::ostringstream s;
+  s << "(";
+  for (Index j = 0; j < model.grid.dimension(); ++j)
+    s << (j ? ", " : "") << model.grid.axis(j).name() << " = " << x[static_cast<std::size_t>(j)];
+  s << ")";
+  if (model.num_modes() > 1) s << " in mode " << model.modes[static_cast<std::size_t>(mode)].name;
+  return s.str();
+}
+
+enum class KernelRequest { Sparse, Factored, Auto };
+
+// The kernel's storage for "kernel": "auto": factored when the explicit matrix would not fit in
+// half the memory; or, when the matrix is truncated at most at the default 1e-12 (so both are
+// the same kernel to a digit no result prints), when its sweep is estimated at least 8 times
+// slower (an estimate off by 2 either way still picks the faster). A coarser truncation is a
+// request for the truncated matrix, whose values differ from the exact ones by the mass dropped.
+NonzeroEstimate plan_kernel(const GridModel& model, KernelRequest request) {
+  NonzeroEstimate e = estimate_nonzeros(model);
+  // Measured on the project machine (docs/performance.md): about 1.2 ns per nonzero for a
+  // sweep of an explicit matrix, 0.6 ns per multiply-add of the factored contraction.
+  e.sparse_sweep_seconds = e.nonzeros * 1.2e-9;
+  if (request == KernelRequest::Sparse || !FactoredKernel::explain_unsupported(model).empty())
+    return e;
+  const FactoredEstimate f = FactoredKernel::estimate(model);
+  e.factored_sweep_seconds = f.multiply_adds * 0.6e-9;
+  const double sparse_bytes = e.nonzeros * 12 + e.rows * 12;
+  e.factored = request == KernelRequest::Factored ||
+               sparse_bytes > 0.5 * available_memory_bytes() ||
+               (model.truncation <= 1e-12 && 8 * e.factored_sweep_seconds < e.sparse_sweep_seconds);
+  e.factored_bytes = f.bytes();
+  return e;
+}
+
+class GridModelDefinition final : public ModelDefinition {
+ public:
+  GridModelDefinition(GridModel model, KernelRequest request)
+      : model_(std::move(model)), request_(request) {
+    for (const auto& ax : model_.grid.axes())
+      space_.axis_names.push_back(ax.name());
+    for (const auto& m : model_.modes)
+      space_.mode_names.push_back(m.name);
+  }
+  std::string type() const override { return "grid"; }
+  Index num_states() const override { return model_.num_states(); }
+  const ActionSpace& actions() const override { return model_.actions; }
+  const SetSpace& set_space() const override { return space_; }
+  CoveringSequence covering(const StateSet& set, Index horizon) const override {
+    return covering_on_grid(set, model_, horizon);
+  }
+  NonzeroEstimate estimate_nonzeros() const override { return plan(); }
+  BuiltKernel build_kernel(const std::function<void(double)>& progress) const override {
+    const NonzeroEstimate& estimate = plan();
+    if (estimate.factored) {
+      const auto t0 = std::chrono::steady_clock::now();
+      BuiltKernel out;
+      out.factored = std::make_shared<const FactoredKernel>(model_);
+      out.report.max_row_absorbed = out.factored->deficit().max_row_deficit;
+      out.report.seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return out;  // exact: nothing truncated
+    }
+    GridKernel k = build_grid_kernel(model_, progress, 0, &estimate);
+    return {k.kernel, k.report, nullptr};
+  }
+  InitialState initial_state(const JsonNode& p) const override {
+    InitialState s;
+    JsonNode coords = p;
+    if (p.is_object()) {
+      p.require_fields({"x"}, {"mode"});
+      coords = p.at("x");
+      if (auto m = p.find("mode")) {
+        auto q = space_.mode(m->as_string());
+        if (!q) m->fail("unknown mode '" + m->as_string() + "'");
+        s.mode = *q;
+      }
+    }
+    s.point = read_vector(coords, model_.grid.dimension(), "a point");
+    std::vector<Real> mapped = s.point;
+    if (!model_.apply_boundaries(mapped.data()) || model_.locate(mapped.data()) < 0)
+      coords.fail("the point " + describe_point(model_, s.point, s.mode) +
+                  " lies outside the grid");
+    s.state = model_.state_index(s.mode, model_.locate(mapped.data()));
+    s.label = describe_point(model_, s.point, s.mode);
+    s.cell_center = model_.grid.center(model_.cell_of_state(s.state));
+    if (model_.num_modes() > 1) s.mode_name = model_.modes[static_cast<std::size_t>(s.mode)].name;
+    return s;
+  }
+  nlohmann::json describe() const override {
+    nlohmann::json axes = nlohmann::json::array();
+    for (const auto& ax : model_.grid.axes())
+      axes.push_back({{"name", ax.name()},
+                      {"cells", ax.size()},
+                      {"first_center", ax.center(0)},
+                      {"step", ax.step()}});
+    return {{"axes", axes},
+            {"modes", model_.num_modes()},
+            {"state_order", "mode-major, then C order over axes (last axis fastest)"}};
+  }
+  const GridModel* grid_model() const override { return &model_; }
+
+ private:
+  // The plan samples thousands of rows (1.1 ms for the camera kernel), and a solve asks for it
+  // three times: for the memory estimate, to choose the storage, and to size the arrays.
+  const NonzeroEstimate& plan() const {
+    std::call_once(planned_, [this] { plan_ = plan_kernel(model_, request_); });
+    return plan_;
+  }
+
+  GridModel model_;
+  KernelRequest request_;
+  SetSpace space_;
+  mutable std::once_flag planned_;
+  mutable NonzeroEstimate plan_;
+};
+
+// State names of an explicit model, with lookup by name or index.
+class StateTable {
+ public:
+  explicit StateTable(const JsonNode& node) {
+    if (node.is_number()) {
+      Index n = node.as_integer(1, kMaxStates);
+      for (Index i = 0; i < n; ++i)
+        add(std::to_string(i), node);
+    } else if (node.is_array()) {
+      if (node.array_size() == 0) node.fail_expected("a non-empty array of state names");
+      for (std::size_t i = 0; i < node.array_size(); ++i)
+        add(node.at(i).as_string(), node.at(i));
+    } else {
+      node.fail_expected("a number of states or an array of state names");
+    }
+  }
+  Index size() const { return static_cast<Index>(names_.size()); }
+  const std::vector<std::string>& names() const { return names_; }
+  /// A state given by name (string) or by index (integer).
+  Index lookup(const JsonNode& node) const {
+    if (node.is_string()) return lookup_name(node.as_string(), node);
+    if (node.is_number()) return node.as_integer(0, size() - 1);
+    node.fail_expected("a state name or index");
+  }
+  Index lookup_name(const std::string& name, const JsonNode& where) const {
+    auto it = index_.find(name);
+    if (it == index_.end()) where.fail("unknown state '" + name + "'");
+    return it->second;
+  }
+
+ private:
+  void add(std::string name, const JsonNode& where) {
+    if (!index_.emplace(name, static_cast<Index>(names_.size())).second)
+      where.fail("state name '" + name + "' is used twice");
+    names_.push_back(std::move(name));
+  }
+  std::vector<std::string> names_;
+  std::map<std::string, Index> index_;
+};
+
+std::map<std::string, ActionId> action_index(const ActionSpace& actions) {
+  std::map<std::string, ActionId> m;
+  for (ActionId a = 0; a < static_cast<ActionId>(actions.size()); ++a)
+    m[actions.label(a)] = a;
+  return m;
+}
+
+struct ExplicitModel {
+  StateTable states;
+  ActionSpace actions;
+  std::shared_ptr<const TransitionKernel> kernel;
+};
+
+ExplicitModel parse_explicit_model(const JsonNode& model) {
+  // Every state needs a transition: a count beyond the transitions listed is refused before
+  // any name is made (a count of 4e9 would otherwise build 4e9 names).
+  if (JsonNode n = model.at("states"); n.is_number() && model.at("transitions").is_array()) {
+    const auto listed = static_cast<Index>(model.at("transitions").array_size());
+    if (n.as_integer(1, kMaxStates) > listed)
+      n.fail("expected at most " + std::to_string(listed) +
+             " states (one per transition listed: every state needs at least one), got " +
+             std::to_string(n.as_integer(1, kMaxStates)));
+  }
+  StateTable states(model.at("states"));
+  JsonNode actions_node = model.at("actions");
+  std::vector<std::string> labels;
+  std::set<std::string> seen_labels;
+  for (std::size_t i = 0; i < actions_node.array_size(); ++i) {
+    auto label = actions_node.at(i).as_string();
+    if (!seen_labels.insert(label).second)
+      actions_node.at(i).fail("action label '" + label + "' is used twice");
+    labels.push_back(label);
+  }
+  if (labels.empty()) actions_node.fail_expected("a non-empty array of action labels");
+  ActionSpace actions = ActionSpace::from_labels(labels);
+  auto by_label = action_index(actions);
+
+  JsonNode transitions = model.at("transitions");
+  KernelBuilder builder(states.size(), actions);
+  std::set<std::pair<Index, ActionId>> rows_seen;
+  std::vector<bool> has_row(static_cast<std::size_t>(states.size()), false);
+  for (std::size_t t = 0; t < transitions.array_size(); ++t) {
+    JsonNode entry = transitions.at(t);
+    entry.require_fields({"from", "action", "to"});
+    Index from = states.lookup(entry.at("from"));
+    JsonNode action_node = entry.at("action");
+    auto it = by_label.find(action_node.as_string());
+    if (it == by_label.end())
+      action_node.fail("unknown action '" + action_node.as_string() +
+                       "' (declared in /model/actions)");
+    ActionId a = it->second;
+    if (!rows_seen.insert({from, a}).second)
+      entry.fail("transitions from state '" + states.names()[static_cast<std::size_t>(from)] +
+                 "' under action '" + actions.label(a) + "' are given twice");
+    JsonNode to = entry.at("to");
+    if (!to.is_object())
+      to.fail_expected("an object mapping successor state names to probabilities");
+    Real sum = 0;
+    for (const auto& [name, value] : to.raw().items()) {
+      JsonNode p_node = to.at(name);
+      Index next = states.lookup_name(name, p_node);
+      Real p = p_node.as_probability();
+      sum += p;
+      builder.add(from, a, next, p);
+    }
+    if (sum > 1 + kRowSumTolerance) {
+      std::ostringstream msg;
+      msg << "probabilities sum to " << std::setprecision(12) << sum
+          << ", expected at most 1 (a deficit is the probability of leaving the model)";
+      to.fail(msg.str());
+    }
+    has_row[static_cast<std::size_t>(from)] = true;
+  }
+  for (Index s = 0; s < states.size(); ++s)
+    if (!has_row[static_cast<std::size_t>(s)])
+      transitions.fail("state '" + states.names()[static_cast<std::size_t>(s)] +
+                       "' has no transitions; every state needs at least one action (model an "
+                       "absorbing state with a self-loop)");
+  auto kernel = std::make_shared<const TransitionKernel>(builder.build());
+  return ExplicitModel{std::move(states), std::move(actions), std::move(kernel)};
+}
+
+class ExplicitModelDefinition final : public ModelDefinition {
+ public:
+  explicit ExplicitModelDefinition(ExplicitModel m) : m_(std::move(m)) {
+    space_.state_names = m_.states.names();
+  }
+  std::string type() const override { return "explicit"; }
+  Index num_states() const override { return m_.states.size(); }
+  const ActionSpace& actions() const override { return m_.actions; }
+  const SetSpace& set_space() const override { return space_; }
+  CoveringSequence covering(const StateSet& set, Index horizon) const override {
+    return covering_by_state_index(set, num_states(), horizon);
+  }
+  NonzeroEstimate estimate_nonzeros() const override { return exact_nonzeros(*m_.kernel); }
+  BuiltKernel build_kernel(const std::function<void(double)>&) const override {
+    BuiltKernel k;
+    k.kernel = m_.kernel;
+    return k;
+  }
+  InitialState initial_state(const JsonNode& node) const override {
+    InitialState s;
+    s.state = m_.states.lookup(node);
+    s.label = m_.states.names()[static_cast<std::size_t>(s.state)];
+    return s;
+  }
+  nlohmann::json describe() const override { return nlohmann::json::object(); }
+
+ private:
+  ExplicitModel m_;
+  SetSpace space_;
+};
+
+}  // namespace
+
+void register_builtin_models(Registry& r) {
+  r.add(
+      {.kind = TypeKind::Model,
+       .name = "explicit",
+       .summary = "a finite Markov control process given state by state",
+       .parameters =
+           {{.name = "description", .type = ParamType::String, .doc = "free text"},
+            {.name = "states",
+             .type = ParamType::Any,
+             .required = true,
+             .doc = "a number of states, or an array of state names",
+             .json_schema = nlohmann::json::parse(
+                 R"json({"oneOf": [{"type": "integer", "minimum": 1}, {"type": "array", "items": {"type": "string"}, "minItems": 1}]})json")},
+            {.name = "actions",
+             .type = ParamType::StringArray,
+             .required = true,
+             .doc = "action labels"},
+            {.name = "transitions",
+             .type = ParamType::Array,
+             .required = true,
+             .doc = "[{from, action, to: {state: probability}}]; every state needs one",
+             .json_schema = nlohmann::json::parse(
+                 R"json({"type": "array", "items": {"type": "object", "properties": {"from": {"type": ["string", "integer"]}, "action": {"type": "string"}, "to": {"type": "object", "additionalProperties": {"type": "number", "minimum": 0, "maximum": 1}}}, "additionalProperties": false, "required": ["from", "action", "to"]}})json")}},
+       .factory = ModelFactory(
+           [](const JsonNode& node, BuildContext&) -> std::shared_ptr<const ModelDefinition> {
+             return std::make_shared<ExplicitModelDefinition>(parse_explicit_model(node));
+           })});
+  r.add(
+      {.kind = TypeKind::Model,
+       .name = "grid",
+       .summary = "x' = f_q(x, u) + w_q on a grid with modes q, abstracted by integrating the "
+                  "noise over cells",
+       .parameters =
+           {{.name = "description", .type = ParamType::String, .doc = "free text"},
+            {.name = "state",
+             .type = ParamType::Array,
+             .required = true,
+             .doc = "the state axes: {name, lo, hi, cells | step, boundary}",
+             .json_schema =
+                 {{"type", "array"},
+                  {"minItems", 1},
+                  {"items",
+                   nlohmann::json::parse(
+                       R"json({"type": "object", "properties": {"name": {"type": "string", "pattern": "^[A-Za-z_][A-Za-z0-9_]*$"}, "lo": {"type": "number"}, "hi": {"type": "number"}, "cells": {"type": "integer", "minimum": 1}, "step": {"type": "number", "exclusiveMinimum": 0}, "boundary": {"enum": ["absorb", "saturate", "periodic"]}}, "additionalProperties": false, "required": ["name", "lo", "hi"], "oneOf": [{"required": ["cells"]}, {"required": ["step"]}]})json")}}},
+            {.name = "modes",
+             .type = ParamType::StringArray,
+             .doc = "discrete mode names (default: one mode)"},
+            {.name = "inputs", .type = ParamType::Object, .doc = "{axes: [{name, lo, hi, points}]} or {names, list: [{label, value}]}", .json_schema = nlohmann::json::parse(R"json({"oneOf": [{"type": "object", "properties": {"axes": {"type": "array", "minItems": 1, "items": {"type": "object", "properties": {"name": {"type": "string", "pattern": "^[A-Za-z_][A-Za-z0-9_]*$"}, "lo": {"type": "number"}, "hi": {"type": "number"}, "points": {"type": "integer", "minimum": 1}}, "additionalProperties": false, "required": ["name", "lo", "hi", "points"]}}}, "additionalProperties": false, "required": ["axes"]}, {"type": "object", "properties": {"names": {"type": "array", "items": {"type": "string", "pattern": "^[A-Za-z_][A-Za-z0-9_]*$"}}, "list": {"type": "array", "minItems": 1, "items": {"type": "object", "properties": {"label": {"type": "string"}, "value": {"type": "array", "items": {"type": "number"}}}, "additionalProperties": false, "required": ["label", "value"]}}}, "additionalProperties": false, "required": ["names", "list"]}]})json")},
+            {.name = "dynamics",
+             .type = ParamType::DynamicsPerMode,
+             .required = true,
+             .doc = "a dynamics object, or {mode: dynamics}"},
+            {.name = "switching",
+             .type = ParamType::Object,
+             .doc = "{from mode: {to mode: probability or expression of x and u}}",
+             .json_schema = nlohmann::json::parse(
+                 R"json({"type": "object", "additionalProperties": {"type": "object", "additionalProperties": {"anyOf": [{"type": "number", "minimum": 0, "maximum": 1}, {"type": "string"}]}}})json")},
+            {.name = "kernel",
+             .type = ParamType::String,
+             .doc = "sparse: an explicit matrix; factored: applied axis by axis, never stored, "
+                    "exact (independent noise only); auto: factored when the matrix would not "
+                    "fit or be far slower",
+             .default_value = "auto",
+             .choices = {"sparse", "factored", "auto"}},
+            {.name = "truncation",
+             .type = ParamType::Number,
+             .doc = "kernel entries below this are dropped (counted as failure; sparse kernels)",
+             .default_value = 1e-12,
+             .minimum = 0,
+             .maximum = 1,
+             .exclusive_maximum = true}},
+       .factory = ModelFactory(
+           [](const JsonNode& node, BuildContext& ctx) -> std::shared_ptr<const ModelDefinition> {
+             GridModel model = parse_grid_model(node, ctx);
+             auto request = KernelRequest::Auto;
+             if (auto k = node.find("kernel")) {
+               const std::string v = k->as_string();
+               request = v == "sparse"     ? KernelRequest::Sparse
+                         : v == "factored" ? KernelRequest::Factored
+                                           : KernelRequest::Auto;
+               if (request == KernelRequest::Factored)
+                 if (auto why = FactoredKernel::explain_unsupported(model); !why.empty())
+                   k->fail("a factored kernel is not possible: " + why);
+             }
+             return std::make_shared<GridModelDefinition>(std::move(model), request);
+           })});
+}
+
+}  // namespace reach::detail

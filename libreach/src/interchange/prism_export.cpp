@@ -1,0 +1,273 @@
+// The exact encodings of reach-avoid and safety problems as PRISM MDPs (io/prism_export.h).
+#include "reach/interchange/prism_export.h"
+
+#include <algorithm>
+#include <cctype>
+#include <fstream>
+#include <map>
+
+#include "reach/core/error.h"
+
+namespace reach {
+
+std::string_view to_string(PrismEncoding e) {
+  for (const auto& [name, value] : kPrismEncodingNames)
+    if (value == e) return name;
+  return "?";
+}
+
+namespace {
+
+// Mass below this is not given a transition of its own: PRISM accepts choices summing to 1
+// within 1e-5 and computes with the numbers as given, so the value is the same either way.
+constexpr Real kNegligible = 1e-12;
+
+std::string identifier(const std::string& label) {
+  std::string out;
+  for (char c : label)
+    out += std::isalnum(static_cast<unsigned char>(c)) || c == '_' ? c : '_';
+  if (out.empty() || std::isdigit(static_cast<unsigned char>(out[0]))) out = "a_" + out;
+  return out;
+}
+
+bool deterministic(const CoveringSequence& s, Index horizon) {
+  for (Index k = 0; k <= (s.is_constant() ? 0 : horizon); ++k) {
+    const auto& f = s.at(k);
+    for (Index x = 0; x < f.size(); ++x)
+      if (f[x] != 0 && f[x] != 1) return false;
+  }
+  return true;
+}
+
+// CSR arrays being assembled, with per-row action names.
+struct Assembly {
+  std::vector<Index> group{0};
+  std::vector<ActionId> action;
+  std::vector<Index> row{0};
+  std::vector<StateId> column;
+  std::vector<Real> value;
+  std::vector<std::uint32_t> name;
+  std::vector<std::string> names;
+  std::map<std::string, std::uint32_t> name_id;
+
+  void entry(Index to, Real p) {
+    if (p <= 0) return;
+    column.push_back(static_cast<StateId>(to));
+    value.push_back(p);
+  }
+  void end_row(const std::string& action_name) {
+    action.push_back(static_cast<ActionId>(static_cast<Index>(action.size()) - group.back()));
+    row.push_back(static_cast<Index>(value.size()));
+    auto [it, inserted] =
+        name_id.try_emplace(action_name, static_cast<std::uint32_t>(names.size()));
+    if (inserted) names.push_back(action_name);
+    name.push_back(it->second);
+  }
+  void end_state() { group.push_back(static_cast<Index>(action.size())); }
+  void loop(Index self) {
+    entry(self, 1);
+    end_row("loop");
+    end_state();
+  }
+  LabelledModel finish() {
+    LabelledModel m;
+    const Index n = static_cast<Index>(group.size()) - 1;
+    Index max_action = 0;
+    for (ActionId a : action)
+      max_action = std::max<Index>(max_action, a);
+    m.kernel = std::make_shared<const TransitionKernel>(
+        TransitionKernel::from_csr(n, max_action + 1, std::move(group), std::move(action),
+                                   std::move(row), std::move(column), std::move(value)));
+    m.action_names = std::move(names);
+    m.row_action_name = std::move(name);
+    return m;
+  }
+};
+
+}  // namespace
+
+PrismEncoded encode_for_prism(const ReachAvoidProblem& p,
+                              const std::vector<std::string>& action_labels,
+                              const std::vector<Index>& initial_states, PrismEncoding encoding) {
+  const TransitionKernel& k = p.kernel();
+  const Index n = k.num_states();
+  const Index N = p.horizon();
+  const bool safety = p.objective() == Objective::Safety;
+  const bool constant = p.target().is_constant() && p.safe().is_constant();
+  const bool crisp = deterministic(p.target(), N) && deterministic(p.safe(), N);
+  if (encoding == PrismEncoding::Auto)
+    encoding = crisp && constant ? PrismEncoding::Labels
+               : constant        ? PrismEncoding::Absorbing
+                                 : PrismEncoding::TimeExpanded;
+  if (p.unbounded() && encoding == PrismEncoding::TimeExpanded)
+    throw UnsupportedError(
+        "an unbounded problem has time-invariant sets: use the labels or absorbing encoding");
+  if (encoding == PrismEncoding::Labels && !(crisp && constant))
+    throw UnsupportedError(
+        "the labels encoding needs deterministic, time-invariant sets; use absorbing (random "
+        "sets) or time_expanded (sets that change with k)");
+  if (encoding == PrismEncoding::Absorbing && !constant)
+    throw UnsupportedError("the absorbing encoding needs time-invariant sets; use time_expanded");
+  REACH_THROW_UNLESS(
+      static_cast<Index>(action_labels.size()) >= k.num_actions(), ModelError,
+      "export: " << action_labels.size() << " action labels for " << k.num_actions() << " actions");
+  std::vector<std::string> names;
+  for (const auto& l : action_labels)
+    names.push_back(identifier(l));
+  const std::string opt = p.direction() == Direction::Sup ? "Pmax=? [ " : "Pmin=? [ ";
+  auto bound = [&](Index steps) {
+    return p.unbounded() ? std::string() : "<=" + std::to_string(steps);
+  };
+
+  PrismEncoded out;
+  out.encoding = encoding;
+  Assembly a;
+  const auto cols = k.columns();
+  const auto vals = k.values();
+  // p_K and p_K' at step j (safety: K = S at the last step only).
+  auto pK = [&](Index j, Index x) -> Real {
+    if (safety) return j == N ? p.safe().at(j)[x] : 0;
+    return p.target().at(j)[x];
+  };
+  auto pKs = [&](Index j, Index x) -> Real { return p.safe().at(j)[x]; };
+  std::vector<std::string> valuation;
+
+  if (encoding == PrismEncoding::Labels) {
+    bool sink = false;
+    for (Index r = 0; r < k.num_rows() && !sink; ++r)
+      sink = 1 - k.row_sum(r) > kNegligible;
+    const Index sink_state = n;
+    for (Index x = 0; x < n; ++x) {
+      for (Index r = k.group_begin(x); r < k.group_end(x); ++r) {
+        for (Index e = k.row_begin(r); e < k.row_end(r); ++e)
+          a.entry(cols[static_cast<std::size_t>(e)], vals[static_cast<std::size_t>(e)]);
+        if (const Real d = 1 - k.row_sum(r); d > kNegligible) a.entry(sink_state, d);
+        a.end_row(names[k.row_action(r)]);
+      }
+      a.end_state();
+      valuation.push_back("(" + std::to_string(x) + ")");
+    }
+    if (sink) {
+      a.loop(sink_state);
+      valuation.push_back("(-1)");
+    }
+    out.model = a.finish();
+    std::vector<StateId> target, safe;
+    for (Index x = 0; x < n; ++x) {
+      if (!safety && p.target().at(0)[x] == 1) target.push_back(static_cast<StateId>(x));
+      if (p.safe().at(0)[x] == 1) safe.push_back(static_cast<StateId>(x));
+    }
+    if (safety) {
+      out.model.label_names = {"safe"};
+      out.model.label_states = {safe};
+      out.property = opt + "G" + bound(N) + " \"safe\" ]";
+    } else if (p.objective() == Objective::ReachAvoid && static_cast<Index>(safe.size()) < n) {
+      out.model.label_names = {"target", "safe"};
+      out.model.label_states = {target, safe};
+      out.property = opt + "\"safe\" U" + bound(N) + " \"target\" ]";
+    } else {
+      out.model.label_names = {"target"};
+      out.model.label_states = {target};
+      out.property = opt + "F" + bound(N) + " \"target\" ]";
+    }
+  } else {
+    const bool expanded = encoding == PrismEncoding::TimeExpanded;
+    const Index layers = expanded ? N + 1 : 1;
+    const Index goal = layers * n, fail = goal + 1, lost = goal + 2;
+    bool any_lost = false;
+    for (Index j = 0; j < layers; ++j) {
+      // Layer j stands for step j (time-expanded) or every step (absorbing).
+      const Index step = expanded ? j : 0;
+      const bool last = expanded && j == N;
+      for (Index x = 0; x < n; ++x) {
+        if (last) {
+          // Step N: V_N = p_K[N]; one choice, into goal or fail.
+          a.entry(goal, pK(N, x));
+          a.entry(fail, 1 - pK(N, x));
+          a.end_row("end");
+        } else if (safety && !expanded) {
+          const Real s = pKs(0, x);
+          for (Index r = k.group_begin(x); r < k.group_end(x); ++r) {
+            for (Index e = k.row_begin(r); e < k.row_end(r); ++e)
+              a.entry(cols[static_cast<std::size_t>(e)], s * vals[static_cast<std::size_t>(e)]);
+            a.entry(fail, 1 - s);
+            if (const Real d = s * (1 - k.row_sum(r)); d > kNegligible) {
+              a.entry(lost, d);
+              any_lost = true;
+            }
+            a.end_row(names[k.row_action(r)]);
+          }
+        } else {
+          const Real in_target = pK(step, x), in_safe = pKs(step, x);
+          const Real go_on = std::max<Real>(0, in_safe - in_target);
+          const Index next = expanded ? (j + 1) * n : 0;
+          for (Index r = k.group_begin(x); r < k.group_end(x); ++r) {
+            for (Index e = k.row_begin(r); e < k.row_end(r); ++e)
+              a.entry(next + cols[static_cast<std::size_t>(e)],
+                      go_on * vals[static_cast<std::size_t>(e)]);
+            a.entry(goal, in_target);
+            Real to_fail = 1 - in_safe;
+            if (const Real d = go_on * (1 - k.row_sum(r)); d > kNegligible) to_fail += d;
+            a.entry(fail, to_fail);
+            a.end_row(names[k.row_action(r)]);
+          }
+        }
+        a.end_state();
+        valuation.push_back(expanded ? "(" + std::to_string(j) + "," + std::to_string(x) + ")"
+                                     : "(" + std::to_string(x) + ")");
+      }
+    }
+    a.loop(goal);
+    a.loop(fail);
+    valuation.push_back(expanded ? "(" + std::to_string(N + 1) + ",-1)" : "(-1)");
+    valuation.push_back(expanded ? "(" + std::to_string(N + 1) + ",-2)" : "(-2)");
+    if (any_lost) {
+      a.entry(fail, 1);
+      a.end_row("loop");
+      a.end_state();
+      valuation.push_back("(-3)");
+    }
+    out.model = a.finish();
+    out.model.label_names = {"goal", "fail"};
+    out.model.label_states = {{static_cast<StateId>(goal)}, {static_cast<StateId>(fail)}};
+    out.property = safety && !expanded ? opt + "G" + bound(N + 1) + " !\"fail\" ]"
+                                       : opt + "F" + bound(N + 1) + " \"goal\" ]";
+    if (expanded) out.model.variables = {"k", "s"};
+  }
+  if (out.model.variables.empty()) out.model.variables = {"s"};
+  out.model.valuations = std::move(valuation);
+  for (Index s : initial_states)
+    out.initial_states.push_back(static_cast<StateId>(s));
+  if (out.initial_states.empty()) out.initial_states = {0};
+  std::sort(out.initial_states.begin(), out.initial_states.end());
+  out.initial_states.erase(std::unique(out.initial_states.begin(), out.initial_states.end()),
+                           out.initial_states.end());
+  out.model.initial_states = out.initial_states;
+  out.model.label_names.insert(out.model.label_names.begin(), "init");
+  out.model.label_states.insert(out.model.label_states.begin(), out.initial_states);
+  return out;
+}
+
+PrismEncoded export_prism(const ReachAvoidProblem& problem,
+                          const std::vector<std::string>& action_labels,
+                          const std::vector<Index>& initial_states,
+                          const std::filesystem::path& prefix, PrismEncoding encoding,
+                          ExplicitFormat format, std::vector<std::filesystem::path>* written) {
+  PrismEncoded e = encode_for_prism(problem, action_labels, initial_states, encoding);
+  auto files = write_explicit_model(e.model, prefix, format, true);
+  auto props = prefix;
+  props += ".props";
+  {
+    const auto temp = props.string() + ".part";
+    std::ofstream out(temp, std::ios::trunc);
+    out << e.property << "\n";
+    if (!out) throw IoError("cannot write " + temp);
+    out.close();
+    std::filesystem::rename(temp, props);
+  }
+  files.push_back(props);
+  if (written) *written = std::move(files);
+  return e;
+}
+
+}  // namespace reach

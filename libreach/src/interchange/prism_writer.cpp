@@ -1,0 +1,220 @@
+// Writing PRISM's and Storm's explicit model files (io/prism_explicit.h).
+#include <charconv>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <memory>
+
+#include "reach/core/error.h"
+#include "reach/interchange/prism_explicit.h"
+
+namespace reach {
+
+namespace {
+
+// Appends the shortest decimal that reads back as `v`.
+void append_real(std::string& out, Real v) {
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+
+void append_index(std::string& out, Index v) {
+  char buf[24];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+
+// Writes a file through a temporary name, in blocks.
+class OutputFile {
+ public:
+  explicit OutputFile(std::filesystem::path path)
+      : path_(std::move(path)), temp_(path_.string() + ".part") {
+    out_.open(temp_, std::ios::binary | std::ios::trunc);
+    if (!out_) throw IoError("cannot write " + temp_.string() + ": " + std::strerror(errno));
+    buffer_.reserve(1 << 20);
+  }
+  ~OutputFile() {
+    if (!committed_) {
+      out_.close();
+      std::error_code ec;
+      std::filesystem::remove(temp_, ec);
+    }
+  }
+  std::string& buffer() { return buffer_; }
+  void flush_if_full() {
+    if (buffer_.size() >= (1u << 20)) flush();
+  }
+  void flush() {
+    out_.write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+    buffer_.clear();
+  }
+  // The caller renames once every file of the set is written.
+  void close() {
+    flush();
+    out_.close();
+    if (!out_) throw IoError("cannot write " + temp_.string());
+  }
+  void commit() {
+    std::filesystem::rename(temp_, path_);
+    committed_ = true;
+  }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_, temp_;
+  std::ofstream out_;
+  std::string buffer_;
+  bool committed_ = false;
+};
+
+}  // namespace
+
+std::vector<std::filesystem::path> write_explicit_model(const LabelledModel& m,
+                                                        const std::filesystem::path& prefix,
+                                                        ExplicitFormat format, bool write_states) {
+  const bool storm = format == ExplicitFormat::Storm;
+  const TransitionKernel& k = *m.kernel;
+  const bool dtmc = m.kind == LabelledModelKind::Dtmc;
+  if (dtmc && k.num_rows() != k.num_states())
+    throw ModelError("a DTMC has one choice per state; this model has " +
+                     std::to_string(k.num_rows()) + " choices for " +
+                     std::to_string(k.num_states()) + " states");
+  auto path_with = [&](const char* ext) {
+    auto p = prefix;
+    p += ext;
+    return p;
+  };
+  if (prefix.has_parent_path()) std::filesystem::create_directories(prefix.parent_path());
+  std::vector<std::unique_ptr<OutputFile>> files;
+
+  // .tra
+  files.push_back(std::make_unique<OutputFile>(path_with(".tra")));
+  {
+    auto& f = *files.back();
+    std::string& b = f.buffer();
+    if (storm) {
+      b += dtmc ? "dtmc\n" : "mdp\n";
+    } else {
+      append_index(b, k.num_states());
+      b += ' ';
+      if (!dtmc) {
+        append_index(b, k.num_rows());
+        b += ' ';
+      }
+      append_index(b, k.num_nonzeros());
+      b += '\n';
+    }
+    const auto cols = k.columns();
+    const auto vals = k.values();
+    for (Index s = 0; s < k.num_states(); ++s)
+      for (Index r = k.group_begin(s); r < k.group_end(s); ++r) {
+        const std::string_view name = m.action_name(r);
+        for (Index e = k.row_begin(r); e < k.row_end(r); ++e) {
+          append_index(b, s);
+          b += ' ';
+          if (!dtmc) {
+            append_index(b, r - k.group_begin(s));
+            b += ' ';
+          }
+          append_index(b, cols[static_cast<std::size_t>(e)]);
+          b += ' ';
+          append_real(b, vals[static_cast<std::size_t>(e)]);
+          if (!name.empty()) {
+            b += ' ';
+            b += name;
+          }
+          b += '\n';
+        }
+        f.flush_if_full();
+      }
+    f.close();
+  }
+  // .lab (always: it names the initial states)
+  files.push_back(std::make_unique<OutputFile>(path_with(".lab")));
+  {
+    auto& f = *files.back();
+    std::string& b = f.buffer();
+    std::vector<std::string> names = m.label_names;
+    std::vector<const std::vector<StateId>*> sets;
+    for (auto& v : m.label_states)
+      sets.push_back(&v);
+    if (!m.label("init")) {
+      names.insert(names.begin(), "init");
+      sets.insert(sets.begin(), &m.initial_states);
+    }
+    if (storm) {
+      b += "#DECLARATION\n";
+      for (std::size_t i = 0; i < names.size(); ++i)
+        b += (i ? " " : "") + names[i];
+      b += "\n#END\n";
+    } else {
+      for (std::size_t i = 0; i < names.size(); ++i)
+        b += (i ? " " : "") + std::to_string(i) + "=\"" + names[i] + "\"";
+      b += '\n';
+    }
+    // One line per labelled state, ascending.
+    std::vector<std::size_t> pos(sets.size(), 0);
+    for (;;) {
+      StateId s = std::numeric_limits<StateId>::max();
+      bool any = false;
+      for (std::size_t i = 0; i < sets.size(); ++i)
+        if (pos[i] < sets[i]->size()) {
+          s = std::min(s, (*sets[i])[pos[i]]);
+          any = true;
+        }
+      if (!any) break;
+      append_index(b, s);
+      b += storm ? "" : ":";
+      for (std::size_t i = 0; i < sets.size(); ++i)
+        if (pos[i] < sets[i]->size() && (*sets[i])[pos[i]] == s) {
+          b += ' ';
+          if (storm)
+            b += names[i];
+          else
+            append_index(b, static_cast<Index>(i));
+          ++pos[i];
+        }
+      b += '\n';
+      f.flush_if_full();
+    }
+    f.close();
+  }
+  // .sta
+  if (!m.valuations.empty() || write_states) {
+    files.push_back(std::make_unique<OutputFile>(path_with(".sta")));
+    auto& f = *files.back();
+    std::string& b = f.buffer();
+    if (m.valuations.empty()) {
+      b += "(s)\n";
+      for (Index s = 0; s < k.num_states(); ++s) {
+        append_index(b, s);
+        b += ":(";
+        append_index(b, s);
+        b += ")\n";
+        f.flush_if_full();
+      }
+    } else {
+      b += "(";
+      for (std::size_t i = 0; i < m.variables.size(); ++i)
+        b += (i ? "," : "") + m.variables[i];
+      b += ")\n";
+      for (Index s = 0; s < k.num_states(); ++s) {
+        append_index(b, s);
+        b += ':';
+        b += m.valuations[static_cast<std::size_t>(s)];
+        b += '\n';
+        f.flush_if_full();
+      }
+    }
+    f.close();
+  }
+  std::vector<std::filesystem::path> out;
+  for (auto& f : files) {
+    f->commit();
+    out.push_back(f->path());
+  }
+  return out;
+}
+
+}  // namespace reach

@@ -1,0 +1,145 @@
+#include "reach/output/result_writer.h"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <fstream>
+
+#include "reach/core/error.h"
+#include "reach/output/atomic_directory.h"
+#include "reach/output/npy.h"
+#include "reach/model/factored_kernel.h"
+#include "reach/solve/solver_settings.h"
+
+namespace reach {
+
+double peak_memory_mib() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+std::string library_version() {
+  return REACH_VERSION;
+}
+
+nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescription& description,
+                            const SolveResult& result, const Provenance& provenance) {
+  using nlohmann::json;
+  json j;
+  j["name"] = description.name;
+  j["spec_file"] = provenance.spec_file;
+  j["objective"] = description.objective;
+  j["optimize"] = std::string(to_string(problem.direction()));
+  if (problem.unbounded())
+    j["horizon"] = "unbounded";
+  else
+    j["horizon"] = problem.horizon();
+  j["status"] = to_string(result.status);
+  j["solver"] = result.solver;
+  if (const FactoredKernel* f = problem.factored_kernel()) {
+    // Never stored as a matrix: no nonzeros to count.
+    j["model"] = {{"type", description.model_type},
+                  {"states", f->num_states()},
+                  {"actions", f->num_actions()},
+                  {"rows", f->num_states() * f->num_actions()},
+                  {"nonzeros", nullptr},
+                  {"kernel_bytes", f->table_bytes()},
+                  {"kernel_storage", "factored"}};
+  } else {
+    const TransitionKernel& kernel = problem.kernel();
+    j["model"] = {{"type", description.model_type},    {"states", kernel.num_states()},
+                  {"actions", kernel.num_actions()},   {"rows", kernel.num_rows()},
+                  {"nonzeros", kernel.num_nonzeros()}, {"kernel_bytes", kernel.memory_bytes()},
+                  {"kernel_storage", "sparse"}};
+  }
+  j["actions"] = description.action_labels;
+  if (result.status == SolveStatus::Solved) {
+    auto v0 = result.value.stage(0);
+    json initial = json::array();
+    for (const InitialState& s : description.initial_states) {
+      json e = {
+          {"state", s.label}, {"index", s.state}, {"V0", v0[static_cast<std::size_t>(s.state)]}};
+      if (!s.point.empty()) {
+        e["point"] = s.point;
+        e["cell_center"] = s.cell_center;
+        if (!s.mode_name.empty()) e["mode"] = s.mode_name;
+      }
+      if (!result.policy.data().empty() && (problem.horizon() > 0 || problem.unbounded())) {
+        const ActionId a = result.policy(0, s.state);
+        e["action0"] =
+            a < description.action_labels.size() ? json(description.action_labels[a]) : json(a);
+      }
+      initial.push_back(e);
+    }
+    j["initial_states"] = initial;
+    auto [lo, hi] = std::minmax_element(v0.begin(), v0.end());
+    j["V0_range"] = {*lo, *hi};
+  }
+  if (const auto& u = result.unbounded; !u.method.empty())
+    j["unbounded"] = {{"method", u.method},
+                      {"iterations", u.iterations},
+                      {"precision", u.precision},
+                      {"precision_meaning", u.method == "policy_iteration"
+                                                ? "largest Bellman residual of the solution"
+                                                : "half the gap between the upper and lower "
+                                                  "bounds: V0 is within it of the true value"},
+                      {"graph_analysis",
+                       {{"states_zero", u.states_zero},
+                        {"states_one", u.states_one},
+                        {"states_left", u.states_maybe},
+                        {"end_components", u.end_components},
+                        {"seconds", u.graph_seconds}}},
+                      {"policy", "stationary: policy.npy has one row"}};
+  if (!description.model.empty()) j["grid"] = description.model;
+  for (const auto& [key, value] : description.build.items())
+    j[key] = value;
+  j["diagnostics"] = {{"max_row_deficit", result.diagnostics.kernel_deficit.max_row_deficit},
+                      {"rows_with_deficit", result.diagnostics.kernel_deficit.rows_with_deficit},
+                      {"largest_clamp", result.diagnostics.largest_clamp},
+                      {"clamped_values", result.diagnostics.clamped_values}};
+  j["timings"] = {{"read_seconds", provenance.read_seconds},
+                  {"model_seconds", provenance.model_seconds},
+                  {"kernel_seconds", provenance.kernel_seconds},
+                  {"covering_seconds", provenance.covering_seconds},
+                  {"solve_seconds", result.timings.total_seconds},
+                  {"stage_seconds", result.timings.stage_seconds}};
+  j["peak_memory_mib"] = peak_memory_mib();
+  j["provenance"] = {{"spec_file", provenance.spec_file},
+                     {"spec_sha256", provenance.spec_sha256},
+                     {"reach_version", provenance.reach_version},
+                     {"plugins", provenance.plugins},
+                     {"settings", provenance.settings}};
+  json files = json::object();
+  files["values"] = {{"path", "values.npy"},
+                     {"dtype", "float64"},
+                     {"shape", {result.value.num_stored_stages(), result.value.num_states()}},
+                     {"rows", result.value.all_stages() ? "V_0..V_N" : "V_0 only"}};
+  if (!result.policy.data().empty())
+    files["policy"] = {{"path", "policy.npy"},
+                       {"dtype", "uint32"},
+                       {"shape", {result.policy.horizon(), result.policy.num_states()}},
+                       {"rows", "mu_0..mu_{N-1}, action ids indexing \"actions\""}};
+  j["files"] = files;
+  return j;
+}
+
+void write_result(const std::filesystem::path& directory, const ReachAvoidProblem& problem,
+                  const ProblemDescription& description, const SolveResult& result,
+                  const Provenance& provenance) {
+  AtomicDirectory out(directory);
+  write_npy(out.file("values.npy"), result.value.data(),
+            {result.value.num_stored_stages(), result.value.num_states()});
+  if (!result.policy.data().empty())
+    write_npy(out.file("policy.npy"), result.policy.data(),
+              {result.policy.horizon(), result.policy.num_states()});
+  {
+    std::ofstream summary(out.file("summary.json"));
+    summary << make_summary(problem, description, result, provenance).dump(2) << "\n";
+    summary.close();
+    REACH_THROW_UNLESS(summary, IoError, "writing " << out.file("summary.json") << " failed");
+  }
+  out.commit();
+}
+
+}  // namespace reach
