@@ -157,7 +157,7 @@ void mdp_reach(benchmark::State& state, bool reference) {
                             Direction::Sup);
   SolverSettings settings;
   settings.threads = static_cast<int>(state.range(1));
-  settings.store_all_values = false;
+  settings.stored_values = StoredValues::FirstStage;
   settings.store_policy = false;
   settings.reference_sweep = reference;
   // Same values as the plain loop (checked once, outside the timing).
@@ -197,7 +197,7 @@ void BM_MdpSideBySide(benchmark::State& state) {
                             Direction::Sup);
   SolverSettings fused;
   fused.threads = threads;
-  fused.store_all_values = false;
+  fused.stored_values = StoredValues::FirstStage;
   fused.store_policy = false;
   SolverSettings reference = fused;
   reference.reference_sweep = true;
@@ -260,13 +260,13 @@ void run_spec(benchmark::State& state, nlohmann::json j, double work_per_solve_h
     s.threads = static_cast<int>(state.range(0));
     auto r = solve(p, s);
     benchmark::DoNotOptimize(r.value.stage(0).data());
-    if (const auto* f = p.built.problem->factored_kernel()) {
+    if (const auto* f = dynamic_cast<const FactoredKernel*>(&p.built.problem->kernel())) {
       work = f->multiply_adds_per_sweep() * static_cast<double>(p.built.problem->horizon());
       bytes = f->table_bytes();
     } else {
-      work = static_cast<double>(p.built.problem->kernel().num_nonzeros()) *
+      work = static_cast<double>(p.built.problem->explicit_kernel()->num_nonzeros()) *
              static_cast<double>(p.built.problem->horizon());
-      bytes = static_cast<double>(p.built.problem->kernel().memory_bytes());
+      bytes = p.built.problem->kernel().stored_bytes();
     }
     state.counters["V0"] = r.value.stage(0)[static_cast<std::size_t>(
         p.built.description.initial_states.empty() ? 0
@@ -304,7 +304,7 @@ void BM_Bas4dBuild(benchmark::State& state) {
   for (auto _ : state) {
     auto p = load(j);
     benchmark::DoNotOptimize(p.built.problem.get());
-    state.counters["nnz"] = static_cast<double>(p.built.problem->kernel().num_nonzeros());
+    state.counters["nnz"] = static_cast<double>(p.built.problem->explicit_kernel()->num_nonzeros());
   }
 #ifdef _OPENMP
   omp_set_num_threads(before);

@@ -3,13 +3,21 @@ find_package(Threads REQUIRED)
 find_package(muparser 2.3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
-find_package(SuiteSparse 5 REQUIRED)  # cmake/FindSuiteSparse.cmake: UMFPACK for policy iteration
+# UMFPACK (GPL) solves policy iteration's linear systems; without it, Eigen's SparseLU does
+# (docs/api.md, "Licences"): a build with no GPL dependency.
+option(REACH_WITH_UMFPACK "Policy iteration with SuiteSparse's UMFPACK (GPL); OFF: Eigen's SparseLU" ON)
+if(REACH_WITH_UMFPACK)
+  find_package(SuiteSparse 5 REQUIRED)  # cmake/FindSuiteSparse.cmake
+endif()
 
 add_library(reach
   src/core/error.cpp
   src/core/memory.cpp
   src/core/threads.cpp
   src/core/normal.cpp
+  src/core/version.cpp
+  src/model/kernel_operator.cpp
+  src/model/sparse_stage.cpp
   src/expr/expression.cpp
   src/space/axis.cpp
   src/space/product_space.cpp
@@ -26,6 +34,7 @@ add_library(reach
   src/model/axis_list_table.cpp
   src/model/grid_model.cpp
   src/model/factored_kernel.cpp
+  src/model/factored_operator.cpp
   src/sets/covering_function.cpp
   src/sets/covering_sequence.cpp
   src/sets/state_set.cpp
@@ -36,6 +45,7 @@ add_library(reach
   src/solve/solver_settings.cpp
   src/solve/backward_recursion.cpp
   src/solve/unbounded.cpp
+  src/solve/linear_system.cpp
   src/solve/graph_analysis.cpp
   src/solve/end_components.cpp
   src/sim/monte_carlo.cpp
@@ -44,7 +54,7 @@ add_library(reach
   src/output/atomic_directory.cpp
   src/json/json_node.cpp
   src/json/read_helpers.cpp
-  src/plugin/parameter.cpp
+  src/json/parameter.cpp
   src/plugin/registry.cpp
   src/plugin/loader.cpp
   src/plugin/model_definition.cpp
@@ -83,12 +93,16 @@ target_include_directories(reach PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(reach PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-                      PRIVATE muparser::muparser Boost::headers OpenSSL::Crypto SuiteSparse::UMFPACK
+                      PRIVATE muparser::muparser Boost::headers OpenSSL::Crypto
                               ${CMAKE_DL_LIBS} Threads::Threads
                               $<BUILD_INTERFACE:reach_build_flags>)
 # The build tree's plugin directory is the last place the loader looks (plugin/host.h).
 target_compile_definitions(reach PRIVATE REACH_VERSION="${PROJECT_VERSION}"
                            REACH_BUILD_PLUGIN_DIR="${REACH_PLUGIN_OUTPUT_DIR}")
+if(REACH_WITH_UMFPACK)
+  target_link_libraries(reach PRIVATE SuiteSparse::UMFPACK)
+  target_compile_definitions(reach PRIVATE REACH_HAVE_UMFPACK=1)
+endif()
 if(OpenMP_CXX_FOUND)
   target_link_libraries(reach PRIVATE OpenMP::OpenMP_CXX)
   target_compile_definitions(reach PRIVATE REACH_HAVE_OPENMP=1)

@@ -119,7 +119,7 @@ v = p.solve().values[0]
 assert abs(v[1] - 0.49) < 1e-15 and v[2] == 0.7, v   # by hand (corridor.json)
 s = reach.load(reach.examples_dir() / "surveillance" / "acquire_1.json")
 print("installed Python module:", reach.__version__, reach.__file__, "corridor", v[1], v[2],
-      "acquire_1", s.solve(store="initial").values.shape)
+      "acquire_1", s.solve(store="first_stage").values.shape)
 ')
 echo "C API via pkg-config: test program and docs/api.md demo pass; installed Python module imports and solves"
 passed=$((passed + 1))

@@ -126,6 +126,13 @@ if(TARGET reach_cli)
             -DSPEC=${PROJECT_SOURCE_DIR}/examples/grid/thermostat.json
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/thermostat-out
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_results.cmake)
+  # The command line's --values and --no-policy: the spec's output settings, in its vocabulary.
+  add_test(NAME cli.solve_first_stage_no_policy
+    COMMAND ${CMAKE_COMMAND} -DREACH=$<TARGET_FILE:reach_cli>
+            -DSPEC=${PROJECT_SOURCE_DIR}/examples/grid/thermostat.json
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/thermostat-first-stage "-DARGS=--values;first_stage;--no-policy"
+            -DEXPECT_ROWS=1 -DEXPECT_POLICY=OFF
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_results.cmake)
   # The continuous system against the grid's V_0: the gridding error of this example is well
   # below one standard error at 2000 episodes (test_grid_examples.cpp bounds it with a grid twice
   # as fine), so each report state must agree within 4 standard errors.

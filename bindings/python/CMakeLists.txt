@@ -14,9 +14,10 @@ set(REACH_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
 set(package_dir ${PROJECT_BINARY_DIR}/python/reach)
 
 # NO_EXTRAS: no LTO (GCC 12 gives false -Wstringop-overflow warnings at the LTO link).
-pybind11_add_module(reach_python MODULE NO_EXTRAS src/module.cpp src/problem.cpp src/surveillance.cpp)
+pybind11_add_module(reach_python MODULE NO_EXTRAS src/module.cpp src/errors.cpp
+                    src/problem_class.cpp src/result_class.cpp src/problem.cpp)
 set_target_properties(reach_python PROPERTIES CXX_VISIBILITY_PRESET hidden)
-target_link_libraries(reach_python PRIVATE reach::reach reach::surveillance reach_build_flags)
+target_link_libraries(reach_python PRIVATE reach::reach reach_build_flags)
 # The installed module finds libreach in <prefix>/<libdir>.
 file(RELATIVE_PATH module_to_lib "/p/${REACH_PYTHON_INSTALL_DIR}/reach" "/p/${CMAKE_INSTALL_LIBDIR}")
 set_target_properties(reach_python PROPERTIES OUTPUT_NAME _reach
@@ -27,13 +28,26 @@ set_target_properties(reach_python PROPERTIES OUTPUT_NAME _reach
 file(RELATIVE_PATH module_to_examples "/p/${REACH_PYTHON_INSTALL_DIR}/reach"
      "/p/${CMAKE_INSTALL_DATADIR}/reach/examples")
 configure_file(reach/_paths.py.in ${package_dir}/_paths.py @ONLY)
-foreach(f __init__.py _reach.pyi py.typed)
+foreach(f __init__.py _reach.pyi _surveillance.pyi surveillance.py py.typed)
   configure_file(reach/${f} ${package_dir}/${f} COPYONLY)
 endforeach()
 
 install(TARGETS reach_python LIBRARY DESTINATION ${REACH_PYTHON_INSTALL_DIR}/reach)
-install(FILES reach/__init__.py reach/_reach.pyi reach/py.typed ${package_dir}/_paths.py
+install(FILES reach/__init__.py reach/_reach.pyi reach/_surveillance.pyi reach/surveillance.py reach/py.typed
+              ${package_dir}/_paths.py
         DESTINATION ${REACH_PYTHON_INSTALL_DIR}/reach)
+
+# reach.surveillance: the plugin's helpers, an extension of their own that links the plugin's
+# library (the core module does not).
+if(TARGET reach_surveillance)
+  pybind11_add_module(reach_python_surveillance MODULE NO_EXTRAS src/surveillance_module.cpp)
+  set_target_properties(reach_python_surveillance PROPERTIES CXX_VISIBILITY_PRESET hidden
+                        OUTPUT_NAME _surveillance LIBRARY_OUTPUT_DIRECTORY ${package_dir}
+                        INSTALL_RPATH "$ORIGIN/${module_to_lib}")
+  target_link_libraries(reach_python_surveillance PRIVATE reach::reach reach::surveillance
+                        reach_build_flags)
+  install(TARGETS reach_python_surveillance LIBRARY DESTINATION ${REACH_PYTHON_INSTALL_DIR}/reach)
+endif()
 
 if(REACH_BUILD_TESTS AND NOT REACH_SANITIZE)
   # pytest: the Python suite, against the reach command built here (identical results).

@@ -59,7 +59,7 @@ def surveillance(out: Path) -> None:
     # deterministic (one successor per row), so the path follows the kernel's rows.
     scene = reach.surveillance.scene(problem)
     x0 = problem.initial_states[0]["state"]
-    group, action, row_start, column, _ = problem.kernel
+    group, action, row_start, column, _ = problem.kernel()
     path = [x0]
     for k in range(problem.horizon):
         s = path[-1]

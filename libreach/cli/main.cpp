@@ -26,17 +26,9 @@
 
 namespace {
 
-enum ExitCode : int {
-  kOk = 0,
-  kInternal = 1,
-  kUsage = 2,
-  kSpec = 3,
-  kModel = 4,
-  kUnsupported = 5,
-  kIo = 6,
-  kPlugin = 7,
-  kDevice = 8,
-};
+// 0 and usage; every other exit code is its error's (core/error.h, kErrorCodes).
+constexpr int kOk = 0;
+constexpr int kUsage = 2;
 
 bool show_progress(bool quiet) {
   return !quiet && ::isatty(STDERR_FILENO);
@@ -84,25 +76,18 @@ void print_header(const reach::LoadedProblem& p) {
 
 void print_kernel(const reach::LoadedProblem& p) {
   const auto& b = p.built;
-  if (const auto* f = b.problem->factored_kernel()) {
-    std::printf(
-        "model: %s, %lld states, %lld actions, factored kernel: %.1f MiB of tables, %.3g "
-        "multiply-adds a sweep, exact (nothing truncated)\n",
-        b.model->type().c_str(), static_cast<long long>(f->num_states()),
-        static_cast<long long>(f->num_actions()), f->table_bytes() / (1024.0 * 1024.0),
-        f->multiply_adds_per_sweep());
+  const reach::KernelOperator& kernel = b.problem->kernel();
+  std::printf("model: %s, %lld states, %lld actions, %s\n", b.model->type().c_str(),
+              static_cast<long long>(kernel.num_states()),
+              static_cast<long long>(kernel.num_actions()), kernel.summary().c_str());
+  const reach::TransitionKernel* k = b.problem->explicit_kernel();
+  if (k == nullptr) {
     std::printf("absorbed at most %.3g per row (counts as failure)\n",
-                f->deficit().max_row_deficit);
-    std::printf("built factor tables in %.3f s, covering functions in %.3f s\n",
+                kernel.deficit().max_row_deficit);
+    std::printf("built the kernel in %.3f s, covering functions in %.3f s\n",
                 b.timings.kernel_seconds, b.timings.covering_seconds);
     return;
   }
-  const auto& k = b.problem->kernel();
-  std::printf("model: %s, %lld states, %lld actions, %lld rows, %lld nonzeros (%.1f MiB)\n",
-              b.model->type().c_str(), static_cast<long long>(k.num_states()),
-              static_cast<long long>(k.num_actions()), static_cast<long long>(k.num_rows()),
-              static_cast<long long>(k.num_nonzeros()),
-              static_cast<double>(k.memory_bytes()) / (1024.0 * 1024.0));
   if (b.model->grid_model()) {
     const auto& r = b.kernel_report;
     std::printf(
@@ -114,9 +99,10 @@ void print_kernel(const reach::LoadedProblem& p) {
                   r.max_row_integration_error);
     std::printf("built kernel in %.3f s, covering functions in %.3f s\n", b.timings.kernel_seconds,
                 b.timings.covering_seconds);
-  } else if (k.deficit().rows_with_deficit > 0) {
+  } else if (k->deficit().rows_with_deficit > 0) {
     std::printf("lost mass: %lld rows lose probability (at most %.3g), counted as failure\n",
-                static_cast<long long>(k.deficit().rows_with_deficit), k.deficit().max_row_deficit);
+                static_cast<long long>(k->deficit().rows_with_deficit),
+                k->deficit().max_row_deficit);
   }
 }
 
@@ -245,14 +231,23 @@ int cmd_check(Host& host, const std::string& file, const ImportRequest& import) 
   return kOk;
 }
 
+// What the command line overrides of the spec's "output" settings.
+struct StoreRequest {
+  std::string values;  // "", or a StoredValues name
+  bool no_policy = false;
+};
+
 int cmd_solve(Host& host, const std::string& file, const ImportRequest& import, std::string out_dir,
-              bool quiet) {
+              bool quiet, const StoreRequest& store) {
   auto p = load(host, file, import, build_options(quiet));
   if (!quiet) {
     print_header(p);
     print_kernel(p);
   }
-  auto result = reach::solve(p, observer(quiet));
+  reach::SolverSettings settings = p.spec.settings;
+  if (!store.values.empty()) settings.stored_values = *reach::parse_stored_values(store.values);
+  if (store.no_policy) settings.store_policy = false;
+  auto result = reach::solve(p, settings, observer(quiet));
   if (!quiet) print_values(p, result);
   if (out_dir.empty()) out_dir = p.spec.output_directory;
   if (!out_dir.empty()) {
@@ -310,13 +305,21 @@ int cmd_export(Host& host, const std::string& file, const ImportRequest& import,
                                  std::to_string(b.problem->num_states()) + " states)");
     initial = {only_initial};
   }
+  const reach::KernelOperator& kernel = b.problem->kernel();
+  const reach::RowGroups groups = kernel.row_groups();
   if (format == "matrix_market") {
-    const std::string matrix = prefix + ".mtx", groups = prefix + ".groups.mtx";
-    reach::write_matrix_market(b.problem->kernel(), matrix, groups);
+    const std::string matrix = prefix + ".mtx", group_file = prefix + ".groups.mtx";
+    // Matrix Market stores the matrix itself: multiplied out (after the memory check) where the
+    // kernel does not store one, and said so.
+    const auto explicit_kernel = kernel.materialize();
+    if (b.problem->explicit_kernel() == nullptr)
+      std::printf("the %s kernel was multiplied out: %lld nonzeros\n", kernel.storage().c_str(),
+                  static_cast<long long>(explicit_kernel->num_nonzeros()));
+    reach::write_matrix_market(*explicit_kernel, matrix, group_file);
     std::printf("wrote %s and %s: %lld states, %lld choices, %lld transitions\n", matrix.c_str(),
-                groups.c_str(), static_cast<long long>(b.problem->kernel().num_states()),
-                static_cast<long long>(b.problem->kernel().num_rows()),
-                static_cast<long long>(b.problem->kernel().num_nonzeros()));
+                group_file.c_str(), static_cast<long long>(explicit_kernel->num_states()),
+                static_cast<long long>(explicit_kernel->num_rows()),
+                static_cast<long long>(explicit_kernel->num_nonzeros()));
     return kOk;
   }
   reach::PrismEncoding enc = reach::PrismEncoding::Auto;
@@ -327,14 +330,15 @@ int cmd_export(Host& host, const std::string& file, const ImportRequest& import,
       *b.problem, b.description.action_labels, initial, prefix, enc,
       format == "storm" ? reach::ExplicitFormat::Storm : reach::ExplicitFormat::Prism, &written);
   const auto& k = *e.model.kernel;
-  std::printf(
-      "%s encoding: %lld states, %lld choices, %lld transitions (the problem: %lld, %lld, "
-      "%lld)\n",
-      std::string(reach::to_string(e.encoding)).c_str(), static_cast<long long>(k.num_states()),
-      static_cast<long long>(k.num_rows()), static_cast<long long>(k.num_nonzeros()),
-      static_cast<long long>(b.problem->kernel().num_states()),
-      static_cast<long long>(b.problem->kernel().num_rows()),
-      static_cast<long long>(b.problem->kernel().num_nonzeros()));
+  std::printf("%s encoding: %lld states, %lld choices, %lld transitions (the problem: %lld, %lld",
+              std::string(reach::to_string(e.encoding)).c_str(),
+              static_cast<long long>(k.num_states()), static_cast<long long>(k.num_rows()),
+              static_cast<long long>(k.num_nonzeros()),
+              static_cast<long long>(kernel.num_states()),
+              static_cast<long long>(groups.num_rows()));
+  if (const reach::TransitionKernel* pk = b.problem->explicit_kernel())
+    std::printf(", %lld", static_cast<long long>(pk->num_nonzeros()));
+  std::printf(")\n");
   for (const auto& f : written)
     std::printf("wrote %s\n", f.string().c_str());
   std::printf("property: %s\n", e.property.c_str());
@@ -389,148 +393,169 @@ int cmd_describe(Host& host, bool all_plugins, bool markdown, const std::string&
   return kOk;
 }
 
+// Every option of every command.
+struct Options {
+  std::string spec_file, out_dir, kind, type_name;
+  std::vector<std::string> plugin_files;
+  bool quiet = false, finite = false, all_plugins = false, markdown = false;
+  reach::Index episodes = 100000;
+  std::uint64_t seed = 1;
+  ImportRequest import;
+  StoreRequest store;
+  std::string export_prefix, export_format = "prism", export_encoding = "auto";
+  reach::Index export_initial = -1;
+};
+
+struct Commands {
+  CLI::App *solve, *check, *exporter, *simulate, *schema, *describe;
+};
+
+// --prism / --mm with --property stand for a spec (reach solve, check, export).
+void add_import_options(CLI::App* cmd, ImportRequest& import) {
+  cmd->add_option("--prism", import.prism,
+                  "an explicit model instead of a spec: M.tra [M.lab] (PRISM's or Storm's "
+                  "format)")
+      ->expected(1, 2)
+      ->type_name("TRA [LAB]");
+  cmd->add_option("--mm", import.matrix_market,
+                  "a Matrix Market kernel instead of a spec: K.mtx GROUPS.mtx")
+      ->expected(2)
+      ->type_name("MTX GROUPS");
+  cmd->add_option("--labels", import.labels, "the .lab file (with --mm, or --prism TRA)");
+  cmd->add_option("--states", import.states, "the .sta file (with --prism)");
+  cmd->add_option("--format", import.format, "the dialect of --prism files")
+      ->check(CLI::IsMember({"auto", "prism", "storm"}));
+  cmd->add_option("--property", import.property,
+                  "with --prism or --mm: P{max,min}=? [ a U<=k b ], [ F<=k b ], [ G<=k a ] "
+                  "(no bound: unbounded horizon)");
+  cmd->add_flag("--normalize", import.normalize,
+                "divide each imported choice by its sum (after the tolerance check)");
+}
+
+CLI::App* add_solve(CLI::App& app, Options& o) {
+  auto* solve = app.add_subcommand("solve", "Solve a problem spec and optionally write results");
+  solve->add_option("spec", o.spec_file, "problem spec (JSON)");
+  add_import_options(solve, o.import);
+  solve->add_option("--solver", o.import.solver,
+                    "with --prism or --mm: policy_iteration (default for unbounded), "
+                    "interval_iteration, backward_recursion (default for bounded)");
+  solve->add_option("--precision", o.import.precision,
+                    "with --solver interval_iteration: the precision (default 1e-6)");
+  solve->add_option("-o,--output", o.out_dir,
+                    "result directory (summary.json, values.npy, policy.npy); overrides "
+                    "output.directory");
+  solve->add_flag("-q,--quiet", o.quiet, "print nothing on success");
+  std::vector<std::string> values;
+  for (const auto& [name, v] : reach::kStoredValuesNames)
+    values.emplace_back(name);
+  solve->add_option("--values", o.store.values,
+                    "which value functions to keep: all_stages (V_0..V_N) or first_stage (V_0 "
+                    "only); overrides output.values")
+      ->check(CLI::IsMember(values));
+  solve->add_flag("--no-policy", o.store.no_policy, "keep no policy; overrides output.policy");
+  return solve;
+}
+
+CLI::App* add_export(CLI::App& app, Options& o) {
+  auto* exporter = app.add_subcommand(
+      "export",
+      "Write a problem as PRISM/Storm explicit files (with the property) or Matrix Market");
+  exporter->add_option("spec", o.spec_file, "problem spec (JSON)");
+  add_import_options(exporter, o.import);
+  exporter
+      ->add_option("-o,--output", o.export_prefix,
+                   "file prefix: PREFIX.tra, .lab, .sta, .props (or PREFIX.mtx, "
+                   "PREFIX.groups.mtx)")
+      ->required();
+  exporter->add_option("--to", o.export_format, "prism, storm or matrix_market")
+      ->check(CLI::IsMember({"prism", "storm", "matrix_market"}));
+  exporter
+      ->add_option("--encoding", o.export_encoding,
+                   "how covering functions become an MDP (docs/interchange.md): auto, labels, "
+                   "absorbing, time_expanded")
+      ->check(CLI::IsMember({"auto", "labels", "absorbing", "time_expanded"}));
+  exporter->add_option("--initial-state", o.export_initial,
+                       "label only this state (an index) \"init\", instead of the spec's report "
+                       "states (PRISM prints the value of one initial state)");
+  return exporter;
+}
+
+Commands add_commands(CLI::App& app, Options& o) {
+  app.add_option("--plugin", o.plugin_files,
+                 "load this plugin library (repeatable); specs' \"plugin\" names are found on "
+                 "REACH_PLUGIN_PATH, <libdir>/reach/plugins and the build tree")
+      ->type_name("FILE");
+  Commands c{};
+  c.solve = add_solve(app, o);
+  c.check = app.add_subcommand("check", "Validate a spec; print sizes and a memory estimate");
+  c.check->add_option("spec", o.spec_file, "problem spec (JSON)");
+  add_import_options(c.check, o.import);
+  c.exporter = add_export(app, o);
+  c.simulate = app.add_subcommand(
+      "simulate", "Solve, then Monte Carlo the optimal policy from each initial state");
+  c.simulate->add_option("spec", o.spec_file, "problem spec (JSON)")->required();
+  c.simulate->add_option("--episodes", o.episodes, "episodes per initial state")
+      ->check(CLI::Range(static_cast<reach::Index>(1), static_cast<reach::Index>(1'000'000'000)));
+  c.simulate->add_option("--seed", o.seed, "random seed");
+  c.simulate->add_flag("--finite", o.finite,
+                       "sample the finite (gridded) model instead of the continuous one");
+  c.schema = app.add_subcommand(
+      "schema", "Print the JSON Schema of specs, generated from the registered types");
+  c.schema->add_flag("--all-plugins", o.all_plugins, "load every plugin on the search path first");
+  c.describe =
+      app.add_subcommand("describe", "Document the spec types: kinds, types, parameters");
+  c.describe->add_option("kind", o.kind, "model, dynamics, noise, set, solver or section");
+  c.describe->add_option("name", o.type_name, "a type of that kind");
+  c.describe->add_flag("--all-plugins", o.all_plugins,
+                       "load every plugin on the search path first");
+  c.describe->add_flag("--markdown", o.markdown,
+                       "print the reference page of every type (docs/types.md)");
+  return c;
+}
+
+int run(const Commands& c, Options& o) {
+  Host host(o.plugin_files);
+  if ((*c.solve || *c.check || *c.exporter) && o.import.active() && !o.spec_file.empty()) {
+    std::fprintf(stderr, "reach: give a spec file or --prism/--mm, not both\n");
+    return kUsage;
+  }
+  if (*c.solve) return cmd_solve(host, o.spec_file, o.import, o.out_dir, o.quiet, o.store);
+  if (*c.check) return cmd_check(host, o.spec_file, o.import);
+  if (*c.exporter)
+    return cmd_export(host, o.spec_file, o.import, o.export_prefix, o.export_format,
+                      o.export_encoding, o.export_initial);
+  if (*c.simulate) return cmd_simulate(host, o.spec_file, o.episodes, o.seed, o.finite);
+  if (*c.schema) return cmd_schema(host, o.all_plugins);
+  if (*c.describe) return cmd_describe(host, o.all_plugins, o.markdown, o.kind, o.type_name);
+  return kUsage;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"reach: stochastic reachability of discrete-time stochastic hybrid systems"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "reach " + reach::library_version());
-
-  std::string spec_file, out_dir, kind, type_name;
-  std::vector<std::string> plugin_files;
-  bool quiet = false, finite = false, all_plugins = false, markdown = false;
-  reach::Index episodes = 100000;
-  std::uint64_t seed = 1;
-  app.add_option("--plugin", plugin_files,
-                 "load this plugin library (repeatable); specs' \"plugin\" names are found on "
-                 "REACH_PLUGIN_PATH, <libdir>/reach/plugins and the build tree")
-      ->type_name("FILE");
-
-  ImportRequest import;
-  // --prism / --mm with --property stand for a spec (reach solve, check, export).
-  auto add_import_options = [&import](CLI::App* cmd) {
-    cmd->add_option("--prism", import.prism,
-                    "an explicit model instead of a spec: M.tra [M.lab] (PRISM's or Storm's "
-                    "format)")
-        ->expected(1, 2)
-        ->type_name("TRA [LAB]");
-    cmd->add_option("--mm", import.matrix_market,
-                    "a Matrix Market kernel instead of a spec: K.mtx GROUPS.mtx")
-        ->expected(2)
-        ->type_name("MTX GROUPS");
-    cmd->add_option("--labels", import.labels, "the .lab file (with --mm, or --prism TRA)");
-    cmd->add_option("--states", import.states, "the .sta file (with --prism)");
-    cmd->add_option("--format", import.format, "the dialect of --prism files")
-        ->check(CLI::IsMember({"auto", "prism", "storm"}));
-    cmd->add_option("--property", import.property,
-                    "with --prism or --mm: P{max,min}=? [ a U<=k b ], [ F<=k b ], [ G<=k a ] "
-                    "(no bound: unbounded horizon)");
-    cmd->add_flag("--normalize", import.normalize,
-                  "divide each imported choice by its sum (after the tolerance check)");
-  };
-  auto* solve = app.add_subcommand("solve", "Solve a problem spec and optionally write results");
-  solve->add_option("spec", spec_file, "problem spec (JSON)");
-  add_import_options(solve);
-  solve->add_option("--solver", import.solver,
-                    "with --prism or --mm: policy_iteration (default for unbounded), "
-                    "interval_iteration, backward_recursion (default for bounded)");
-  solve->add_option("--precision", import.precision,
-                    "with --solver interval_iteration: the precision (default 1e-6)");
-  solve->add_option("-o,--output", out_dir,
-                    "result directory (summary.json, values.npy, policy.npy); overrides "
-                    "output.directory");
-  solve->add_flag("-q,--quiet", quiet, "print nothing on success");
-
-  auto* check = app.add_subcommand("check", "Validate a spec; print sizes and a memory estimate");
-  check->add_option("spec", spec_file, "problem spec (JSON)");
-  add_import_options(check);
-
-  std::string export_prefix, export_format = "prism", export_encoding = "auto";
-  reach::Index export_initial = -1;
-  auto* exporter = app.add_subcommand(
-      "export",
-      "Write a problem as PRISM/Storm explicit files (with the property) or Matrix Market");
-  exporter->add_option("spec", spec_file, "problem spec (JSON)");
-  add_import_options(exporter);
-  exporter
-      ->add_option("-o,--output", export_prefix,
-                   "file prefix: PREFIX.tra, .lab, .sta, .props (or PREFIX.mtx, "
-                   "PREFIX.groups.mtx)")
-      ->required();
-  exporter->add_option("--to", export_format, "prism, storm or matrix_market")
-      ->check(CLI::IsMember({"prism", "storm", "matrix_market"}));
-  exporter
-      ->add_option("--encoding", export_encoding,
-                   "how covering functions become an MDP (docs/interchange.md): auto, labels, "
-                   "absorbing, time_expanded")
-      ->check(CLI::IsMember({"auto", "labels", "absorbing", "time_expanded"}));
-  exporter->add_option("--initial-state", export_initial,
-                       "label only this state (an index) \"init\", instead of the spec's report "
-                       "states (PRISM prints the value of one initial state)");
-
-  auto* simulate = app.add_subcommand(
-      "simulate", "Solve, then Monte Carlo the optimal policy from each initial state");
-  simulate->add_option("spec", spec_file, "problem spec (JSON)")->required();
-  simulate->add_option("--episodes", episodes, "episodes per initial state")
-      ->check(CLI::Range(static_cast<reach::Index>(1), static_cast<reach::Index>(1'000'000'000)));
-  simulate->add_option("--seed", seed, "random seed");
-  simulate->add_flag("--finite", finite,
-                     "sample the finite (gridded) model instead of the continuous one");
-
-  auto* schema = app.add_subcommand(
-      "schema", "Print the JSON Schema of specs, generated from the registered types");
-  schema->add_flag("--all-plugins", all_plugins, "load every plugin on the search path first");
-
-  auto* describe =
-      app.add_subcommand("describe", "Document the spec types: kinds, types, parameters");
-  describe->add_option("kind", kind, "model, dynamics, noise, set, solver or section");
-  describe->add_option("name", type_name, "a type of that kind");
-  describe->add_flag("--all-plugins", all_plugins, "load every plugin on the search path first");
-  describe->add_flag("--markdown", markdown,
-                     "print the reference page of every type (docs/types.md)");
-
+  Options options;
+  const Commands commands = add_commands(app, options);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    int code = app.exit(e);
+    const int code = app.exit(e);
     return code == 0 ? kOk : kUsage;
   }
-
   try {
-    Host host(plugin_files);
-    if ((*solve || *check || *exporter) && import.active() && !spec_file.empty()) {
-      std::fprintf(stderr, "reach: give a spec file or --prism/--mm, not both\n");
-      return kUsage;
-    }
-    if (*solve) return cmd_solve(host, spec_file, import, out_dir, quiet);
-    if (*check) return cmd_check(host, spec_file, import);
-    if (*exporter)
-      return cmd_export(host, spec_file, import, export_prefix, export_format, export_encoding,
-                        export_initial);
-    if (*simulate) return cmd_simulate(host, spec_file, episodes, seed, finite);
-    if (*schema) return cmd_schema(host, all_plugins);
-    if (*describe) return cmd_describe(host, all_plugins, markdown, kind, type_name);
-  } catch (const reach::SpecError& e) {
-    std::cerr << "reach: spec error: " << e.what() << "\n";
-    return kSpec;
-  } catch (const reach::ModelError& e) {
-    std::cerr << "reach: model error: " << e.what() << "\n";
-    return kModel;
-  } catch (const reach::UnsupportedError& e) {
-    std::cerr << "reach: unsupported: " << e.what() << "\n";
-    return kUnsupported;
-  } catch (const reach::IoError& e) {
-    std::cerr << "reach: " << e.what() << "\n";
-    return kIo;
-  } catch (const reach::PluginError& e) {
-    std::cerr << "reach: plugin error: " << e.what() << "\n";
-    return kPlugin;
-  } catch (const reach::DeviceError& e) {
-    std::cerr << "reach: device error: " << e.what() << "\n";
-    return kDevice;
+    return run(commands, options);
+  } catch (const reach::Error& e) {
+    // One table maps every error to its label and exit code (core/error.h).
+    const std::string_view label = e.label();
+    std::cerr << "reach: " << label << (label.empty() ? "" : ": ") << e.what() << "\n";
+    return reach::error_code_info(e.code()).exit_code;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "reach: out of memory\n";
+    return reach::error_code_info(reach::ErrorCode::OutOfMemory).exit_code;
   } catch (const std::exception& e) {
     std::cerr << "reach: internal error: " << e.what() << "\n";
-    return kInternal;
+    return reach::error_code_info(reach::ErrorCode::Internal).exit_code;
   }
-  return kInternal;
 }

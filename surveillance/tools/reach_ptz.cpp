@@ -20,6 +20,7 @@
 #include "reach/surveillance/devices/onvif_simulator.h"
 #include "reach/surveillance/devices/pelco_d.h"
 #include "reach/surveillance/devices/pelco_d_device.h"
+#include "reach/surveillance/devices/device_error.h"
 
 using namespace reach;
 using namespace reach::surveillance;
@@ -325,7 +326,7 @@ int main(int argc, char** argv) {
   } catch (const UsageError& e) {
     std::cerr << "reach-ptz: " << e.what() << "\n";
     return 2;
-  } catch (const reach::DeviceError& e) {
+  } catch (const reach::surveillance::DeviceError& e) {
     std::cerr << "reach-ptz: device error: " << e.what() << "\n";
     return 8;
   } catch (const std::exception& e) {

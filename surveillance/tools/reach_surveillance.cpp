@@ -31,6 +31,7 @@
 #include "reach/surveillance/plugin.h"
 #include "reach/surveillance/visibility.h"
 #include "run_command.h"
+#include "reach/surveillance/devices/device_error.h"
 
 namespace fs = std::filesystem;
 using namespace reach;
@@ -133,7 +134,9 @@ void write_scene(const fs::path& dir, const LoadedProblem& spec, const SolveResu
   // The most likely camera path under the policy from the report state.
   nlohmann::json path = nlohmann::json::array();
   Index s = spec.built.description.initial_states.at(0).state;
-  const TransitionKernel& k = spec.built.problem->kernel();
+  const KernelOperator& k = spec.built.problem->kernel();
+  const RowGroups groups = k.row_groups();
+  RowBuffer buffer;
   for (Index step = 0; step <= spec.built.horizon; ++step) {
     const auto x = g.grid.center(g.cell_of_state(s));
     Footprint f = ext.footprint_at(x.data());
@@ -145,12 +148,12 @@ void write_scene(const fs::path& dir, const LoadedProblem& spec, const SolveResu
                     {"tilt", x[static_cast<std::size_t>(cfg.tilt_axis)]},
                     {"footprint", fp}});
     if (step == spec.built.horizon) break;
-    const Index row = k.find_row(s, r.policy(step, s));
+    const RowView row = k.row(groups.find(s, r.policy(step, s)), buffer);
     double best = -1;
-    for (Index e = k.row_begin(row); e < k.row_end(row); ++e)
-      if (k.values()[static_cast<std::size_t>(e)] > best) {
-        best = k.values()[static_cast<std::size_t>(e)];
-        s = k.columns()[static_cast<std::size_t>(e)];
+    for (std::size_t e = 0; e < row.values.size(); ++e)
+      if (row.values[e] > best) {
+        best = row.values[e];
+        s = row.columns[e];
       }
   }
   scene["path"] = path;

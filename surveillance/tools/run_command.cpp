@@ -15,6 +15,7 @@
 #include "reach/surveillance/devices/controller.h"
 #include "reach/surveillance/devices/device_registry.h"
 #include "reach/surveillance/plugin.h"
+#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance::tools {
 

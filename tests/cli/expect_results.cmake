@@ -1,11 +1,23 @@
-# Runs `REACH solve SPEC -o OUT` and checks the result directory: summary.json, values.npy and
-# policy.npy exist, and summary.json names the npy shapes.
+# Runs `REACH solve SPEC -o OUT [ARGS]` and checks the result directory: summary.json and
+# values.npy exist, policy.npy exists unless EXPECT_POLICY is OFF, and summary.json names the npy
+# shapes: EXPECT_ROWS stored value functions (default 21) over 200 states (the thermostat).
+#   -DARGS="--values;first_stage"   more arguments (optional)
 file(REMOVE_RECURSE ${OUT})
-execute_process(COMMAND ${REACH} solve ${SPEC} -o ${OUT} -q RESULT_VARIABLE code ERROR_VARIABLE err)
+execute_process(COMMAND ${REACH} solve ${SPEC} -o ${OUT} -q ${ARGS}
+                RESULT_VARIABLE code ERROR_VARIABLE err)
 if(NOT code EQUAL 0)
   message(FATAL_ERROR "exit code ${code}: ${err}")
 endif()
-foreach(f summary.json values.npy policy.npy)
+if(NOT DEFINED EXPECT_ROWS)
+  set(EXPECT_ROWS 21)
+endif()
+set(files summary.json values.npy)
+if(NOT DEFINED EXPECT_POLICY OR EXPECT_POLICY)
+  list(APPEND files policy.npy)
+elseif(EXISTS ${OUT}/policy.npy)
+  message(FATAL_ERROR "${OUT}/policy.npy was written, but no policy was asked for")
+endif()
+foreach(f ${files})
   if(NOT EXISTS ${OUT}/${f})
     message(FATAL_ERROR "missing ${OUT}/${f}")
   endif()
@@ -14,8 +26,8 @@ file(READ ${OUT}/summary.json summary)
 string(JSON shape GET "${summary}" files values shape)
 string(JSON rows GET "${summary}" files values shape 0)
 string(JSON states GET "${summary}" model states)
-if(NOT rows EQUAL 21 OR NOT states EQUAL 200)
-  message(FATAL_ERROR "unexpected shape ${shape} / states ${states}")
+if(NOT rows EQUAL EXPECT_ROWS OR NOT states EQUAL 200)
+  message(FATAL_ERROR "unexpected shape ${shape} / states ${states} (expected ${EXPECT_ROWS} rows)")
 endif()
 string(JSON peak GET "${summary}" peak_memory_mib)
 string(JSON kernel GET "${summary}" timings kernel_seconds)

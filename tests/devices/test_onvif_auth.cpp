@@ -11,6 +11,7 @@
 
 #include "reach/core/error.h"
 #include "reach/surveillance/devices/onvif_auth.h"
+#include "reach/surveillance/devices/device_error.h"
 
 using namespace reach::surveillance::onvif;
 
@@ -32,7 +33,7 @@ TEST_CASE("HTTP Digest: the RFC vectors", "[devices][onvif]") {
                              "/dir/index.html", "7ypf/xlj9XXwfDPEoM4URrv/xwf94BcCAzFZH4GiTo0v",
                              "00000001", "f2/wE4q74E6zIJEtWaHKaf5wv/H5QzzpXusqGemxURZJ", "auth") ==
         "753927fa0e85d155564e2e272a28d1802ca10daf4496794697cf8db5856cb6c1");
-  CHECK_THROWS_AS(hex_digest("SHA-1024", "x"), reach::DeviceError);
+  CHECK_THROWS_AS(hex_digest("SHA-1024", "x"), reach::surveillance::DeviceError);
 }
 
 TEST_CASE("HTTP Digest: challenges as real devices send them", "[devices][onvif]") {
@@ -45,8 +46,8 @@ TEST_CASE("HTTP Digest: challenges as real devices send them", "[devices][onvif]
   CHECK(c.algorithm == "MD5");
   CHECK_FALSE(c.stale);
   CHECK_THROWS_AS(parse_digest_challenge(R"(Digest realm="r", qop="auth-int", nonce="n")"),
-                  reach::DeviceError);
-  CHECK_THROWS_AS(parse_digest_challenge("Basic realm=\"r\""), reach::DeviceError);
+                  reach::surveillance::DeviceError);
+  CHECK_THROWS_AS(parse_digest_challenge("Basic realm=\"r\""), reach::surveillance::DeviceError);
   auto a = parse_digest_authorization(
       R"(Digest username="Mufasa", realm="testrealm@host.com", uri="/dir/index.html", qop=auth, nc=00000001)");
   CHECK(a["username"] == "Mufasa");
@@ -61,13 +62,13 @@ TEST_CASE("Base64 and xsd:dateTime round trips", "[devices][onvif]") {
     CHECK(base64_decode(base64_encode(b)) == b);
   }
   CHECK(base64_encode(std::vector<std::uint8_t>{'M', 'a'}) == "TWE=");
-  CHECK_THROWS_AS(base64_decode("abc"), reach::DeviceError);
+  CHECK_THROWS_AS(base64_decode("abc"), reach::surveillance::DeviceError);
   const auto t = parse_xsd_datetime("2014-12-24T19:14:37.017Z");
   CHECK(xsd_datetime(t) == "2014-12-24T19:14:37.017Z");
   CHECK(xsd_datetime(t, false) == "2014-12-24T19:14:37Z");
   CHECK(parse_xsd_datetime("2014-12-24T20:14:37+01:00") ==
         parse_xsd_datetime("2014-12-24T19:14:37Z"));
-  CHECK_THROWS_AS(parse_xsd_datetime("yesterday"), reach::DeviceError);
+  CHECK_THROWS_AS(parse_xsd_datetime("yesterday"), reach::surveillance::DeviceError);
   CHECK(random_bytes(16).size() == 16);
 }
 
@@ -81,8 +82,8 @@ TEST_CASE("Password files must be private to their owner", "[devices][onvif]") {
   CHECK_THROWS_WITH(read_password_file(f.string()), Catch::Contains("chmod 600"));
   ::chmod(f.c_str(), 0600);
   CHECK(read_password_file(f.string()) == "s3cret");  // one trailing newline dropped
-  CHECK_THROWS_AS(read_password_file((dir / "missing").string()), reach::DeviceError);
-  CHECK_THROWS_AS(read_password_file(dir.string()), reach::DeviceError);  // a directory
+  CHECK_THROWS_AS(read_password_file((dir / "missing").string()), reach::surveillance::DeviceError);
+  CHECK_THROWS_AS(read_password_file(dir.string()), reach::surveillance::DeviceError);  // a directory
   const auto c = load_credentials("admin", f.string());
   CHECK(c.user == "admin");
   CHECK(c.password == "s3cret");

@@ -8,6 +8,7 @@
 #include "reach/core/error.h"
 #include "reach/surveillance/devices/onvif_client.h"
 #include "reach/surveillance/devices/onvif_simulator.h"
+#include "reach/surveillance/devices/device_error.h"
 
 using namespace reach::surveillance;
 using namespace reach::surveillance::onvif;
@@ -142,5 +143,5 @@ TEST_CASE("ONVIF device: model units through the default calibration", "[devices
   CHECK(d.name() == "onvif://127.0.0.1:" + std::to_string(sim.port()));  // no credentials
   d.close();
   CHECK_FALSE(d.is_open());
-  CHECK_THROWS_AS(d.read_state(), reach::DeviceError);
+  CHECK_THROWS_AS(d.read_state(), reach::surveillance::DeviceError);
 }

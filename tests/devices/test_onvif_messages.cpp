@@ -9,6 +9,7 @@
 #include "reach/core/error.h"
 #include "reach/surveillance/devices/onvif_auth.h"
 #include "reach/surveillance/devices/onvif_messages.h"
+#include "reach/surveillance/devices/device_error.h"
 
 using namespace reach::surveillance::onvif;
 
@@ -62,7 +63,7 @@ TEST_CASE("ONVIF captures: GetConfigurations with its misspelled element", "[dev
   CHECK(parse_duration("PT1.5S") == 1.5);
   CHECK(parse_duration("PT1M2S") == 62);
   CHECK(parse_duration("P1DT1H") == 90000);
-  CHECK_THROWS_AS(parse_duration("1.5S"), reach::DeviceError);
+  CHECK_THROWS_AS(parse_duration("1.5S"), reach::surveillance::DeviceError);
 }
 
 TEST_CASE("ONVIF captures: device and media replies", "[devices][onvif]") {

@@ -6,6 +6,7 @@
 
 #include "reach/core/error.h"
 #include "reach/surveillance/devices/pelco_d_device.h"
+#include "reach/surveillance/devices/device_error.h"
 
 using namespace reach::surveillance;
 using namespace std::chrono_literals;
@@ -84,5 +85,5 @@ TEST_CASE("Pelco-D device: lost replies are retried, a dead line is an error", "
         for (int i = 0; i < 10; ++i)
           h.device->read_state();
       }(),
-      reach::DeviceError);
+      reach::surveillance::DeviceError);
 }

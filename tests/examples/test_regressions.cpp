@@ -107,7 +107,7 @@ TEST_CASE("Means beyond the integer range leave the grid, without undefined beha
                         {"f", {{"x", "1e300 * (x + 1)"}}},
                         {"noise", {{"type", "gaussian"}, {"sigma", {0.1}}}}};
   auto absorbing = test::load_json(line_spec(dyn, safety_everything(1)), "far.json");
-  CHECK(absorbing.built.problem->kernel().num_nonzeros() == 0);  // all mass leaves the grid
+  CHECK(absorbing.built.problem->explicit_kernel()->num_nonzeros() == 0);  // all mass leaves the grid
   CHECK(solve(absorbing).value(0, 0) == 0.0);                    // by hand: safety fails at step 1
   // A periodic axis wraps the mean into the grid: every row keeps its mass.
   auto periodic = test::load_json(line_spec(dyn, safety_everything(1), "periodic"), "wrap.json");
@@ -137,7 +137,7 @@ TEST_CASE("A point mass on the grid's upper edge stays in the last cell", "[regr
   nlohmann::json dyn = {
       {"type", "affine"}, {"A", {{1}}}, {"c", {0.125}}, {"noise", {{"type", "none"}}}};
   auto loaded = test::load_json(line_spec(dyn, safety_everything(1)), "edge.json");
-  const auto& k = loaded.built.problem->kernel();
+  const auto& k = *loaded.built.problem->explicit_kernel();
   const Index row = k.find_row(3, 0);
   REQUIRE(k.row_end(row) - k.row_begin(row) == 1);
   CHECK(k.columns()[static_cast<std::size_t>(k.row_begin(row))] == 3);

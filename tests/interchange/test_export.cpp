@@ -89,7 +89,7 @@ TEST_CASE("The labels encoding is the kernel itself; the others cost what docs/i
           "[interchange][export]") {
   auto loaded = test::load_file(test::source_path("examples/explicit/corridor.json"));
   const auto& p = *loaded.built.problem;
-  const auto& k = p.kernel();
+  const auto& k = *p.explicit_kernel();
   const auto& labels = loaded.built.description.action_labels;
   auto l = encode_for_prism(p, labels, {1, 2}, PrismEncoding::Labels);
   CHECK(l.model.kernel->num_states() == k.num_states());

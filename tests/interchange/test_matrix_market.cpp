@@ -22,7 +22,7 @@ TEST_CASE("A kernel written as Matrix Market reads back the same, with the same 
           "[interchange][matrix_market]") {
   const auto dir = test::temp_dir("mm");
   auto loaded = test::load_file(test::source_path("examples/explicit/corridor.json"));
-  const auto& k = loaded.built.problem->kernel();
+  const auto& k = *loaded.built.problem->explicit_kernel();
   write_matrix_market(k, dir / "k.mtx", dir / "k.groups.mtx");
   auto m = read_matrix_market_model(dir / "k.mtx", dir / "k.groups.mtx");
   CHECK(std::equal(k.values().begin(), k.values().end(), m.kernel->values().begin(),

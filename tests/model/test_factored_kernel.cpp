@@ -15,6 +15,7 @@
 #include "reach/model/factored_kernel.h"
 #include "reach/problem/reach_avoid_problem.h"
 #include "reach/solve/backward_recursion.h"
+#include "reach/solve/unbounded.h"
 
 using namespace reach;
 using Catch::Matchers::Contains;
@@ -98,7 +99,7 @@ Real largest_difference(const GridModel& model) {
   auto work = factored.make_workspace();
   Real worst = 0;
   for (ActionId a = 0; a < static_cast<ActionId>(model.actions.size()); ++a) {
-    factored.expectation(a, v.data(), h.data(), work, 1);
+    factored.expectation(a, v.data(), h.data(), work.get(), 1);
     for (Index s = 0; s < n; ++s) {
       const Index r = sparse->find_row(s, a);
       REQUIRE(r >= 0);
@@ -109,7 +110,8 @@ Real largest_difference(const GridModel& model) {
   return worst;
 }
 
-ReachAvoidProblem problem_on(ProblemKernel kernel, const GridModel& model, Index N) {
+ReachAvoidProblem problem_on(std::shared_ptr<const KernelOperator> kernel, const GridModel& model,
+                             Index N) {
   const Index n = model.num_states();
   std::vector<Real> target(static_cast<std::size_t>(n)), safe(static_cast<std::size_t>(n));
   for (Index s = 0; s < n; ++s) {
@@ -160,7 +162,7 @@ TEST_CASE("backward recursion on a factored kernel equals the sparse solve", "[s
     const auto pf = problem_on(factored, model, 6);
     const auto ps = problem_on(sparse, model, 6);
     SolverSettings settings;
-    settings.store_all_values = true;
+    settings.stored_values = StoredValues::AllStages;
     settings.threads = 1;
     const SolveResult rf = solve(pf, settings), rs = solve(ps, settings);
     CHECK(std::abs(rf.diagnostics.kernel_deficit.max_row_deficit -
@@ -197,11 +199,39 @@ TEST_CASE("a factored problem builds its matrix only when asked", "[model][facto
   const GridModel model = separable_2d();
   auto factored = std::make_shared<const FactoredKernel>(model);
   const auto p = problem_on(factored, model, 3);
-  REQUIRE(p.factored_kernel() != nullptr);
+  // Nothing is multiplied out silently: no explicit rows, and solvers that need them refuse.
+  CHECK(p.explicit_kernel() == nullptr);
+  CHECK(p.kernel().storage() == "factored");
+  CHECK_THAT(PolicyIteration().explain_unsupported(p.as_unbounded()),
+             Contains("need the kernel's explicit rows") && Contains("factored"));
   const auto sparse = build_grid_kernel(model).kernel;
-  // kernel() materialises the same matrix (the model's truncation, here 0).
-  CHECK(p.kernel().num_nonzeros() == sparse->num_nonzeros());
-  CHECK(&p.kernel() == &p.kernel());  // built once
+  // materialize() builds the same matrix (the model's truncation, here 0) on request ...
+  const auto built = p.kernel().materialize();
+  CHECK(built->num_nonzeros() == sparse->num_nonzeros());
+  // ... after a memory check that names the estimate.
+  CHECK_THROWS_WITH(p.kernel().materialize(1000.0),
+                    Contains("explicit matrix of about") && Contains("GiB"));
+}
+
+TEST_CASE("a factored kernel's rows are the explicit matrix's rows", "[model][factored]") {
+  // row(r) multiplies one row's per-axis factors out (simulation and export read rows so):
+  // against build_grid_kernel, an independent product of the same factors, entry by entry.
+  for (const GridModel& model : {separable_2d(), coupled_3d(), hybrid_2d()}) {
+    const FactoredKernel factored(model);
+    const auto sparse = build_grid_kernel(model).kernel;
+    RowBuffer buffer;
+    const RowGroups groups = factored.row_groups();
+    REQUIRE(groups.num_rows() == sparse->num_rows());
+    for (Index r = 0; r < groups.num_rows(); ++r) {
+      const RowView row = factored.row(r, buffer);
+      REQUIRE(row.values.size() == static_cast<std::size_t>(sparse->row_end(r) - sparse->row_begin(r)));
+      for (std::size_t e = 0; e < row.values.size(); ++e) {
+        const auto se = static_cast<std::size_t>(sparse->row_begin(r)) + e;
+        CHECK(row.columns[e] == sparse->columns()[se]);
+        CHECK(row.values[e] == Approx(sparse->values()[se]).epsilon(1e-14));
+      }
+    }
+  }
 }
 
 TEST_CASE("models a factored kernel cannot take are refused with the reason", "[model][factored]") {

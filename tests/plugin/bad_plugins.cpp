@@ -51,8 +51,15 @@ void register_throws(reach::Registry& r) {
 REACH_PLUGIN_ENTRY(register_throws)
 
 #elif defined(REACH_BAD_DEVICE)
-// Loads fine; its set type fails as a camera would while the problem is built (a DeviceError,
-// exit code 8: tests/CMakeLists.txt cli.device_error_exit_code).
+// Loads fine; its set type fails as a camera would while the problem is built: an error of the
+// plugin's own kind, an ExternalError that names itself (exit code 8, "device error":
+// tests/CMakeLists.txt cli.device_error_exit_code).
+class CameraError : public reach::ExternalError {
+ public:
+  using reach::ExternalError::ExternalError;
+  std::string_view label() const override { return "device error"; }
+};
+
 void register_device(reach::Registry& r) {
   r.add_plugin({"bad-device", "a set backed by a camera that does not answer", "0", ""});
   r.add({.kind = reach::TypeKind::Set,
@@ -60,7 +67,7 @@ void register_device(reach::Registry& r) {
          .summary = "a set read from a camera that does not answer",
          .factory = reach::SetFactory(
              [](const reach::JsonNode&, reach::BuildContext&) -> reach::StateSetPtr {
-               throw reach::DeviceError("camera at 192.0.2.7:5000 does not answer (timeout 2 s)");
+               throw CameraError("camera at 192.0.2.7:5000 does not answer (timeout 2 s)");
              })});
 }
 REACH_PLUGIN_ENTRY(register_device)

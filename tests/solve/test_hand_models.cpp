@@ -163,7 +163,7 @@ TEST_CASE("Safety with a random safe set", "[solve][hand][safety][random-sets]")
 TEST_CASE("Solver settings: only V_0, no policy", "[solve]") {
   auto k = gamble_kernel();
   SolverSettings s;
-  s.store_all_values = false;
+  s.stored_values = StoredValues::FirstStage;
   s.store_policy = false;
   auto full = solve(ReachAvoidProblem::reach(k, states(3, {1}), 5, Direction::Sup));
   auto lean = solve(ReachAvoidProblem::reach(k, states(3, {1}), 5, Direction::Sup), s);
@@ -172,7 +172,10 @@ TEST_CASE("Solver settings: only V_0, no policy", "[solve]") {
   for (Index x = 0; x < 3; ++x)
     CHECK(lean.value(0, x) == full.value(0, x));
   CHECK_THROWS_WITH(lean.value.stage(1), Contains("stage 1 was not stored"));
-  CHECK(lean.timings.stage_seconds.size() == 6);
+  // Per-stage times are kept with the stages only: N doubles would be as large as the values
+  // themselves when only V_0 is kept (10^8 stages: +760 MiB).
+  CHECK(lean.timings.stage_seconds.empty());
+  CHECK(full.timings.stage_seconds.size() == 6);
 }
 
 TEST_CASE("A progress observer can cancel a solve", "[solve]") {
@@ -219,14 +222,19 @@ TEST_CASE("Policy evaluation rejects disabled actions and wrong shapes", "[solve
 
 TEST_CASE("Solver settings round-trip through JSON", "[solve]") {
   SolverSettings s;
-  s.store_all_values = false;
+  s.stored_values = StoredValues::FirstStage;
   s.threads = 2;
   nlohmann::json j = s;
-  CHECK(j["store_all_values"] == false);
+  CHECK(j["values"] == "first_stage");
   auto back = j.get<SolverSettings>();
-  CHECK_FALSE(back.store_all_values);
+  CHECK_FALSE(back.store_all_values());
   CHECK(back.store_policy);
   CHECK(back.threads == 2);
   CHECK_THROWS_WITH(nlohmann::json({{"thread", 2}}).get<SolverSettings>(),
                     Contains("unknown solver setting 'thread'"));
+  // The same ranges as the spec's parameter tables (SolverSettings::visit).
+  CHECK_THROWS_WITH(nlohmann::json({{"threads", 5000}}).get<SolverSettings>(),
+                    Contains("solver setting 'threads': expected a value in [0, 1024]"));
+  CHECK_THROWS_WITH(nlohmann::json({{"values", "all"}, {"policy", 1}}).get<SolverSettings>(),
+                    Contains("solver setting 'policy': expected a boolean"));
 }

@@ -41,7 +41,7 @@ namespace {
 // Returns V_0..V_N as the columns of a matrix.
 Eigen::MatrixXd dense_policy_values(const ReachAvoidProblem& p, const Policy& mu) {
   const Index n = p.num_states(), N = p.horizon();
-  const TransitionKernel& q = p.kernel();
+  const TransitionKernel& q = *p.explicit_kernel();
   auto vec = [&](const CoveringSequence& s, Index k) {
     Eigen::VectorXd v(n);
     for (Index x = 0; x < n; ++x)

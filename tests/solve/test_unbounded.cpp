@@ -233,7 +233,7 @@ TEST_CASE(
         auto pi = PolicyIteration().solve(unbounded, {});
         auto ii = IntervalIteration().solve(unbounded, precise(1e-9));
         SolverSettings finite;
-        finite.store_all_values = false;
+        finite.stored_values = StoredValues::FirstStage;
         finite.store_policy = false;
         auto fin = reach::solve(make(4000), finite);
         for (Index s = 0; s < n; ++s) {
@@ -316,7 +316,7 @@ TEST_CASE("Finite horizons approach the gambler's closed form as N grows", "[sol
   const Index M = 10;
   auto k = gambler(M, {0.45});
   SolverSettings s;
-  s.store_all_values = false;
+  s.stored_values = StoredValues::FirstStage;
   Real previous = 0;
   for (Index N : {10, 50, 200, 1000}) {
     auto v = reach::solve(ReachAvoidProblem::reach(k, indicator(M + 1, {M}), N, Direction::Sup), s)

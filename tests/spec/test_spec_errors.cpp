@@ -35,6 +35,19 @@ TEST_CASE("Each malformed spec is rejected with its expected message", "[io][spe
   CHECK(cases >= 100);
 }
 
+TEST_CASE("spec_version 1 is this format, and a missing key means 1", "[io][spec]") {
+  // The same spec as spec_errors/spec_version_newer.json, at version 1 and without the key.
+  std::ifstream in(fs::path(REACH_SOURCE_DIR) / "tests" / "spec_errors" / "spec_version_newer.json");
+  nlohmann::json spec = nlohmann::json::parse(in);
+  spec["spec_version"] = 1;
+  const auto with = test::load_json(spec, "v1.json");
+  spec.erase("spec_version");
+  const auto without = test::load_json(spec, "v.json");
+  CHECK(with.built.problem->num_states() == 2);
+  CHECK(without.built.problem->num_states() == 2);
+  CHECK(kSpecVersion == 1);
+}
+
 TEST_CASE("A missing file is an IoError naming the file", "[io][spec][errors]") {
   CHECK_THROWS_WITH(test::load_file("/nonexistent/spec.json"),
                     Catch::Matchers::Contains("cannot read /nonexistent/spec.json"));

@@ -39,7 +39,8 @@ typedef enum reach_status {
   REACH_ERROR_UNSUPPORTED = 5,      /* the solver cannot handle this problem, stage not stored */
   REACH_ERROR_IO = 6,               /* a file could not be read */
   REACH_ERROR_PLUGIN = 7,           /* a plugin could not be found or loaded */
-  REACH_ERROR_DEVICE = 8,           /* camera hardware failed */
+  REACH_ERROR_EXTERNAL = 8,         /* a system outside libreach failed (a plugin's device) */
+  REACH_ERROR_DEVICE = 8,           /* deprecated: the same status as REACH_ERROR_EXTERNAL */
   REACH_ERROR_CANCELLED = 9,        /* the progress callback asked to stop */
   REACH_ERROR_OUT_OF_MEMORY = 10
 } reach_status;
@@ -130,9 +131,18 @@ typedef int (*reach_progress_fn)(int64_t stage, int64_t horizon, void* user_data
  * loaded from a spec is solved with the spec's settings unless they are set here. */
 reach_status reach_settings_create(reach_settings** out);
 void reach_settings_destroy(reach_settings* settings);
-/* threads: 0 = all hardware threads. Results do not depend on the number of threads. */
+/* threads: 0 = all hardware threads, at most 1024. Results do not depend on the number of
+ * threads. */
 reach_status reach_settings_set_threads(reach_settings* settings, int threads);
-/* store_all_values = 0 keeps V_0 only; store_policy = 0 keeps no policy. */
+/* Which value functions the result keeps (the spec's "output": {"values": ...}). */
+typedef enum reach_values {
+  REACH_VALUES_ALL_STAGES = 0, /* V_0 .. V_N */
+  REACH_VALUES_FIRST_STAGE = 1 /* V_0 only */
+} reach_values;
+reach_status reach_settings_set_values(reach_settings* settings, reach_values values);
+/* store_policy = 0 keeps no policy (the spec's "output": {"policy": false}). */
+reach_status reach_settings_set_policy(reach_settings* settings, int store_policy);
+/* Deprecated (both at once): store_all_values = 0 is REACH_VALUES_FIRST_STAGE. */
 reach_status reach_settings_set_store(reach_settings* settings, int store_all_values,
                                       int store_policy);
 reach_status reach_settings_set_progress(reach_settings* settings, reach_progress_fn callback,

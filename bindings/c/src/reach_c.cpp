@@ -2,7 +2,11 @@
 // become status codes and the thread-local last error; nothing escapes to C.
 #include "reach.h"
 
+#include <algorithm>
 #include <atomic>
+#include <iterator>
+#include <optional>
+#include <utility>
 #include <cstring>
 #include <limits>
 #include <memory>
@@ -51,16 +55,10 @@ reach_status guarded(F&& body) {
     last_error = {e.status, e.message, "", ""};
   } catch (const reach::SpecError& e) {
     last_error = {REACH_ERROR_SPEC, e.what(), e.file(), e.json_pointer()};
-  } catch (const reach::ModelError& e) {
-    last_error = {REACH_ERROR_MODEL, e.what(), "", ""};
-  } catch (const reach::UnsupportedError& e) {
-    last_error = {REACH_ERROR_UNSUPPORTED, e.what(), "", ""};
-  } catch (const reach::IoError& e) {
-    last_error = {REACH_ERROR_IO, e.what(), "", ""};
-  } catch (const reach::PluginError& e) {
-    last_error = {REACH_ERROR_PLUGIN, e.what(), "", ""};
-  } catch (const reach::DeviceError& e) {
-    last_error = {REACH_ERROR_DEVICE, e.what(), "", ""};
+  } catch (const reach::Error& e) {
+    // The status is the error's code (core/error.h: one table for the C statuses and the
+    // command's exit codes).
+    last_error = {static_cast<reach_status>(e.code()), e.what(), "", ""};
   } catch (const std::bad_alloc&) {
     last_error = {REACH_ERROR_OUT_OF_MEMORY, "out of memory", "", ""};
   } catch (const std::exception& e) {
@@ -133,7 +131,7 @@ struct reach_problem {
 
 struct reach_settings {
   std::uint32_t tag = kSettingsTag;
-  bool threads_set = false, store_set = false;
+  bool threads_set = false, values_set = false, policy_set = false;
   reach::SolverSettings settings;
   reach_progress_fn progress = nullptr;
   void* user_data = nullptr;
@@ -153,30 +151,9 @@ const char* reach_version(void) {
 }
 
 const char* reach_status_name(reach_status status) {
-  switch (status) {
-    case REACH_OK:
-      return "REACH_OK";
-    case REACH_ERROR_INTERNAL:
-      return "REACH_ERROR_INTERNAL";
-    case REACH_ERROR_INVALID_ARGUMENT:
-      return "REACH_ERROR_INVALID_ARGUMENT";
-    case REACH_ERROR_SPEC:
-      return "REACH_ERROR_SPEC";
-    case REACH_ERROR_MODEL:
-      return "REACH_ERROR_MODEL";
-    case REACH_ERROR_UNSUPPORTED:
-      return "REACH_ERROR_UNSUPPORTED";
-    case REACH_ERROR_IO:
-      return "REACH_ERROR_IO";
-    case REACH_ERROR_PLUGIN:
-      return "REACH_ERROR_PLUGIN";
-    case REACH_ERROR_DEVICE:
-      return "REACH_ERROR_DEVICE";
-    case REACH_ERROR_CANCELLED:
-      return "REACH_ERROR_CANCELLED";
-    case REACH_ERROR_OUT_OF_MEMORY:
-      return "REACH_ERROR_OUT_OF_MEMORY";
-  }
+  if (status == REACH_OK) return "REACH_OK";
+  for (const auto& info : reach::kErrorCodes)
+    if (static_cast<int>(info.code) == static_cast<int>(status)) return info.status_name.data();
   return "unknown status";
 }
 
@@ -289,25 +266,24 @@ reach_status reach_problem_from_arrays(const reach_csr_kernel* kernel, const rea
         copy_array(k.value, k.num_nonzeros, "kernel.value")));
     const auto dir = direction == REACH_SUP ? reach::Direction::Sup : reach::Direction::Inf;
     const reach::Index n = k.num_states;
-    std::shared_ptr<const reach::ReachAvoidProblem> problem;
-    switch (objective) {
-      case REACH_OBJECTIVE_REACH_AVOID:
-        problem = std::make_shared<reach::ReachAvoidProblem>(
-            tk, covering(target, n, horizon, "target"), covering(safe, n, horizon, "safe"), horizon,
-            dir);
-        break;
-      case REACH_OBJECTIVE_REACH:
-        problem = std::make_shared<reach::ReachAvoidProblem>(reach::ReachAvoidProblem::reach(
-            tk, covering(target, n, horizon, "target"), horizon, dir));
-        break;
-      case REACH_OBJECTIVE_SAFETY:
-        problem = std::make_shared<reach::ReachAvoidProblem>(
-            reach::ReachAvoidProblem::safety(tk, covering(safe, n, horizon, "safe"), horizon, dir));
-        break;
-      default:
-        invalid("objective = " + std::to_string(static_cast<int>(objective)) +
-                ": expected REACH_OBJECTIVE_REACH_AVOID, _REACH or _SAFETY");
-    }
+    // The C enum's values, in reach::Objective's vocabulary (kObjectiveNames).
+    static constexpr std::pair<reach_objective, reach::Objective> kObjectives[] = {
+        {REACH_OBJECTIVE_REACH_AVOID, reach::Objective::ReachAvoid},
+        {REACH_OBJECTIVE_REACH, reach::Objective::Reach},
+        {REACH_OBJECTIVE_SAFETY, reach::Objective::Safety}};
+    const auto* found = std::find_if(std::begin(kObjectives), std::end(kObjectives),
+                                     [&](const auto& o) { return o.first == objective; });
+    if (found == std::end(kObjectives))
+      invalid("objective = " + std::to_string(static_cast<int>(objective)) +
+              ": expected REACH_OBJECTIVE_REACH_AVOID, _REACH or _SAFETY");
+    const reach::Objective obj = found->second;
+    auto problem = std::make_shared<const reach::ReachAvoidProblem>(reach::make_problem(
+        tk, obj,
+        reach::has_target(obj) ? std::optional(covering(target, n, horizon, "target"))
+                               : std::nullopt,
+        reach::has_safe_set(obj) ? std::optional(covering(safe, n, horizon, "safe"))
+                                 : std::nullopt,
+        horizon, dir));
     auto handle = std::make_unique<reach_problem>();
     handle->problem = std::move(problem);
     *out = handle.release();
@@ -374,7 +350,9 @@ void reach_settings_destroy(reach_settings* settings) {
 reach_status reach_settings_set_threads(reach_settings* settings, int threads) {
   return guarded([&] {
     auto& s = check_handle(settings, kSettingsTag, "reach_settings");
-    if (threads < 0) invalid("threads = " + std::to_string(threads) + ": expected >= 0");
+    if (threads < 0 || threads > reach::SolverSettings::kMaxThreads)
+      invalid("threads = " + std::to_string(threads) + ": expected 0.." +
+              std::to_string(reach::SolverSettings::kMaxThreads) + " (0: all hardware threads)");
     s.settings.threads = threads;
     s.threads_set = true;
   });
@@ -384,9 +362,30 @@ reach_status reach_settings_set_store(reach_settings* settings, int store_all_va
                                       int store_policy) {
   return guarded([&] {
     auto& s = check_handle(settings, kSettingsTag, "reach_settings");
-    s.settings.store_all_values = store_all_values != 0;
+    s.settings.stored_values =
+        store_all_values != 0 ? reach::StoredValues::AllStages : reach::StoredValues::FirstStage;
     s.settings.store_policy = store_policy != 0;
-    s.store_set = true;
+    s.values_set = s.policy_set = true;
+  });
+}
+
+reach_status reach_settings_set_values(reach_settings* settings, reach_values values) {
+  return guarded([&] {
+    auto& s = check_handle(settings, kSettingsTag, "reach_settings");
+    if (values != REACH_VALUES_ALL_STAGES && values != REACH_VALUES_FIRST_STAGE)
+      invalid("values = " + std::to_string(static_cast<int>(values)) +
+              ": expected REACH_VALUES_ALL_STAGES or REACH_VALUES_FIRST_STAGE");
+    s.settings.stored_values = values == REACH_VALUES_ALL_STAGES ? reach::StoredValues::AllStages
+                                                                 : reach::StoredValues::FirstStage;
+    s.values_set = true;
+  });
+}
+
+reach_status reach_settings_set_policy(reach_settings* settings, int store_policy) {
+  return guarded([&] {
+    auto& s = check_handle(settings, kSettingsTag, "reach_settings");
+    s.settings.store_policy = store_policy != 0;
+    s.policy_set = true;
   });
 }
 
@@ -411,10 +410,8 @@ reach_status reach_solve(const reach_problem* problem, const reach_settings* set
     reach::ProgressObserver observer;
     if (s != nullptr) {
       if (s->threads_set) solver_settings.threads = s->settings.threads;
-      if (s->store_set) {
-        solver_settings.store_all_values = s->settings.store_all_values;
-        solver_settings.store_policy = s->settings.store_policy;
-      }
+      if (s->values_set) solver_settings.stored_values = s->settings.stored_values;
+      if (s->policy_set) solver_settings.store_policy = s->settings.store_policy;
       if (s->progress != nullptr)
         observer = [fn = s->progress, user = s->user_data](const reach::StageProgress& sp) {
           return fn(sp.stage, sp.horizon, user) != 0;

@@ -24,8 +24,8 @@ from . import _paths
 from ._reach import (  # noqa: F401  (re-exported)
     CancelToken,
     Cancelled,
-    DeviceError,
     Error,
+    ExternalError,
     IoError,
     ModelError,
     PluginError,
@@ -38,14 +38,26 @@ from ._reach import (  # noqa: F401  (re-exported)
     _problem_from_csr,
     check,
     load,
-    surveillance,
 )
 
 __all__ = [
-    "CancelToken", "Cancelled", "DeviceError", "Error", "IoError", "ModelError", "PluginError",
-    "Problem", "Result", "Simulation", "SpecError", "UnsupportedError", "check", "load",
-    "surveillance", "examples_dir", "__version__",
+    "CancelToken", "Cancelled", "Error", "ExternalError", "IoError", "ModelError",
+    "PluginError", "Problem", "Result", "Simulation", "SpecError", "UnsupportedError", "check",
+    "load", "surveillance", "examples_dir", "__version__",
 ]
+
+# Deprecated: the camera's errors are reach.surveillance.DeviceError, a subclass of this.
+DeviceError = ExternalError
+
+
+def __getattr__(name: str):
+    # reach.surveillance is imported on first use: it is a separate extension, built with the
+    # surveillance plugin.
+    if name == "surveillance":
+        import importlib
+
+        return importlib.import_module(".surveillance", __name__)
+    raise AttributeError(f"module 'reach' has no attribute '{name}'")
 
 
 def examples_dir() -> Path:
@@ -129,7 +141,7 @@ def _from_arrays(kernel, target=None, safe=None, *, horizon: int, objective: str
     problem = _problem_from_csr(n, num_actions, row_group_start, row_action, row_start, column,
                                 value, target, safe, horizon, objective, direction)
     if not copy:
-        for original, used in zip(originals, problem.kernel[2:]):
+        for original, used in zip(originals, problem.kernel()[2:]):
             if np.shares_memory(original, used):
                 original.setflags(write=False)
     return problem
@@ -144,16 +156,3 @@ def _values_on_grid(self: Result, problem: Problem, stage: int = 0) -> np.ndarra
 
 
 Result.values_on_grid = _values_on_grid
-
-# The paper's four surveillance tasks (Kariotoglou et al., Sec. V), shipped as example specs.
-surveillance.TASKS = ("acquire_1", "track_1", "track_1_acquire_2", "track_1_and_2")
-
-
-def _load_task(name: str) -> Problem:
-    """Loads one of the paper's four tasks (surveillance.TASKS) from the shipped examples."""
-    if name not in surveillance.TASKS:
-        raise KeyError(f"unknown task '{name}': expected one of {', '.join(surveillance.TASKS)}")
-    return load(examples_dir() / "surveillance" / f"{name}.json")
-
-
-surveillance.load_task = _load_task

@@ -1,5 +1,6 @@
-// Shared declarations of the Python module's sources (module.cpp: the classes; problem.cpp:
-// loading, solving, arrays; surveillance.cpp: the scene helpers).
+// Shared declarations of the Python modules' sources (module.cpp: the module; errors.cpp,
+// problem_class.cpp, result_class.cpp: its classes; problem.cpp: loading, solving, arrays;
+// surveillance_module.cpp: the extension reach._surveillance, which uses the same Problem type).
 #pragma once
 
 #include <pybind11/numpy.h>
@@ -23,8 +24,8 @@ namespace reach::python {
 
 namespace py = pybind11;
 
-// One registry per process, with the surveillance plugin registered by direct call (its
-// helpers need its C++ types); other plugins are loaded from the search path.
+// One registry per process: the built-in types, and the plugins specs name, loaded from the
+// search path as the reach command loads them.
 struct Host {
   std::mutex mutex;
   Registry registry;
@@ -91,7 +92,9 @@ Problem from_csr(Index num_states, Index num_actions, const py::object& row_grou
                  const std::string& direction);
 py::list grid_axes(const Problem& p);
 py::tuple grid_shape(const Problem& p);
-/// The module reach.surveillance.
-void def_surveillance(py::module_& m);
+
+void def_errors(py::module_& m);
+void def_problem_class(py::class_<Problem>& cls);
+void def_result_class(py::class_<Result>& cls);
 
 }  // namespace reach::python

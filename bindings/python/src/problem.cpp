@@ -8,13 +8,10 @@
 #include "reach/builtin/builtin_types.h"
 #include "reach/plugin/host.h"
 #include "reach/solve/backward_recursion.h"
-#include "reach/surveillance/plugin.h"
 
 namespace reach::python {
 
-Host::Host() : registry(builtin_registry()) {
-  surveillance::register_plugin(registry);
-}
+Host::Host() : registry(builtin_registry()) {}
 
 Host& host() {
   static Host* h = new Host();  // never destroyed: plugin factories outlive interpreter exit
@@ -59,16 +56,25 @@ Result solve(const Problem& p, std::optional<int> threads, std::optional<std::st
     throw reach::UnsupportedError("the problem was checked, not built: use reach.load");
   reach::SolverSettings s = p.loaded ? p.loaded->spec.settings : reach::SolverSettings{};
   if (threads) {
-    if (*threads < 0) throw py::value_error("threads must be >= 0 (0 = all hardware threads)");
+    if (*threads < 0 || *threads > SolverSettings::kMaxThreads)
+      throw py::value_error("threads=" + std::to_string(*threads) + ": expected 0.." +
+                            std::to_string(SolverSettings::kMaxThreads) +
+                            " (0 = all hardware threads)");
     s.threads = *threads;
   }
   if (store) {
-    if (*store == "all")
-      s.store_all_values = true;
-    else if (*store == "initial")
-      s.store_all_values = false;
-    else
-      throw py::value_error("store='" + *store + "': expected 'all' (V_0..V_N) or 'initial' (V_0)");
+    bool deprecated = false;
+    const auto v = parse_stored_values(*store, &deprecated);
+    if (!v)
+      throw py::value_error("store='" + *store +
+                            "': expected 'all_stages' (V_0..V_N) or 'first_stage' (V_0)");
+    if (deprecated)
+      PyErr_WarnEx(PyExc_DeprecationWarning,
+                   ("store='" + *store + "' is deprecated: use store='" +
+                    std::string(to_string(*v)) + "'")
+                       .c_str(),
+                   1);
+    s.stored_values = *v;
   }
   if (policy) s.store_policy = *policy;
 
@@ -178,20 +184,18 @@ Problem from_csr(Index num_states, Index num_actions, const py::object& row_grou
   auto kernel = std::make_shared<const TransitionKernel>(TransitionKernel::from_csr_view(
       num_states, num_actions, groups, actions, rows, columns, values, std::move(owner)));
   const Index n = num_states;
-  Problem p;
-  if (objective == "reach_avoid")
-    p.problem = std::make_shared<reach::ReachAvoidProblem>(
-        kernel, covering(target, n, horizon, "target"), covering(safe, n, horizon, "safe"), horizon,
-        dir);
-  else if (objective == "reach")
-    p.problem = std::make_shared<reach::ReachAvoidProblem>(reach::ReachAvoidProblem::reach(
-        kernel, covering(target, n, horizon, "target"), horizon, dir));
-  else if (objective == "safety")
-    p.problem = std::make_shared<reach::ReachAvoidProblem>(
-        reach::ReachAvoidProblem::safety(kernel, covering(safe, n, horizon, "safe"), horizon, dir));
-  else
+  std::optional<Objective> obj;
+  for (const auto& [name, kind] : kObjectiveNames)
+    if (name == objective) obj = kind;
+  if (!obj)
     throw py::value_error("objective='" + objective +
                           "': expected 'reach_avoid', 'reach' or 'safety'");
+  Problem p;
+  p.problem = std::make_shared<const ReachAvoidProblem>(make_problem(
+      kernel, *obj,
+      has_target(*obj) ? std::optional(covering(target, n, horizon, "target")) : std::nullopt,
+      has_safe_set(*obj) ? std::optional(covering(safe, n, horizon, "safe")) : std::nullopt,
+      horizon, dir));
   return p;
 }
 

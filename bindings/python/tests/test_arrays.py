@@ -79,7 +79,7 @@ def test_values_are_views_that_keep_the_result_alive():
 
 
 def test_store_initial_keeps_only_v0():
-    result = hand_problem().solve(store="initial", policy=False)
+    result = hand_problem().solve(store="first_stage", policy=False)
     assert result.values.shape == (1, 3) and result.policy is None
     with pytest.raises(reach.UnsupportedError, match="policy"):
         result.simulate(0)
@@ -121,7 +121,7 @@ def test_spec_problem_round_trips_through_its_arrays():
     # time-indexed safe set.
     for name in ("grid/thermostat.json", "explicit/random_target.json", "grid/moving_obstacle.json"):
         p = reach.load(SOURCE / "examples" / name)
-        kernel = p.kernel
+        kernel = p.kernel()
         assert all(not a.flags.writeable for a in kernel)
         assert kernel[0].base is p and len(kernel[0]) == p.num_states + 1
         objective = "safety" if p.objective == "safety" else "reach_avoid"
@@ -136,7 +136,7 @@ def test_spec_problem_round_trips_through_its_arrays():
 def test_the_kernel_reads_a_csr_matrix_in_place():
     m = sp.csr_matrix(ROWS)
     p = reach.Problem.from_arrays(m, TARGET, SAFE, horizon=2, row_group_start=GROUPS)
-    row_start, column, value = p.kernel[2:]
+    row_start, column, value = p.kernel()[2:]
     assert np.shares_memory(value, m.data) and np.shares_memory(column, m.indices)
     assert not m.data.flags.writeable  # changing it would bypass the validation
     del m
@@ -145,7 +145,7 @@ def test_the_kernel_reads_a_csr_matrix_in_place():
     # copy=True leaves the caller's arrays alone.
     m2 = sp.csr_matrix(ROWS)
     q = reach.Problem.from_arrays(m2, TARGET, SAFE, horizon=2, row_group_start=GROUPS, copy=True)
-    assert not np.shares_memory(q.kernel[4], m2.data) and m2.data.flags.writeable
+    assert not np.shares_memory(q.kernel()[4], m2.data) and m2.data.flags.writeable
     assert np.array_equal(q.solve().values, p.solve().values)
 
 

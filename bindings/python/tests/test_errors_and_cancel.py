@@ -98,7 +98,7 @@ def test_cancel_from_another_thread():
     t = threading.Thread(target=canceller)
     t.start()
     with pytest.raises(reach.Cancelled):
-        problem.solve(store="initial", policy=False, progress=progress, cancel=token)
+        problem.solve(store="first_stage", policy=False, progress=progress, cancel=token)
     t.join()
     assert token.cancelled
     assert 0 < len(stages) < 10**6  # stopped long before the end
@@ -124,7 +124,7 @@ def test_ctrl_c_interrupts_a_solve():
     timer = threading.Thread(target=lambda: (started.wait(), os.kill(os.getpid(), signal.SIGINT)))
     timer.start()
     with pytest.raises(KeyboardInterrupt):
-        problem.solve(store="initial", policy=False, progress=lambda s, h: started.set())
+        problem.solve(store="first_stage", policy=False, progress=lambda s, h: started.set())
     timer.join()
 
 
@@ -141,7 +141,7 @@ def test_the_gil_is_released_while_solving():
 
     t = threading.Thread(target=ticker)
     t.start()
-    problem.solve(store="initial", policy=False)
+    problem.solve(store="first_stage", policy=False)
     done.set()
     t.join()
     assert len(ticks) > 3

@@ -54,7 +54,7 @@ def test_the_four_tasks_load_and_solve():
     assert list(reach.surveillance.TASKS) == TASKS
     for task in TASKS:
         problem = reach.surveillance.load_task(task)
-        result = problem.solve(store="initial")
+        result = problem.solve(store="first_stage")
         assert result.values.shape == (1, 2340)  # the paper's 60 x 39 camera states
         v = result.values[0]
         assert v.min() >= 0 and v.max() <= 1

@@ -15,7 +15,7 @@ MemoryEstimate estimate_memory(const NonzeroEstimate& nonzeros, Index states, In
   // argmax vectors.
   if (nonzeros.factored) m.kernel_bytes = nonzeros.factored_bytes + n * (8 + 8 + 4);
   // V_0..V_N, or V_0 and two work vectors; plus the solver's two sweep vectors.
-  m.value_bytes = ((settings.store_all_values ? N + 1 : 3) + 2) * n * 8;
+  m.value_bytes = ((settings.store_all_values() ? N + 1 : 3) + 2) * n * 8;
   m.policy_bytes = settings.store_policy ? N * n * 4 : 0;
   m.covering_bytes = static_cast<double>(covering_steps) * n * 8;
   return m;

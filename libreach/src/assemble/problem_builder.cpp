@@ -226,34 +226,20 @@ BuiltProblem build_problem(const Spec& spec, const Registry& registry,
       spec.objective.safe->fail(why);
   }
 
-  const ProblemKernel kernel =
-      built.factored ? ProblemKernel(built.factored) : ProblemKernel(built.kernel);
+  const std::shared_ptr<const KernelOperator>& kernel = built.kernel;
+  const Objective objective = spec.objective.kind;
   try {
-    switch (spec.objective.kind) {
-      case ObjectiveKind::Reach:
-        out.problem = std::make_shared<const ReachAvoidProblem>(
-            ReachAvoidProblem::reach(kernel, std::move(target), N, out.direction));
-        break;
-      case ObjectiveKind::ReachAvoid:
-        out.problem = std::make_shared<const ReachAvoidProblem>(kernel, std::move(target),
-                                                                std::move(safe), N, out.direction);
-        break;
-      case ObjectiveKind::Safety:
-        out.problem = std::make_shared<const ReachAvoidProblem>(
-            ReachAvoidProblem::safety(kernel, std::move(safe), N, out.direction));
-        break;
-    }
-  } catch (const ModelError& e) {
-    spec.objective.node.fail(e.what());
-  }
-  if (spec.objective.unbounded) {
-    try {
-      out.problem = std::make_shared<const ReachAvoidProblem>(out.problem->as_unbounded());
-    } catch (const ModelError& e) {
-      const bool target_bad = std::string(e.what()).find("target") != std::string::npos;
-      const auto& node = target_bad ? spec.objective.target : spec.objective.safe;
-      (node ? *node : spec.objective.node).fail(e.what());
-    }
+    out.problem = std::make_shared<const ReachAvoidProblem>(make_problem(
+        kernel, objective,
+        has_target(objective) ? std::optional(std::move(target)) : std::nullopt,
+        has_safe_set(objective) ? std::optional(std::move(safe)) : std::nullopt,
+        spec.objective.unbounded ? std::nullopt : std::optional<Index>(N), out.direction));
+  } catch (const ProblemError& e) {
+    // Blame the set the refusal concerns, where the spec has it.
+    const auto& node = e.about_target() ? spec.objective.target : spec.objective.safe;
+    const bool changes_with_k = e.fault() == ProblemFault::TargetChangesWithK ||
+                                e.fault() == ProblemFault::SafeChangesWithK;
+    (changes_with_k && node ? *node : spec.objective.node).fail(e.what());
   }
 
   nlohmann::json& b = d.build;
@@ -261,10 +247,10 @@ BuiltProblem build_problem(const Spec& spec, const Registry& registry,
     const auto& r = out.kernel_report;
     const auto& nz = out.memory.nonzeros;
     b["kernel"] = {
-        {"storage", built.factored ? "factored" : "sparse"},
+        {"storage", kernel->storage()},
         {"estimated_sweep_seconds",
          {{"sparse", nz.sparse_sweep_seconds}, {"factored", nz.factored_sweep_seconds}}}};
-    if (built.factored)
+    if (kernel->storage() == "factored")
       b["kernel"]["meaning"] =
           "applied axis by axis without storing the matrix; exact: nothing is truncated";
     b["truncation"] = {{"threshold", r.truncation},

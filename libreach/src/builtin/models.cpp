@@ -290,14 +290,15 @@ class GridModelDefinition final : public ModelDefinition {
     if (estimate.factored) {
       const auto t0 = std::chrono::steady_clock::now();
       BuiltKernel out;
-      out.factored = std::make_shared<const FactoredKernel>(model_);
-      out.report.max_row_absorbed = out.factored->deficit().max_row_deficit;
+      auto factored = std::make_shared<const FactoredKernel>(model_);
+      out.report.max_row_absorbed = factored->deficit().max_row_deficit;
+      out.kernel = std::move(factored);
       out.report.seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       return out;  // exact: nothing truncated
     }
     GridKernel k = build_grid_kernel(model_, progress, 0, &estimate);
-    return {k.kernel, k.report, nullptr};
+    return {k.kernel, k.report};
   }
   InitialState initial_state(const JsonNode& p) const override {
     InitialState s;

@@ -7,40 +7,26 @@ namespace reach {
 namespace detail {
 
 void register_builtin_solvers(Registry& r) {
+  // Each solver's parameters are the settings it reads, from SolverSettings::visit (their docs,
+  // defaults and ranges are written there once).
   r.add({.kind = TypeKind::Solver,
          .name = "backward_recursion",
          .summary = "dynamic programming over k = N-1..0 (paper eqs. (7), (8)); sup or inf",
-         .parameters = {{.name = "threads",
-                         .type = ParamType::Integer,
-                         .doc = "worker threads for a sweep (0: all); results do not depend on it",
-                         .default_value = 1,
-                         .minimum = 0,
-                         .maximum = 1024}},
+         .parameters = settings_parameters(SettingPlace::Solver, {"threads"}),
          .factory = SolverFactory([] { return std::make_shared<const BackwardRecursion>(); })});
-  const Parameter max_iterations{.name = "max_iterations",
-                                 .type = ParamType::Integer,
-                                 .doc = "give up (an error) after this many iterations",
-                                 .default_value = 1'000'000,
-                                 .minimum = 1,
-                                 .maximum = 1e12};
   r.add({.kind = TypeKind::Solver,
          .name = "policy_iteration",
          .summary = "unbounded horizon: Prob0/Prob1 graph analysis, then policy iteration whose "
-                    "evaluations solve (I - P_mu) x = b with UMFPACK (exact up to rounding)",
-         .parameters = {max_iterations},
+                    "evaluations solve (I - P_mu) x = b with " +
+                    std::string(PolicyIteration::linear_solver()) + " (exact up to rounding)",
+         .parameters = settings_parameters(SettingPlace::Solver, {"max_iterations"}),
          .factory = SolverFactory([] { return std::make_shared<const PolicyIteration>(); })});
   r.add({.kind = TypeKind::Solver,
          .name = "interval_iteration",
          .summary = "unbounded horizon: Prob0/Prob1 graph analysis, end components collapsed, "
                     "then value iteration from below and above until the bounds are within 2 * "
                     "precision",
-         .parameters = {{.name = "precision",
-                         .type = ParamType::Number,
-                         .doc = "the reported value is within this of the true one (absolute)",
-                         .default_value = 1e-6,
-                         .minimum = 1e-15,
-                         .maximum = 0.5},
-                        max_iterations},
+         .parameters = settings_parameters(SettingPlace::Solver, {"precision", "max_iterations"}),
          .factory = SolverFactory([] { return std::make_shared<const IntervalIteration>(); })});
 }
 

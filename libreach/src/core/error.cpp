@@ -4,6 +4,12 @@
 
 namespace reach {
 
+const ErrorCodeInfo& error_code_info(ErrorCode code) {
+  for (const ErrorCodeInfo& info : kErrorCodes)
+    if (info.code == code) return info;
+  return kErrorCodes[0];
+}
+
 namespace {
 std::string format_spec_error(const std::string& file, const std::string& pointer,
                               const std::string& message) {
@@ -17,14 +23,14 @@ std::string format_spec_error(const std::string& file, const std::string& pointe
 }  // namespace
 
 SpecError::SpecError(std::string file, std::string json_pointer, std::string message)
-    : Error(format_spec_error(file, json_pointer, message)),
+    : Error(ErrorCode::Spec, format_spec_error(file, json_pointer, message)),
       file_(std::move(file)),
       json_pointer_(std::move(json_pointer)),
       detail_(std::move(message)) {}
 
 SpecError::SpecError(std::string what, std::string file, std::string json_pointer,
                      std::string message)
-    : Error(what),
+    : Error(ErrorCode::Spec, what),
       file_(std::move(file)),
       json_pointer_(std::move(json_pointer)),
       detail_(std::move(message)) {}

@@ -117,7 +117,7 @@ Real as241_tail(Real p) {  // |p - 0.5| > 0.425, or NaN
 
 void normal_quantiles(std::span<const Real> p, std::span<Real> z) {
   REACH_THROW_UNLESS(
-      p.size() == z.size(), Error,
+      p.size() == z.size(), ArgumentError,
       "normal_quantiles: " << p.size() << " probabilities for " << z.size() << " results");
   // In chunks of 64 (z may be p itself): every lane through the central branch first (a plain
   // loop, vectorised), then the few outside it again through the tails.

@@ -84,15 +84,17 @@ struct Assembly {
   }
 };
 
-}  // namespace
+// The problem's rows, read through its operator (computed where it does not store them).
+struct Rows {
+  const KernelOperator& kernel;
+  RowGroups groups;
+  mutable RowBuffer buffer;
+  explicit Rows(const KernelOperator& k) : kernel(k), groups(k.row_groups()) {}
+  RowView row(Index r) const { return kernel.row(r, buffer); }
+};
 
-PrismEncoded encode_for_prism(const ReachAvoidProblem& p,
-                              const std::vector<std::string>& action_labels,
-                              const std::vector<Index>& initial_states, PrismEncoding encoding) {
-  const TransitionKernel& k = p.kernel();
-  const Index n = k.num_states();
+PrismEncoding choose_encoding(const ReachAvoidProblem& p, PrismEncoding encoding) {
   const Index N = p.horizon();
-  const bool safety = p.objective() == Objective::Safety;
   const bool constant = p.target().is_constant() && p.safe().is_constant();
   const bool crisp = deterministic(p.target(), N) && deterministic(p.safe(), N);
   if (encoding == PrismEncoding::Auto)
@@ -108,134 +110,172 @@ PrismEncoded encode_for_prism(const ReachAvoidProblem& p,
         "sets) or time_expanded (sets that change with k)");
   if (encoding == PrismEncoding::Absorbing && !constant)
     throw UnsupportedError("the absorbing encoding needs time-invariant sets; use time_expanded");
-  REACH_THROW_UNLESS(
-      static_cast<Index>(action_labels.size()) >= k.num_actions(), ModelError,
-      "export: " << action_labels.size() << " action labels for " << k.num_actions() << " actions");
+  return encoding;
+}
+
+struct Encoder {
+  Encoder(const ReachAvoidProblem& problem, const std::vector<std::string>& action_names)
+      : p(problem),
+        names(action_names),
+        rows(problem.kernel()),
+        opt(problem.direction() == Direction::Sup ? "Pmax=? [ " : "Pmin=? [ ") {}
+
+  const ReachAvoidProblem& p;
+  const std::vector<std::string>& names;
+  Rows rows;
+  Assembly a;
+  std::vector<std::string> valuation;
+  std::string opt;
+
+  std::string bound(Index steps) const {
+    return p.unbounded() ? std::string() : "<=" + std::to_string(steps);
+  }
+  bool safety() const { return p.objective() == Objective::Safety; }
+  // p_K and p_K' at step j (safety: K = S at the last step only).
+  Real pK(Index j, Index x) const {
+    if (safety()) return j == p.horizon() ? p.safe().at(j)[x] : 0;
+    return p.target().at(j)[x];
+  }
+  Real pKs(Index j, Index x) const { return p.safe().at(j)[x]; }
+
+  void labels(PrismEncoded& out);
+  void layers(PrismEncoded& out, bool expanded);
+  void layer_state(Index x, Index j, bool expanded, Index goal, Index fail, Index lost,
+                   bool& any_lost);
+};
+
+void Encoder::labels(PrismEncoded& out) {
+  const Index n = p.num_states(), N = p.horizon();
+  bool sink = false;
+  for (Index r = 0; r < rows.groups.num_rows() && !sink; ++r)
+    sink = 1 - row_sum(rows.row(r)) > kNegligible;
+  const Index sink_state = n;
+  for (Index x = 0; x < n; ++x) {
+    for (Index r = rows.groups.begin(x); r < rows.groups.end(x); ++r) {
+      const RowView row = rows.row(r);
+      for (std::size_t e = 0; e < row.values.size(); ++e)
+        a.entry(row.columns[e], row.values[e]);
+      if (const Real d = 1 - row_sum(row); d > kNegligible) a.entry(sink_state, d);
+      a.end_row(names[rows.groups.action(r)]);
+    }
+    a.end_state();
+    valuation.push_back("(" + std::to_string(x) + ")");
+  }
+  if (sink) {
+    a.loop(sink_state);
+    valuation.push_back("(-1)");
+  }
+  out.model = a.finish();
+  std::vector<StateId> target, safe;
+  for (Index x = 0; x < n; ++x) {
+    if (!safety() && p.target().at(0)[x] == 1) target.push_back(static_cast<StateId>(x));
+    if (p.safe().at(0)[x] == 1) safe.push_back(static_cast<StateId>(x));
+  }
+  if (safety()) {
+    out.model.label_names = {"safe"};
+    out.model.label_states = {safe};
+    out.property = opt + "G" + bound(N) + " \"safe\" ]";
+  } else if (p.objective() == Objective::ReachAvoid && static_cast<Index>(safe.size()) < n) {
+    out.model.label_names = {"target", "safe"};
+    out.model.label_states = {target, safe};
+    out.property = opt + "\"safe\" U" + bound(N) + " \"target\" ]";
+  } else {
+    out.model.label_names = {"target"};
+    out.model.label_states = {target};
+    out.property = opt + "F" + bound(N) + " \"target\" ]";
+  }
+}
+
+// State x of layer j (step j when time-expanded, every step when absorbing).
+void Encoder::layer_state(Index x, Index j, bool expanded, Index goal, Index fail, Index lost,
+                          bool& any_lost) {
+  const Index n = p.num_states(), N = p.horizon();
+  const Index step = expanded ? j : 0;
+  if (expanded && j == N) {
+    // Step N: V_N = p_K[N]; one choice, into goal or fail.
+    a.entry(goal, pK(N, x));
+    a.entry(fail, 1 - pK(N, x));
+    a.end_row("end");
+    return;
+  }
+  for (Index r = rows.groups.begin(x); r < rows.groups.end(x); ++r) {
+    const RowView row = rows.row(r);
+    if (safety() && !expanded) {
+      const Real s = pKs(0, x);
+      for (std::size_t e = 0; e < row.values.size(); ++e)
+        a.entry(row.columns[e], s * row.values[e]);
+      a.entry(fail, 1 - s);
+      if (const Real d = s * (1 - row_sum(row)); d > kNegligible) {
+        a.entry(lost, d);
+        any_lost = true;
+      }
+    } else {
+      const Real in_target = pK(step, x), in_safe = pKs(step, x);
+      const Real go_on = std::max<Real>(0, in_safe - in_target);
+      const Index next = expanded ? (j + 1) * n : 0;
+      for (std::size_t e = 0; e < row.values.size(); ++e)
+        a.entry(next + row.columns[e], go_on * row.values[e]);
+      a.entry(goal, in_target);
+      Real to_fail = 1 - in_safe;
+      if (const Real d = go_on * (1 - row_sum(row)); d > kNegligible) to_fail += d;
+      a.entry(fail, to_fail);
+    }
+    a.end_row(names[rows.groups.action(r)]);
+  }
+}
+
+void Encoder::layers(PrismEncoded& out, bool expanded) {
+  const Index n = p.num_states(), N = p.horizon();
+  const Index count = expanded ? N + 1 : 1;
+  const Index goal = count * n, fail = goal + 1, lost = goal + 2;
+  bool any_lost = false;
+  for (Index j = 0; j < count; ++j)
+    for (Index x = 0; x < n; ++x) {
+      layer_state(x, j, expanded, goal, fail, lost, any_lost);
+      a.end_state();
+      valuation.push_back(expanded ? "(" + std::to_string(j) + "," + std::to_string(x) + ")"
+                                   : "(" + std::to_string(x) + ")");
+    }
+  a.loop(goal);
+  a.loop(fail);
+  valuation.push_back(expanded ? "(" + std::to_string(N + 1) + ",-1)" : "(-1)");
+  valuation.push_back(expanded ? "(" + std::to_string(N + 1) + ",-2)" : "(-2)");
+  if (any_lost) {
+    a.entry(fail, 1);
+    a.end_row("loop");
+    a.end_state();
+    valuation.push_back("(-3)");
+  }
+  out.model = a.finish();
+  out.model.label_names = {"goal", "fail"};
+  out.model.label_states = {{static_cast<StateId>(goal)}, {static_cast<StateId>(fail)}};
+  out.property = safety() && !expanded ? opt + "G" + bound(N + 1) + " !\"fail\" ]"
+                                       : opt + "F" + bound(N + 1) + " \"goal\" ]";
+  if (expanded) out.model.variables = {"k", "s"};
+}
+
+}  // namespace
+
+PrismEncoded encode_for_prism(const ReachAvoidProblem& p,
+                              const std::vector<std::string>& action_labels,
+                              const std::vector<Index>& initial_states, PrismEncoding encoding) {
+  encoding = choose_encoding(p, encoding);
+  const Index m = p.num_actions();
+  REACH_THROW_UNLESS(static_cast<Index>(action_labels.size()) >= m, ModelError,
+                     "export: " << action_labels.size() << " action labels for " << m
+                                << " actions");
   std::vector<std::string> names;
   for (const auto& l : action_labels)
     names.push_back(identifier(l));
-  const std::string opt = p.direction() == Direction::Sup ? "Pmax=? [ " : "Pmin=? [ ";
-  auto bound = [&](Index steps) {
-    return p.unbounded() ? std::string() : "<=" + std::to_string(steps);
-  };
-
   PrismEncoded out;
   out.encoding = encoding;
-  Assembly a;
-  const auto cols = k.columns();
-  const auto vals = k.values();
-  // p_K and p_K' at step j (safety: K = S at the last step only).
-  auto pK = [&](Index j, Index x) -> Real {
-    if (safety) return j == N ? p.safe().at(j)[x] : 0;
-    return p.target().at(j)[x];
-  };
-  auto pKs = [&](Index j, Index x) -> Real { return p.safe().at(j)[x]; };
-  std::vector<std::string> valuation;
-
-  if (encoding == PrismEncoding::Labels) {
-    bool sink = false;
-    for (Index r = 0; r < k.num_rows() && !sink; ++r)
-      sink = 1 - k.row_sum(r) > kNegligible;
-    const Index sink_state = n;
-    for (Index x = 0; x < n; ++x) {
-      for (Index r = k.group_begin(x); r < k.group_end(x); ++r) {
-        for (Index e = k.row_begin(r); e < k.row_end(r); ++e)
-          a.entry(cols[static_cast<std::size_t>(e)], vals[static_cast<std::size_t>(e)]);
-        if (const Real d = 1 - k.row_sum(r); d > kNegligible) a.entry(sink_state, d);
-        a.end_row(names[k.row_action(r)]);
-      }
-      a.end_state();
-      valuation.push_back("(" + std::to_string(x) + ")");
-    }
-    if (sink) {
-      a.loop(sink_state);
-      valuation.push_back("(-1)");
-    }
-    out.model = a.finish();
-    std::vector<StateId> target, safe;
-    for (Index x = 0; x < n; ++x) {
-      if (!safety && p.target().at(0)[x] == 1) target.push_back(static_cast<StateId>(x));
-      if (p.safe().at(0)[x] == 1) safe.push_back(static_cast<StateId>(x));
-    }
-    if (safety) {
-      out.model.label_names = {"safe"};
-      out.model.label_states = {safe};
-      out.property = opt + "G" + bound(N) + " \"safe\" ]";
-    } else if (p.objective() == Objective::ReachAvoid && static_cast<Index>(safe.size()) < n) {
-      out.model.label_names = {"target", "safe"};
-      out.model.label_states = {target, safe};
-      out.property = opt + "\"safe\" U" + bound(N) + " \"target\" ]";
-    } else {
-      out.model.label_names = {"target"};
-      out.model.label_states = {target};
-      out.property = opt + "F" + bound(N) + " \"target\" ]";
-    }
-  } else {
-    const bool expanded = encoding == PrismEncoding::TimeExpanded;
-    const Index layers = expanded ? N + 1 : 1;
-    const Index goal = layers * n, fail = goal + 1, lost = goal + 2;
-    bool any_lost = false;
-    for (Index j = 0; j < layers; ++j) {
-      // Layer j stands for step j (time-expanded) or every step (absorbing).
-      const Index step = expanded ? j : 0;
-      const bool last = expanded && j == N;
-      for (Index x = 0; x < n; ++x) {
-        if (last) {
-          // Step N: V_N = p_K[N]; one choice, into goal or fail.
-          a.entry(goal, pK(N, x));
-          a.entry(fail, 1 - pK(N, x));
-          a.end_row("end");
-        } else if (safety && !expanded) {
-          const Real s = pKs(0, x);
-          for (Index r = k.group_begin(x); r < k.group_end(x); ++r) {
-            for (Index e = k.row_begin(r); e < k.row_end(r); ++e)
-              a.entry(cols[static_cast<std::size_t>(e)], s * vals[static_cast<std::size_t>(e)]);
-            a.entry(fail, 1 - s);
-            if (const Real d = s * (1 - k.row_sum(r)); d > kNegligible) {
-              a.entry(lost, d);
-              any_lost = true;
-            }
-            a.end_row(names[k.row_action(r)]);
-          }
-        } else {
-          const Real in_target = pK(step, x), in_safe = pKs(step, x);
-          const Real go_on = std::max<Real>(0, in_safe - in_target);
-          const Index next = expanded ? (j + 1) * n : 0;
-          for (Index r = k.group_begin(x); r < k.group_end(x); ++r) {
-            for (Index e = k.row_begin(r); e < k.row_end(r); ++e)
-              a.entry(next + cols[static_cast<std::size_t>(e)],
-                      go_on * vals[static_cast<std::size_t>(e)]);
-            a.entry(goal, in_target);
-            Real to_fail = 1 - in_safe;
-            if (const Real d = go_on * (1 - k.row_sum(r)); d > kNegligible) to_fail += d;
-            a.entry(fail, to_fail);
-            a.end_row(names[k.row_action(r)]);
-          }
-        }
-        a.end_state();
-        valuation.push_back(expanded ? "(" + std::to_string(j) + "," + std::to_string(x) + ")"
-                                     : "(" + std::to_string(x) + ")");
-      }
-    }
-    a.loop(goal);
-    a.loop(fail);
-    valuation.push_back(expanded ? "(" + std::to_string(N + 1) + ",-1)" : "(-1)");
-    valuation.push_back(expanded ? "(" + std::to_string(N + 1) + ",-2)" : "(-2)");
-    if (any_lost) {
-      a.entry(fail, 1);
-      a.end_row("loop");
-      a.end_state();
-      valuation.push_back("(-3)");
-    }
-    out.model = a.finish();
-    out.model.label_names = {"goal", "fail"};
-    out.model.label_states = {{static_cast<StateId>(goal)}, {static_cast<StateId>(fail)}};
-    out.property = safety && !expanded ? opt + "G" + bound(N + 1) + " !\"fail\" ]"
-                                       : opt + "F" + bound(N + 1) + " \"goal\" ]";
-    if (expanded) out.model.variables = {"k", "s"};
-  }
+  Encoder enc(p, names);
+  if (encoding == PrismEncoding::Labels)
+    enc.labels(out);
+  else
+    enc.layers(out, encoding == PrismEncoding::TimeExpanded);
   if (out.model.variables.empty()) out.model.variables = {"s"};
-  out.model.valuations = std::move(valuation);
+  out.model.valuations = std::move(enc.valuation);
   for (Index s : initial_states)
     out.initial_states.push_back(static_cast<StateId>(s));
   if (out.initial_states.empty()) out.initial_states = {0};

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <iomanip>
 #include <sstream>
@@ -9,29 +10,13 @@
 #include <Eigen/Core>
 
 #include "axis_distribution.h"
+#include "factored_tables.h"
 #include "reach/core/error.h"
 #include "reach/core/memory.h"
 #include "reach/core/threads.h"
 
 namespace reach {
 
-// Named, not anonymous: FactoredKernel::ModeTables holds one (and unity builds would see it
-// as a header type using an anonymous namespace, -Wsubobject-linkage).
-namespace detail {
-
-// One contraction step (axis i): which source axes it needs and how its tensors are laid out.
-// A tensor after step i is indexed by (src multi-index in ascending axis order, then the
-// remaining target axes i+1..d-1), C order; the step before it by (prev src, y_i, rest).
-struct LevelShape {
-  std::vector<Index> deps;           // state axes f_i depends on, ascending
-  std::vector<Index> src;            // source axes after this step, ascending
-  std::vector<Index> src_dims;       // their cell counts
-  std::vector<Index> parent_stride;  // per src axis: stride into the previous step's src flat
-  std::vector<Index> row_stride;     // per src axis: stride into the factor table's row flat
-  Index src_size = 1, rem_size = 1, rows = 1;
-};
-
-}  // namespace detail
 
 namespace {
 
@@ -91,25 +76,6 @@ bool has_switches_from(const GridModel& model, Index q) {
 
 }  // namespace
 
-// The factor tables of one mode: per step i and action a, for every combination of the
-// coordinates f_i depends on, the probabilities of axis i's cells as a band [lo, lo + len).
-struct FactoredKernel::ModeTables {
-  struct Table {
-    std::vector<Index> lo, len;
-    std::vector<std::size_t> start;
-    std::vector<Real> p;
-    std::vector<Real> sum;  // per row: the sum of its factors
-  };
-  struct Level {
-    LevelShape shape;
-    std::vector<Table> per_action;
-  };
-  Index mode = 0;
-  std::vector<Level> levels;
-  bool indexed_by_cell = true;             // the last step's src is every axis
-  std::vector<Index> final_stride;         // per axis: stride into the last src flat (broadcast)
-  std::vector<std::vector<Real>> weights;  // per action: cell-major P_{q->q'}; empty if none
-};
 
 std::string FactoredKernel::explain_unsupported(const GridModel& model) {
   if (model.grid.dimension() > 16) return "a factored kernel supports at most 16 axes";
@@ -345,15 +311,17 @@ double FactoredKernel::multiply_adds_per_sweep() const {
   return total;
 }
 
-FactoredKernel::Workspace FactoredKernel::make_workspace() const {
+
+std::unique_ptr<OperatorWorkspace> FactoredKernel::make_workspace() const {
   Index largest = 0;
   for (const auto& t : modes_)
     for (const auto& level : t->levels)
       largest = std::max(largest, level.shape.src_size * level.shape.rem_size);
-  Workspace w;
-  w.ping.resize(static_cast<std::size_t>(largest));
-  w.pong.resize(static_cast<std::size_t>(largest));
-  if (model_.num_modes() > 1) w.mode_part.resize(static_cast<std::size_t>(model_.grid.size()));
+  auto w = std::make_unique<Workspace>();
+  w->ping.resize(static_cast<std::size_t>(largest));
+  w->pong.resize(static_cast<std::size_t>(largest));
+  if (model_.num_modes() > 1) w->mode_part.resize(static_cast<std::size_t>(model_.grid.size()));
+  w->h.resize(static_cast<std::size_t>(num_states()));
   return w;
 }
 
@@ -429,8 +397,11 @@ void FactoredKernel::spatial(const ModeTables& t, ActionId a, const Real* v, Rea
   }
 }
 
-void FactoredKernel::expectation(ActionId a, const Real* v, Real* out, Workspace& work,
+void FactoredKernel::expectation(ActionId a, const Real* v, Real* out, OperatorWorkspace* scratch,
                                  int threads) const {
+  REACH_THROW_UNLESS(dynamic_cast<Workspace*>(scratch) != nullptr, ModelError,
+                     "factored kernel: expectation needs the workspace of make_workspace()");
+  Workspace& work = *static_cast<Workspace*>(scratch);
   const Index cells = model_.grid.size();
   const Index Q = model_.num_modes();
   for (Index q = 0; q < Q; ++q) {
@@ -456,22 +427,21 @@ void FactoredKernel::expectation(ActionId a, const Real* v, Real* out, Workspace
   }
 }
 
-GridKernel FactoredKernel::materialize() const {
-  // The matrix a factored kernel stands for can be far larger than memory: refuse first.
+double FactoredKernel::materialized_bytes() const {
   const NonzeroEstimate nz = estimate_nonzeros(model_);
-  const double bytes = nz.nonzeros * 12 + nz.rows * 12;
-  const double limit = 0.9 * available_memory_bytes();
-  if (bytes > limit) {
-    std::ostringstream msg;
-    msg << std::setprecision(3)
-        << "this problem's kernel is factored; what was asked needs it as an explicit matrix of "
-           "about "
-        << bytes / (1 << 30) << " GiB (" << nz.nonzeros << " nonzeros), more than the "
-        << limit / (1 << 30)
-        << " GiB available (backward recursion and policy evaluation work without it)";
-    throw ModelError(msg.str());
-  }
+  return nz.nonzeros * 12 + nz.rows * 12;
+}
+
+GridKernel FactoredKernel::build_matrix() const {
   return build_grid_kernel(model_);
+}
+
+std::shared_ptr<const TransitionKernel> FactoredKernel::materialize(double memory_limit) const {
+  // The matrix a factored kernel stands for can be far larger than memory: refuse first.
+  const double bytes = materialized_bytes();
+  const double limit = memory_limit > 0 ? memory_limit : 0.9 * available_memory_bytes();
+  REACH_THROW_UNLESS(bytes <= limit, ModelError, materialize_refusal(*this, bytes, limit));
+  return build_matrix().kernel;
 }
 
 }  // namespace reach

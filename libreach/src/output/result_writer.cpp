@@ -19,10 +19,6 @@ double peak_memory_mib() {
   return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
-std::string library_version() {
-  return REACH_VERSION;
-}
-
 nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescription& description,
                             const SolveResult& result, const Provenance& provenance) {
   using nlohmann::json;
@@ -37,22 +33,20 @@ nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescr
     j["horizon"] = problem.horizon();
   j["status"] = to_string(result.status);
   j["solver"] = result.solver;
-  if (const FactoredKernel* f = problem.factored_kernel()) {
-    // Never stored as a matrix: no nonzeros to count.
-    j["model"] = {{"type", description.model_type},
-                  {"states", f->num_states()},
-                  {"actions", f->num_actions()},
-                  {"rows", f->num_states() * f->num_actions()},
-                  {"nonzeros", nullptr},
-                  {"kernel_bytes", f->table_bytes()},
-                  {"kernel_storage", "factored"}};
+  const KernelOperator& kernel = problem.kernel();
+  j["model"] = {{"type", description.model_type},
+                {"states", kernel.num_states()},
+                {"actions", kernel.num_actions()},
+                {"rows", kernel.row_groups().num_rows()}};
+  if (const TransitionKernel* k = problem.explicit_kernel()) {
+    j["model"]["nonzeros"] = k->num_nonzeros();
+    j["model"]["kernel_bytes"] = k->memory_bytes();
   } else {
-    const TransitionKernel& kernel = problem.kernel();
-    j["model"] = {{"type", description.model_type},    {"states", kernel.num_states()},
-                  {"actions", kernel.num_actions()},   {"rows", kernel.num_rows()},
-                  {"nonzeros", kernel.num_nonzeros()}, {"kernel_bytes", kernel.memory_bytes()},
-                  {"kernel_storage", "sparse"}};
+    // Never stored as a matrix: no nonzeros to count.
+    j["model"]["nonzeros"] = nullptr;
+    j["model"]["kernel_bytes"] = kernel.stored_bytes();
   }
+  j["model"]["kernel_storage"] = kernel.storage();
   j["actions"] = description.action_labels;
   if (result.status == SolveStatus::Solved) {
     auto v0 = result.value.stage(0);

@@ -1,44 +1,36 @@
 #include "reach/problem/reach_avoid_problem.h"
 
-#include <mutex>
 #include <set>
 #include <utility>
 
-#include "reach/core/error.h"
 #include "reach/core/format.h"
-#include "reach/model/factored_kernel.h"
 
 namespace reach {
 
-Index ProblemKernel::num_states() const {
-  return sparse ? sparse->num_states() : factored ? factored->num_states() : 0;
+bool ProblemError::about_target() const {
+  switch (fault_) {
+    case ProblemFault::TargetShape:
+    case ProblemFault::TargetMissing:
+    case ProblemFault::TargetChangesWithK:
+      return true;
+    default:
+      return false;
+  }
 }
 
-Index ReachAvoidProblem::num_actions() const {
-  return kernel_ ? kernel_->num_actions() : factored_->num_actions();
-}
+#define REACH_PROBLEM_UNLESS(cond, fault, stream_expr)      \
+  do {                                                      \
+    if (!(cond)) {                                          \
+      std::ostringstream reach_problem_message_;            \
+      reach_problem_message_ << stream_expr;                \
+      throw ProblemError(fault, reach_problem_message_.str()); \
+    }                                                       \
+  } while (false)
 
-struct ReachAvoidProblem::Materialized {
-  std::once_flag once;
-  std::shared_ptr<const TransitionKernel> kernel;
-};
-
-const std::shared_ptr<const TransitionKernel>& ReachAvoidProblem::kernel_ptr() const {
-  if (kernel_ || !factored_) return kernel_;
-  std::call_once(materialized_->once,
-                 [this] { materialized_->kernel = factored_->materialize().kernel; });
-  return materialized_->kernel;
-}
-
-ReachAvoidProblem::ReachAvoidProblem(ProblemKernel kernel, CoveringSequence target,
-                                     CoveringSequence safe, Index horizon, Direction direction,
-                                     Objective objective)
-    : kernel_(std::move(kernel.sparse)),
-      factored_(std::move(kernel.factored)),
-      materialized_(std::make_shared<Materialized>()),
-      num_states_(kernel_     ? kernel_->num_states()
-                  : factored_ ? factored_->num_states()
-                              : 0),
+ReachAvoidProblem::ReachAvoidProblem(std::shared_ptr<const KernelOperator> kernel,
+                                     CoveringSequence target, CoveringSequence safe,
+                                     Index horizon, Direction direction, Objective objective)
+    : kernel_(std::move(kernel)),
       target_(std::move(target)),
       safe_(std::move(safe)),
       horizon_(horizon),
@@ -47,36 +39,54 @@ ReachAvoidProblem::ReachAvoidProblem(ProblemKernel kernel, CoveringSequence targ
   validate();
 }
 
-ReachAvoidProblem::ReachAvoidProblem(ProblemKernel kernel, CoveringSequence target,
-                                     CoveringSequence safe, Index horizon, Direction direction)
+ReachAvoidProblem::ReachAvoidProblem(std::shared_ptr<const KernelOperator> kernel,
+                                     CoveringSequence target, CoveringSequence safe,
+                                     Index horizon, Direction direction)
     : ReachAvoidProblem(std::move(kernel), std::move(target), std::move(safe), horizon, direction,
                         Objective::ReachAvoid) {}
 
-ReachAvoidProblem ReachAvoidProblem::reach(ProblemKernel kernel, CoveringSequence target,
-                                           Index horizon, Direction direction) {
-  REACH_THROW_UNLESS(kernel, ModelError, "problem: no transition kernel");
-  auto safe = CoveringSequence::constant(CoveringFunction::everything(kernel.num_states()));
-  return ReachAvoidProblem(std::move(kernel), std::move(target), std::move(safe), horizon,
-                           direction, Objective::ReachAvoid);
+ReachAvoidProblem ReachAvoidProblem::reach(std::shared_ptr<const KernelOperator> kernel,
+                                           CoveringSequence target, Index horizon,
+                                           Direction direction) {
+  return make_problem(std::move(kernel), Objective::Reach, std::move(target), std::nullopt,
+                      horizon, direction);
 }
 
-ReachAvoidProblem ReachAvoidProblem::safety(ProblemKernel kernel, CoveringSequence safe,
-                                            Index horizon, Direction direction) {
-  REACH_THROW_UNLESS(kernel, ModelError, "problem: no transition kernel");
-  auto target = CoveringSequence::constant(CoveringFunction::empty(kernel.num_states()));
-  return ReachAvoidProblem(std::move(kernel), std::move(target), std::move(safe), horizon,
-                           direction, Objective::Safety);
+ReachAvoidProblem ReachAvoidProblem::safety(std::shared_ptr<const KernelOperator> kernel,
+                                            CoveringSequence safe, Index horizon,
+                                            Direction direction) {
+  return make_problem(std::move(kernel), Objective::Safety, std::nullopt, std::move(safe),
+                      horizon, direction);
+}
+
+ReachAvoidProblem make_problem(std::shared_ptr<const KernelOperator> kernel, Objective objective,
+                               std::optional<CoveringSequence> target,
+                               std::optional<CoveringSequence> safe, std::optional<Index> horizon,
+                               Direction direction) {
+  REACH_PROBLEM_UNLESS(kernel != nullptr, ProblemFault::Kernel, "problem: no transition kernel");
+  const std::string_view name = to_string(objective);
+  REACH_PROBLEM_UNLESS(has_target(objective) == target.has_value(), ProblemFault::TargetMissing,
+                       "problem: " << name
+                                   << (target ? " has no target set" : " needs a target set"));
+  REACH_PROBLEM_UNLESS(has_safe_set(objective) == safe.has_value(), ProblemFault::SafeMissing,
+                       "problem: " << name << (safe ? " has no safe set" : " needs a safe set"));
+  const Index n = kernel->num_states();
+  if (!target) target = CoveringSequence::constant(CoveringFunction::empty(n));
+  if (!safe) safe = CoveringSequence::constant(CoveringFunction::everything(n));
+  ReachAvoidProblem p(std::move(kernel), std::move(*target), std::move(*safe),
+                      horizon.value_or(0), direction, objective);
+  return horizon ? p : p.as_unbounded();
 }
 
 ReachAvoidProblem ReachAvoidProblem::as_unbounded() const {
   // Random sets are fine (drawn afresh at each step); sets that change with k are not: they
   // have no stationary optimum in general.
-  REACH_THROW_UNLESS(target_.is_constant(), ModelError,
-                     "problem: an unbounded horizon needs a time-invariant target (it changes "
-                     "with k)");
-  REACH_THROW_UNLESS(safe_.is_constant(), ModelError,
-                     "problem: an unbounded horizon needs a time-invariant safe set (it changes "
-                     "with k)");
+  REACH_PROBLEM_UNLESS(target_.is_constant(), ProblemFault::TargetChangesWithK,
+                       "problem: an unbounded horizon needs a time-invariant target (it changes "
+                       "with k)");
+  REACH_PROBLEM_UNLESS(safe_.is_constant(), ProblemFault::SafeChangesWithK,
+                       "problem: an unbounded horizon needs a time-invariant safe set (it changes "
+                       "with k)");
   ReachAvoidProblem out = *this;
   out.horizon_ = 0;
   out.unbounded_ = true;
@@ -84,20 +94,20 @@ ReachAvoidProblem ReachAvoidProblem::as_unbounded() const {
 }
 
 void ReachAvoidProblem::validate() const {
-  REACH_THROW_UNLESS(kernel_ != nullptr || factored_ != nullptr, ModelError,
-                     "problem: no transition kernel");
-  REACH_THROW_UNLESS(horizon_ >= 0, ModelError, "problem: horizon must be >= 0, got " << horizon_);
-  const Index n = num_states_;
-  auto check_sequence = [&](const CoveringSequence& s, const char* name) {
-    REACH_THROW_UNLESS(s.num_states() == n, ModelError,
-                       "problem: " << name << " covering functions are over " << s.num_states()
-                                   << " states, the kernel has " << n);
-    REACH_THROW_UNLESS(s.is_constant() || s.num_steps() == horizon_ + 1, ModelError,
-                       "problem: " << name << " is given for " << s.num_steps()
-                                   << " steps, expected horizon + 1 = " << horizon_ + 1);
+  REACH_PROBLEM_UNLESS(kernel_ != nullptr, ProblemFault::Kernel, "problem: no transition kernel");
+  REACH_PROBLEM_UNLESS(horizon_ >= 0, ProblemFault::Horizon,
+                       "problem: horizon must be >= 0, got " << horizon_);
+  const Index n = kernel_->num_states();
+  auto check_sequence = [&](const CoveringSequence& s, const char* name, ProblemFault fault) {
+    REACH_PROBLEM_UNLESS(s.num_states() == n, fault,
+                         "problem: " << name << " covering functions are over " << s.num_states()
+                                     << " states, the kernel has " << n);
+    REACH_PROBLEM_UNLESS(s.is_constant() || s.num_steps() == horizon_ + 1, fault,
+                         "problem: " << name << " is given for " << s.num_steps()
+                                     << " steps, expected horizon + 1 = " << horizon_ + 1);
   };
-  check_sequence(target_, "target");
-  check_sequence(safe_, "safe set");
+  check_sequence(target_, "target", ProblemFault::TargetShape);
+  check_sequence(safe_, "safe set", ProblemFault::SafeShape);
   // K_k must lie inside K'_k. Each distinct pair of stored functions is checked once.
   std::set<std::pair<Index, Index>> checked;
   for (Index k = 0; k <= horizon_; ++k) {
@@ -108,10 +118,10 @@ void ReachAvoidProblem::validate() const {
     // A few ulps of slack: covering functions computed in different ways (a union's
     // 1 - (1 - p) against p itself) may differ in the last bits.
     Index x = K.first_violation_of_subset(Ks, kSubsetTolerance);
-    REACH_THROW_UNLESS(x < 0, ModelError,
-                       "problem: target is not inside the safe set at step "
-                           << k << ", state " << x << ": p_K = " << round_trip(K[x])
-                           << " > p_K' = " << round_trip(Ks[x]));
+    REACH_PROBLEM_UNLESS(x < 0, ProblemFault::TargetOutsideSafe,
+                         "problem: target is not inside the safe set at step "
+                             << k << ", state " << x << ": p_K = " << round_trip(K[x])
+                             << " > p_K' = " << round_trip(Ks[x]));
   }
 }
 

@@ -77,7 +77,7 @@ SimulationResult simulate_continuous(const ContinuousSimulationInput& in, std::s
 }
 
 SimulationResult simulate_abstraction(const ContinuousSimulationInput& in,
-                                      const TransitionKernel& kernel, Index initial_state,
+                                      const KernelOperator& kernel, Index initial_state,
                                       const SimulationSettings& settings) {
   const GridModel& model = in.model;
   REACH_THROW_UNLESS(initial_state >= 0 && initial_state < model.num_states(), ModelError,
@@ -90,6 +90,8 @@ SimulationResult simulate_abstraction(const ContinuousSimulationInput& in,
                      "simulation: episodes must be >= 1, got " << settings.episodes);
   std::vector<Real> x(static_cast<std::size_t>(model.grid.dimension()));
   SetDraw draw;
+  RowBuffer buffer;
+  const RowGroups groups = kernel.row_groups();
   Index successes = 0;
   for (Index e = 0; e < settings.episodes; ++e) {
     std::mt19937_64 rng = detail::episode_generator(settings.seed, e);
@@ -106,8 +108,8 @@ SimulationResult simulate_abstraction(const ContinuousSimulationInput& in,
         success = verdict == detail::Verdict::Success;
         break;
       }
-      const Index next = detail::draw_successor(kernel, kernel.find_row(s, in.policy(k, s)),
-                                                detail::uniform01(rng));
+      const Index next = detail::draw_successor(kernel, groups.find(s, in.policy(k, s)),
+                                                detail::uniform01(rng), buffer);
       if (next < 0) break;  // lost mass: failure
       s = next;
     }

@@ -7,7 +7,7 @@
 
 #include "reach/core/random.h"
 
-#include "reach/model/transition_kernel.h"
+#include "reach/model/kernel_operator.h"
 #include "reach/problem/reach_avoid_problem.h"
 #include "reach/sim/monte_carlo.h"
 #include "reach/sim/verdict.h"
@@ -33,12 +33,13 @@ inline std::mt19937_64 episode_generator(std::uint64_t seed, Index e) {
 using reach::uniform01;  // core/random.h
 
 /// The successor of kernel row `row` for a uniform draw v, or -1 if v falls in the row's deficit
-/// (the mass that leaves the modelled domain).
-inline Index draw_successor(const TransitionKernel& kernel, Index row, Real v) {
+/// (the mass that leaves the modelled domain). `buffer` holds rows the operator computes.
+inline Index draw_successor(const KernelOperator& kernel, Index row, Real v, RowBuffer& buffer) {
+  const RowView entries = kernel.row(row, buffer);
   Real cumulative = 0;
-  for (Index e = kernel.row_begin(row); e < kernel.row_end(row); ++e) {
-    cumulative += kernel.values()[static_cast<std::size_t>(e)];
-    if (v < cumulative) return kernel.columns()[static_cast<std::size_t>(e)];
+  for (std::size_t e = 0; e < entries.values.size(); ++e) {
+    cumulative += entries.values[e];
+    if (v < cumulative) return entries.columns[e];
   }
   return -1;
 }

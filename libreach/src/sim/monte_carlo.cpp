@@ -10,9 +10,9 @@ namespace reach {
 
 namespace {
 
-bool run_episode(const ReachAvoidProblem& problem, const Policy& policy, Index x,
-                 std::mt19937_64& g) {
-  const TransitionKernel& kernel = problem.kernel();
+bool run_episode(const ReachAvoidProblem& problem, const RowGroups& groups, const Policy& policy,
+                 Index x, std::mt19937_64& g, RowBuffer& buffer) {
+  const KernelOperator& kernel = problem.kernel();
   for (Index k = 0;; ++k) {
     // One uniform per step decides membership of both sets, so K_k stays inside K'_k.
     const Real u = detail::uniform01(g);
@@ -25,7 +25,7 @@ bool run_episode(const ReachAvoidProblem& problem, const Policy& policy, Index x
       case detail::Verdict::Continue:
         break;
     }
-    x = detail::draw_successor(kernel, kernel.find_row(x, policy(k, x)), detail::uniform01(g));
+    x = detail::draw_successor(kernel, groups.find(x, policy(k, x)), detail::uniform01(g), buffer);
     if (x < 0) return false;  // left the modelled domain
   }
 }
@@ -47,18 +47,25 @@ SimulationResult simulate(const ReachAvoidProblem& problem, const Policy& policy
   REACH_THROW_UNLESS(policy.num_states() == n && policy.horizon() == N &&
                          static_cast<Index>(policy.data().size()) == n * N,
                      ModelError, "simulation: policy shape does not match the problem");
+  const RowGroups groups = problem.kernel().row_groups();
   for (Index k = 0; k < N; ++k)
     for (Index s = 0; s < n; ++s)
-      REACH_THROW_UNLESS(problem.kernel().find_row(s, policy(k, s)) >= 0, ModelError,
+      REACH_THROW_UNLESS(groups.find(s, policy(k, s)) >= 0, ModelError,
                          "simulation: mu_" << k << "(" << s << ") = action " << policy(k, s)
                                            << " is not enabled in state " << s);
   Index successes = 0;
 #ifdef REACH_HAVE_OPENMP
-#pragma omp parallel for schedule(static) reduction(+ : successes)
+#pragma omp parallel reduction(+ : successes)
 #endif
-  for (Index e = 0; e < settings.episodes; ++e) {
-    std::mt19937_64 g = detail::episode_generator(settings.seed, e);
-    if (run_episode(problem, policy, initial_state, g)) ++successes;
+  {
+    RowBuffer buffer;  // one per thread: rows an operator computes (a factored kernel's)
+#ifdef REACH_HAVE_OPENMP
+#pragma omp for schedule(static)
+#endif
+    for (Index e = 0; e < settings.episodes; ++e) {
+      std::mt19937_64 g = detail::episode_generator(settings.seed, e);
+      if (run_episode(problem, groups, policy, initial_state, g, buffer)) ++successes;
+    }
   }
   return detail::frequency(successes, settings.episodes);
 }

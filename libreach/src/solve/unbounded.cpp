@@ -6,8 +6,6 @@
 // reaching the complement).
 #include "reach/solve/unbounded.h"
 
-#include <suitesparse/umfpack.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,6 +17,7 @@
 
 #include "../core/stopwatch.h"
 #include "reach/core/error.h"
+#include "linear_system.h"
 #include "reverse_graph.h"
 
 namespace reach {
@@ -73,34 +72,18 @@ struct ReachSystem {
   }
 };
 
-// UMFPACK's status codes as text.
-std::string umfpack_message(long status) {
-  switch (status) {
-    case UMFPACK_WARNING_singular_matrix:
-      return "the matrix is singular";
-    case UMFPACK_ERROR_out_of_memory:
-      return "out of memory";
-    case UMFPACK_ERROR_invalid_matrix:
-      return "invalid matrix";
-    default:
-      return "status " + std::to_string(status);
-  }
-}
-
-// A factorisation beyond these is refused (UMFPACK's own estimates, before factorising).
-constexpr double kMaxFactorBytes = 4.0 * (1 << 30);
-constexpr double kMaxFactorFlops = 2e11;
-
-// Solves (I - P_mu) x = b on the Maybe states with UMFPACK; x is updated there.
+// Solves (I - P_mu) x = b on the Maybe states (linear_system.h); x is updated there.
 void evaluate(const ReachSystem& sys, const std::vector<Index>& row_of, std::vector<Real>& x) {
   const auto& k = sys.k;
   const Index m = static_cast<Index>(sys.maybe.size());
   std::vector<Index> local(static_cast<std::size_t>(k.num_states()), -1);
   for (Index i = 0; i < m; ++i)
     local[static_cast<std::size_t>(sys.maybe[static_cast<std::size_t>(i)])] = i;
-  // Row i of A = I - P_mu in CSR, which UMFPACK reads as the CSC of A^T: solve A^T^T x = b.
-  std::vector<SuiteSparse_long> ap{0}, ai;
-  std::vector<Real> ax, rhs(static_cast<std::size_t>(m), 0);
+  // Row i of A = I - P_mu, columns ascending with the diagonal in its place.
+  detail::SparseRows a;
+  a.size = m;
+  a.start.push_back(0);
+  std::vector<Real> rhs(static_cast<std::size_t>(m), 0);
   const auto cols = k.columns();
   const auto vals = k.values();
   for (Index i = 0; i < m; ++i) {
@@ -109,8 +92,8 @@ void evaluate(const ReachSystem& sys, const std::vector<Index>& row_of, std::vec
     Real diagonal = 1, b = 0, mass = 0;
     bool placed = false;
     auto place_diagonal = [&] {
-      ai.push_back(i);
-      ax.push_back(0);  // filled below
+      a.column.push_back(i);
+      a.value.push_back(0);  // filled below
       placed = true;
     };
     std::size_t diagonal_at = 0;
@@ -124,58 +107,26 @@ void evaluate(const ReachSystem& sys, const std::vector<Index>& row_of, std::vec
         continue;
       }
       if (!placed && j >= i) {
-        diagonal_at = ai.size();
+        diagonal_at = a.column.size();
         place_diagonal();
       }
       if (j == i) {
         diagonal -= p;
       } else {
-        ai.push_back(j);
-        ax.push_back(-p);
+        a.column.push_back(j);
+        a.value.push_back(-p);
       }
     }
     if (!placed) {
-      diagonal_at = ai.size();
+      diagonal_at = a.column.size();
       place_diagonal();
     }
-    ax[diagonal_at] = diagonal;
+    a.value[diagonal_at] = diagonal;
     if (sys.sink_is_target) b += std::max<Real>(0, 1 - mass);
     rhs[static_cast<std::size_t>(i)] = b;
-    ap.push_back(static_cast<SuiteSparse_long>(ai.size()));
+    a.start.push_back(static_cast<std::int64_t>(a.column.size()));
   }
-  double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
-  umfpack_dl_defaults(control);
-  void* symbolic = nullptr;
-  void* numeric = nullptr;
-  long status =
-      umfpack_dl_symbolic(m, m, ap.data(), ai.data(), ax.data(), &symbolic, control, info);
-  // LU factors of unstructured models fill in badly (a random 2*10^4-state MDP would need
-  // about 10^12 flops and gigabytes): refuse before factorising, naming the alternative.
-  if (status == UMFPACK_OK) {
-    const double bytes = info[UMFPACK_NUMERIC_SIZE_ESTIMATE] * sizeof(double);
-    const double flops = info[UMFPACK_FLOPS_ESTIMATE];
-    if (bytes > kMaxFactorBytes || flops > kMaxFactorFlops) {
-      umfpack_dl_free_symbolic(&symbolic);
-      std::ostringstream msg;
-      msg.precision(3);
-      msg << "policy iteration: the LU factors of the policy's equations (" << m
-          << " unknowns) would need about " << bytes / (1 << 30) << " GiB and " << flops
-          << " flops (limits " << kMaxFactorBytes / (1 << 30) << " GiB, " << kMaxFactorFlops
-          << "); the model's graph fills in too much for a direct solver: use solver "
-             "interval_iteration, which needs two value vectors";
-      throw UnsupportedError(msg.str());
-    }
-    status = umfpack_dl_numeric(ap.data(), ai.data(), ax.data(), symbolic, &numeric, control, info);
-  }
-  std::vector<Real> solution(static_cast<std::size_t>(m), 0);
-  if (status == UMFPACK_OK)
-    status = umfpack_dl_solve(UMFPACK_At, ap.data(), ai.data(), ax.data(), solution.data(),
-                              rhs.data(), numeric, control, info);
-  umfpack_dl_free_symbolic(&symbolic);
-  umfpack_dl_free_numeric(&numeric);
-  REACH_THROW_UNLESS(status == UMFPACK_OK, ModelError,
-                     "policy iteration: UMFPACK could not solve the policy's equations ("
-                         << umfpack_message(status) << ", " << m << " unknowns)");
+  const std::vector<Real> solution = detail::solve_sparse_rows(a, rhs);
   for (Index i = 0; i < m; ++i)
     x[static_cast<std::size_t>(sys.maybe[static_cast<std::size_t>(i)])] =
         std::clamp(solution[static_cast<std::size_t>(i)], Real{0}, Real{1});
@@ -202,7 +153,7 @@ bool deterministic(const CoveringFunction& f) {
 // "goal" is never entered). The limit of V^N_0 is the unbounded reach of goal (docs/theory.md).
 // States 0..n-1 keep their rows' indices, so the policy maps back as it is.
 std::shared_ptr<const TransitionKernel> with_goal_and_fail(const ReachAvoidProblem& p) {
-  const auto& k = p.kernel();
+  const TransitionKernel& k = *p.explicit_kernel();
   const Index n = k.num_states();
   const bool safety = p.objective() == Objective::Safety;
   const auto& K = p.target().at(0);
@@ -248,7 +199,7 @@ Prepared prepare(const ReachAvoidProblem& p) {
   const Index n = p.num_states();
   const auto& K = p.target().at(0);
   const auto& S = p.safe().at(0);
-  Prepared out{nullptr, &p.kernel(), {}, {}, p.direction(), false, false};
+  Prepared out{nullptr, p.explicit_kernel(), {}, {}, p.direction(), false, false};
   if (!deterministic(K) || !deterministic(S)) {
     out.augmented = with_goal_and_fail(p);
     out.kernel = out.augmented.get();
@@ -310,6 +261,10 @@ std::string check_unbounded(const ReachAvoidProblem& p) {
   if (!p.unbounded())
     return "the horizon is finite; use solver backward_recursion (unbounded solvers need "
            "\"horizon\": \"unbounded\")";
+  if (p.explicit_kernel() == nullptr)
+    return "the unbounded solvers need the kernel's explicit rows (graph analysis, linear "
+           "solves), and this problem's kernel is " + p.kernel().storage() +
+           " (a grid model builds explicit rows with \"kernel\": \"sparse\")";
   return {};
 }
 
@@ -344,6 +299,10 @@ SolveResult finish(const ReachAvoidProblem& problem, const Prepared& prep, const
 }
 
 }  // namespace
+
+const char* PolicyIteration::linear_solver() {
+  return detail::linear_solver_name();
+}
 
 std::string PolicyIteration::explain_unsupported(const ReachAvoidProblem& p) const {
   return check_unbounded(p);

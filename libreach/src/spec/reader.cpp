@@ -5,16 +5,11 @@
 #include <openssl/evp.h>
 
 #include "reach/core/error.h"
+#include "reach/core/version.h"
 #include "reach/spec/spec.h"
 #include "reach/plugin/host.h"
 
 namespace reach {
-
-std::string_view to_string(ObjectiveKind kind) {
-  for (const auto& [name, k] : kObjectiveNames)
-    if (k == kind) return name;
-  return "unknown";
-}
 
 namespace {
 
@@ -131,6 +126,11 @@ const DocumentSchema& document_schema() {
     DocumentSchema s;
     s.top_level = {
         {.name = "$schema", .type = ParamType::String, .doc = "the JSON Schema this file follows"},
+        {.name = "spec_version",
+         .type = ParamType::Integer,
+         .doc = "the version of this format the spec is written in (a newer one is refused)",
+         .default_value = kSpecVersion,
+         .minimum = 1},
         {.name = "name",
          .type = ParamType::String,
          .doc = "the problem's name (default: file stem)"},
@@ -169,13 +169,13 @@ const DocumentSchema& document_schema() {
          .json_schema = {{"$ref", "#/$defs/output"}}},
     };
     s.objectives = {
-        {ObjectiveKind::Reach,
+        {Objective::Reach,
          {optimize_parameter(), horizon_parameter(),
           set_parameter("target", "the target set K_k")}},
-        {ObjectiveKind::ReachAvoid,
+        {Objective::ReachAvoid,
          {optimize_parameter(), horizon_parameter(), set_parameter("target", "the target set K_k"),
           set_parameter("safe", "the safe set K'_k (contains K_k)")}},
-        {ObjectiveKind::Safety,
+        {Objective::Safety,
          {optimize_parameter(), horizon_parameter(),
           set_parameter("safe", "the set S_k to stay in at every step")}},
     };
@@ -183,72 +183,57 @@ const DocumentSchema& document_schema() {
                  .type = ParamType::Array,
                  .doc = "states to report V_0 at: names or indices (explicit), points [x...] or "
                         "{\"x\": [...], \"mode\": name} (grid)"}};
-    s.output = {{.name = "directory", .type = ParamType::String, .doc = "result directory"},
-                {.name = "values",
-                 .type = ParamType::String,
-                 .doc = "keep V_0..V_N, or V_0 only",
-                 .default_value = "all_stages",
-                 .choices = {"all_stages", "first_stage"}},
-                {.name = "policy",
-                 .type = ParamType::Boolean,
-                 .doc = "keep the policy mu_0..mu_{N-1}",
-                 .default_value = true}};
+    s.output = {{.name = "directory", .type = ParamType::String, .doc = "result directory"}};
+    for (Parameter& p : settings_parameters(SettingPlace::Output))
+      s.output.push_back(std::move(p));
     return s;
   }();
   return schema;
 }
 
-Spec read_spec(const JsonDocument& document, Registry& registry, PluginLoader* loader) {
-  const JsonNode root = document.root();
-  const DocumentSchema& schema = document_schema();
-  Spec spec;
-  spec.file = root.file();
-  spec.sha256 = sha256_hex(document.text());
-  if (!root.is_object()) root.fail_expected("an object");
+namespace {
 
-  // Plugins first: their types must be registered before anything is checked.
-  if (auto plugin = root.find("plugin")) {
-    auto add = [&](const JsonNode& n) {
-      const std::string name = n.as_string();
-      if (loader != nullptr) loader->require(name);
-      if (registry.plugin(name) == nullptr) {
-        std::string known;
-        for (const auto* p : registry.plugins())
-          known += (known.empty() ? "" : ", ") + p->name;
-        n.fail("unknown plugin '" + name + "' (available: " + (known.empty() ? "none" : known) +
-               ")");
-      }
-      spec.plugins.push_back(name);
-    };
-    if (plugin->is_array())
-      for (std::size_t i = 0; i < plugin->array_size(); ++i)
-        add(plugin->at(i));
-    else
-      add(*plugin);
-  }
-  std::vector<Parameter> top = schema.top_level;
-  for (const auto& name : spec.plugins)
-    if (registry.find(TypeKind::Section, name) != nullptr)
-      top.push_back({.name = name,
-                     .type = ParamType::Object,
-                     .required = true,
-                     .doc = "the configuration of plugin '" + name + "'"});
-  check_parameters(root, top, {}, "the spec", false, [](ParamType, const JsonNode&) {});
+// "spec_version": 1 is this format; a missing key means 1.
+void check_spec_version(const JsonNode& root) {
+  const auto v = root.find("spec_version");
+  if (!v) return;
+  const Index version = v->as_integer(1);
+  if (version > kSpecVersion)
+    v->fail("this spec is written in format version " + std::to_string(version) +
+            ", newer than this libreach " + library_version() + " reads (version " +
+            std::to_string(kSpecVersion) + "): use a newer libreach");
+}
 
-  spec.name = root.contains("name") ? root.at("name").as_string()
-                                    : std::filesystem::path(root.file()).stem().string();
-  if (auto d = root.find("description")) spec.description = d->as_string();
+// The plugins, loaded first: their types must be registered before anything is checked.
+void read_plugins(const JsonNode& root, Registry& registry, PluginLoader* loader, Spec& spec) {
+  auto plugin = root.find("plugin");
+  if (!plugin) return;
+  auto add = [&](const JsonNode& n) {
+    const std::string name = n.as_string();
+    if (loader != nullptr) loader->require(name);
+    if (registry.plugin(name) == nullptr) {
+      std::string known;
+      for (const auto* p : registry.plugins())
+        known += (known.empty() ? "" : ", ") + p->name;
+      n.fail("unknown plugin '" + name + "' (available: " + (known.empty() ? "none" : known) +
+             ")");
+    }
+    spec.plugins.push_back(name);
+  };
+  if (plugin->is_array())
+    for (std::size_t i = 0; i < plugin->array_size(); ++i)
+      add(plugin->at(i));
+  else
+    add(*plugin);
+}
 
-  spec.model = root.at("model");
-  check_typed_node(registry, spec.plugins, TypeKind::Model, spec.model);
-  spec.model_type = registry.find(TypeKind::Model, spec.model.at("type").as_string());
-
+void read_objective(const JsonNode& root, const Registry& registry, Spec& spec) {
   JsonNode objective = root.at("objective");
   if (!objective.is_object() || !objective.contains("type"))
     objective.fail_expected("an objective object with a \"type\"");
   spec.objective.node = objective;
   spec.objective.kind = objective.at("type").as_enum(kObjectiveNames);
-  for (const auto& [kind, params] : schema.objectives)
+  for (const auto& [kind, params] : document_schema().objectives)
     if (kind == spec.objective.kind)
       check_parameters(objective, params, {},
                        "objective type \"" + std::string(to_string(kind)) + "\"", true,
@@ -269,21 +254,21 @@ Spec read_spec(const JsonDocument& document, Registry& registry, PluginLoader* l
   }
   if (auto t = objective.find("target")) spec.objective.target = *t;
   if (auto s = objective.find("safe")) spec.objective.safe = *s;
+}
 
+void read_sets_and_sections(const JsonNode& root, const Registry& registry, Spec& spec) {
   if (auto sets = root.find("sets"))
     for (const auto& [name, v] : sets->raw().items()) {
       JsonNode n = sets->at(name);
       check_typed_node(registry, spec.plugins, TypeKind::Set, n);
       spec.named_sets.emplace_back(name, n);
     }
-
   if (auto report = root.find("report")) {
-    check_parameters(*report, schema.report, {}, "report", false, {});
+    check_parameters(*report, document_schema().report, {}, "report", false, {});
     if (auto init = report->find("initial_states"))
       for (std::size_t i = 0; i < init->array_size(); ++i)
         spec.initial_states.push_back(init->at(i));
   }
-
   for (const auto& name : spec.plugins)
     if (const TypeEntry* section = registry.find(TypeKind::Section, name)) {
       JsonNode n = root.at(name);
@@ -295,9 +280,10 @@ Spec read_spec(const JsonDocument& document, Registry& registry, PluginLoader* l
                        });
       spec.sections.emplace_back(name, n);
     }
+}
 
-  // The solver, and its settings read by SolverSettings' own from_json.
-  nlohmann::json settings = nlohmann::json::object();
+// The solver, and the settings of "solver" and "output" (SolverSettings::visit).
+void read_solver(const JsonNode& root, const Registry& registry, Spec& spec) {
   // Finite horizons default to dynamic programming, unbounded ones to policy iteration.
   std::string solver_name = spec.objective.unbounded ? "policy_iteration" : "backward_recursion";
   std::optional<JsonNode> solver_node = root.find("solver");
@@ -315,26 +301,46 @@ Spec read_spec(const JsonDocument& document, Registry& registry, PluginLoader* l
   if (solver_node) {
     check_parameters(*solver_node, spec.solver->parameters, spec.solver->exactly_one_of,
                      "solver type \"" + solver_name + "\"", true, {});
-    for (const auto& [key, v] : solver_node->raw().items())
-      if (key != "type") settings[key] = v;
+    read_settings(*solver_node, SettingPlace::Solver, spec.settings);
   }
   if (auto output = root.find("output")) {
-    check_parameters(*output, schema.output, {}, "output", false, {});
+    check_parameters(*output, document_schema().output, {}, "output", false, {});
     if (auto v = output->find("directory")) spec.output_directory = v->as_string();
-    if (auto v = output->find("values"))
-      settings["store_all_values"] = v->as_enum(kStoredValuesNames) == StoredValues::AllStages;
-    if (auto v = output->find("policy")) settings["store_policy"] = v->as_bool();
+    read_settings(*output, SettingPlace::Output, spec.settings);
   }
-  try {
-    from_json(settings, spec.settings);
-  } catch (const nlohmann::json::exception& e) {
-    (solver_node ? *solver_node : root).fail(std::string("invalid solver settings: ") + e.what());
-  }
+}
+
+}  // namespace
+
+Spec read_spec(const JsonDocument& document, Registry& registry, PluginLoader* loader) {
+  const JsonNode root = document.root();
+  Spec spec;
+  spec.file = root.file();
+  spec.sha256 = sha256_hex(document.text());
+  if (!root.is_object()) root.fail_expected("an object");
+  check_spec_version(root);
+  read_plugins(root, registry, loader, spec);
+  std::vector<Parameter> top = document_schema().top_level;
+  for (const auto& name : spec.plugins)
+    if (registry.find(TypeKind::Section, name) != nullptr)
+      top.push_back({.name = name,
+                     .type = ParamType::Object,
+                     .required = true,
+                     .doc = "the configuration of plugin '" + name + "'"});
+  check_parameters(root, top, {}, "the spec", false, [](ParamType, const JsonNode&) {});
+
+  spec.name = root.contains("name") ? root.at("name").as_string()
+                                    : std::filesystem::path(root.file()).stem().string();
+  if (auto d = root.find("description")) spec.description = d->as_string();
+
+  spec.model = root.at("model");
+  check_typed_node(registry, spec.plugins, TypeKind::Model, spec.model);
+  spec.model_type = registry.find(TypeKind::Model, spec.model.at("type").as_string());
+  read_objective(root, registry, spec);
+  read_sets_and_sections(root, registry, spec);
+  read_solver(root, registry, spec);
   return spec;
 }
 
-Spec read_spec_file(const std::filesystem::path& path, Registry& registry, PluginLoader* loader) {
-  return read_spec(JsonDocument::load(path), registry, loader);
-}
 
 }  // namespace reach

@@ -13,6 +13,7 @@
 #include <cstring>
 
 #include "reach/core/error.h"
+#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance {
 

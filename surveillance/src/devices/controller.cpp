@@ -10,6 +10,7 @@
 #include "reach/sim/verdict.h"
 #include "reach/surveillance/plugin.h"
 #include "reach/surveillance/visibility.h"
+#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance {
 

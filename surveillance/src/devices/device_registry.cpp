@@ -3,6 +3,7 @@
 #include "reach/surveillance/devices/onvif_client.h"
 #include "reach/surveillance/devices/pelco_d_device.h"
 #include "reach/surveillance/devices/replay_device.h"
+#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance {
 

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "reach/core/error.h"
+#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance {
 

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "reach/core/error.h"
+#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance::onvif {
 

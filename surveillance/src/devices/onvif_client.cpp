@@ -1,4 +1,5 @@
 #include "reach/surveillance/devices/onvif_client.h"
+#include "reach/surveillance/devices/device_error.h"
 
 #include <curl/curl.h>
 

@@ -9,6 +9,7 @@
 #include <cstring>
 
 #include "reach/core/error.h"
+#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance::onvif {
 

@@ -7,6 +7,7 @@
 
 #include "reach/surveillance/devices/onvif_auth.h"
 #include "reach/surveillance/devices/onvif_messages.h"
+#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance::onvif {
 

@@ -1,4 +1,5 @@
 #include "reach/surveillance/devices/pelco_d_device.h"
+#include "reach/surveillance/devices/device_error.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,5 @@
 #include "reach/surveillance/devices/replay_device.h"
+#include "reach/surveillance/devices/device_error.h"
 
 #include <fstream>
 

@@ -42,7 +42,7 @@ struct BuiltProblem {
   std::shared_ptr<const ReachAvoidProblem> problem;
   StateSetPtr target_set;  ///< "nothing" for safety
   StateSetPtr safe_set;    ///< "everything" for reach
-  ObjectiveKind objective = ObjectiveKind::ReachAvoid;
+  Objective objective = Objective::ReachAvoid;
   Index horizon = 0;
   Direction direction = Direction::Sup;
   /// Configured plugin sections, by plugin name.

@@ -19,7 +19,8 @@ namespace reach {
 /// A syntax error or an unknown name in an expression; position is the 0-based character.
 class ExpressionError : public Error {
  public:
-  ExpressionError(const std::string& message, int position) : Error(message), position_(position) {}
+  ExpressionError(const std::string& message, int position)
+      : Error(ErrorCode::Spec, message), position_(position) {}
   int position() const { return position_; }
 
  private:

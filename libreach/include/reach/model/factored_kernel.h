@@ -17,6 +17,10 @@
 // Mode switching multiplies in exactly: H((q, c), a) = sum_q' P_{q->q'}(x_c, u) E_q[V_q'](c).
 // Nothing is truncated: every factor within the noise's support (9 sigma) is kept.
 // The result does not depend on the thread count (each output is summed in one fixed order).
+//
+// It is a KernelOperator (model/kernel_operator.h): every action is enabled in every state
+// (uniform row groups, row = state * #actions + action), `optimise` takes each action's
+// expectation over all states and keeps the best, and `row` multiplies one row's factors out.
 #pragma once
 
 #include <memory>
@@ -37,7 +41,7 @@ struct FactoredEstimate {
   double bytes() const { return table_bytes + workspace_bytes; }
 };
 
-class FactoredKernel {
+class FactoredKernel final : public KernelOperator {
  public:
   /// Why the model cannot be factored ("" if it can): noise that is not independent across
   /// axes (full covariance, discrete points).
@@ -52,8 +56,8 @@ class FactoredKernel {
   FactoredKernel(const FactoredKernel&) = delete;
   FactoredKernel& operator=(const FactoredKernel&) = delete;
 
-  Index num_states() const { return model_.num_states(); }
-  Index num_actions() const { return model_.actions.size(); }
+  Index num_states() const override { return model_.num_states(); }
+  Index num_actions() const override { return model_.actions.size(); }
   const GridModel& model() const { return model_; }
   /// Bytes of the factor tables held.
   double table_bytes() const;
@@ -62,31 +66,42 @@ class FactoredKernel {
   /// Mass the rows lose (across absorbing boundaries), as TransitionKernel::deficit() of the
   /// equivalent matrix: a row's sum is the product of its per-axis factor sums. Rows are
   /// numbered state * num_actions() + action (every action is enabled everywhere).
-  const KernelDeficit& deficit() const { return deficit_; }
-
-  /// Scratch space for expectation(): allocate once per solve, reuse for every call.
-  class Workspace {
-   public:
-    Workspace() = default;
-
-   private:
-    friend class FactoredKernel;
-    std::vector<Real> ping, pong, mode_part;
-  };
-  Workspace make_workspace() const;
+  const KernelDeficit& deficit() const override { return deficit_; }
 
   /// out[x] = sum_y Q(y | x, a) v(y) for every state x (v and out have num_states() entries).
-  /// `threads` as SolverSettings::threads; the result is the same for any thread count.
-  void expectation(ActionId a, const Real* v, Real* out, Workspace& work, int threads) const;
+  /// `work` from make_workspace(); `threads` as SolverSettings::threads; the result is the same
+  /// for any thread count.
+  void expectation(ActionId a, const Real* v, Real* out, OperatorWorkspace* work,
+                   int threads) const;
 
-  /// The same kernel as an explicit matrix: build_grid_kernel on the model (with its
-  /// truncation), for the solvers and exports that need one.
-  GridKernel materialize() const;
+  // KernelOperator
+  std::string storage() const override { return "factored"; }
+  RowGroups row_groups() const override {
+    return RowGroups::uniform(num_states(), num_actions());
+  }
+  double stored_bytes() const override { return table_bytes(); }
+  std::string summary() const override;
+  std::unique_ptr<OperatorWorkspace> make_workspace() const override;
+  void optimise(StateBlock block, Direction direction, const Real* v, Real* best, ActionId* arg,
+                OperatorWorkspace* work, int threads) const override;
+  void evaluate(StateBlock block, const ActionId* actions, const Real* v, Real* out,
+                OperatorWorkspace* work, int threads) const override;
+  RowView row(Index r, RowBuffer& buffer) const override;
+  double materialized_bytes() const override;
+  /// build_grid_kernel on the model (with its truncation), after the memory check.
+  std::shared_ptr<const TransitionKernel> materialize(double memory_limit_bytes = 0) const override;
+
+  /// The same kernel as an explicit matrix: build_grid_kernel on the model, with its build
+  /// report (no memory check: materialize() checks).
+  GridKernel build_matrix() const;
 
  private:
   struct ModeTables;
+  class Workspace;
   void spatial(const ModeTables& t, ActionId a, const Real* v, Real* out, Workspace& work,
                int threads) const;
+  /// Axis i's factor row (its table row index) for cell multi-index `idx` in mode table t.
+  Index factor_row(const ModeTables& t, Index i, const Index* idx) const;
 
   void compute_deficit();
 

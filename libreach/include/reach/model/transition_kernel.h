@@ -13,6 +13,10 @@
 //
 // The arrays are owned (from_csr takes vectors) or borrowed (from_csr_view: a caller's arrays,
 // e.g. NumPy buffers, kept alive by a handle the kernel holds), read through one span either way.
+//
+// It is a KernelOperator (model/kernel_operator.h) that stores its rows: `stage` is the fused
+// sweep (every row's expectation, the optimum, its action and V_k in one pass over each row
+// group), bit for bit the values of the reference form (stage_by_optimise over `optimise`).
 #pragma once
 
 #include <memory>
@@ -21,15 +25,9 @@
 #include <vector>
 
 #include "reach/core/types.h"
+#include "reach/model/kernel_operator.h"
 
 namespace reach {
-
-/// Mass that rows lose (probability of leaving the domain), recorded at construction.
-struct KernelDeficit {
-  Real max_row_deficit = 0;     ///< max over rows of 1 - row sum (0 if every row is stochastic)
-  Index rows_with_deficit = 0;  ///< rows whose deficit exceeds kRowSumTolerance
-  Index worst_row = -1;         ///< a row attaining max_row_deficit (-1 if none)
-};
 
 namespace detail {
 
@@ -60,6 +58,18 @@ template <class Term>
                                            Index end, const Real* v) {
   return sum_over_row(begin, end, [&](Index e) { return val[e] * v[col[e]]; });
 }
+
+}  // namespace detail
+
+/// The sum of a row's values, added as every row sum of a kernel is (detail::sum_over_row): for
+/// a TransitionKernel's row r, the same number as its row_sum(r).
+inline Real row_sum(const RowView& row) {
+  const Real* v = row.values.data();
+  return detail::sum_over_row(0, static_cast<Index>(row.values.size()),
+                              [v](Index e) { return v[e]; });
+}
+
+namespace detail {
 
 /// An array a kernel owns or borrows; reads go through one span in both cases.
 template <class T>
@@ -98,7 +108,8 @@ class KernelArray {
 
 }  // namespace detail
 
-class TransitionKernel {
+class TransitionKernel final : public KernelOperator,
+                               public std::enable_shared_from_this<TransitionKernel> {
  public:
   /// Validates and takes the arrays: sizes consistent, groups non-empty with increasing action
   /// ids < num_actions, columns < num_states sorted without repeats within a row, values finite
@@ -118,8 +129,8 @@ class TransitionKernel {
                                         std::span<const Real> value,
                                         std::shared_ptr<const void> keep_alive);
 
-  Index num_states() const { return num_states_; }
-  Index num_actions() const { return num_actions_; }
+  Index num_states() const override { return num_states_; }
+  Index num_actions() const override { return num_actions_; }
   Index num_rows() const { return static_cast<Index>(row_action_.size()); }
   Index num_nonzeros() const { return static_cast<Index>(value_.size()); }
   /// Bytes held by the CSR arrays (owned or borrowed).
@@ -150,7 +161,31 @@ class TransitionKernel {
   std::span<const Index> row_start() const { return row_start_.span(); }
   std::span<const StateId> columns() const { return column_.span(); }
   std::span<const Real> values() const { return value_.span(); }
-  const KernelDeficit& deficit() const { return deficit_; }
+  const KernelDeficit& deficit() const override { return deficit_; }
+  // KernelOperator
+  std::string storage() const override { return "sparse"; }
+  RowGroups row_groups() const override {
+    return RowGroups::explicit_groups(row_group_start_.span(), row_action_.span());
+  }
+  double stored_bytes() const override { return static_cast<double>(memory_bytes()); }
+  std::string summary() const override;
+  void optimise(StateBlock block, Direction direction, const Real* v, Real* best, ActionId* arg,
+                OperatorWorkspace* work, int threads) const override;
+  void evaluate(StateBlock block, const ActionId* actions, const Real* v, Real* out,
+                OperatorWorkspace* work, int threads) const override;
+  void stage(const StageCoefficients& c, Direction direction, const Real* next, Real* out,
+             ActionId* policy, OperatorWorkspace* work, int threads, std::span<Real> scratch_best,
+             std::span<ActionId> scratch_arg, ClampStats& clamps) const override;
+  RowView row(Index r, RowBuffer&) const override {
+    const auto b = static_cast<std::size_t>(row_begin(r));
+    const auto n = static_cast<std::size_t>(row_end(r) - row_begin(r));
+    return {column_.span().subspan(b, n), value_.span().subspan(b, n)};
+  }
+  const TransitionKernel* explicit_rows() const override { return this; }
+  double materialized_bytes() const override { return stored_bytes(); }
+  /// This kernel itself (shared with its owner), or a copy if no shared_ptr owns it.
+  std::shared_ptr<const TransitionKernel> materialize(double memory_limit_bytes = 0) const override;
+
   /// L if every row has exactly L >= 1 entries (so row r starts at entry L * r), else 0. The
   /// sweep uses it to skip the row offsets and unroll the entry loop (docs/performance.md).
   Index uniform_row_length() const { return uniform_row_length_; }

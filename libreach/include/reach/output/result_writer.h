@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "reach/core/version.h"
 #include "reach/problem/reach_avoid_problem.h"
 #include "reach/result/problem_description.h"
 #include "reach/result/solve_result.h"
@@ -33,9 +34,6 @@ struct Provenance {
   double kernel_seconds = 0;
   double covering_seconds = 0;
 };
-
-/// The version of this libreach ("0.2.0").
-std::string library_version();
 
 /// Peak resident memory of this process so far, in MiB.
 double peak_memory_mib();

@@ -14,6 +14,7 @@
 #include "reach/json/json_node.h"
 #include "reach/model/action_space.h"
 #include "reach/model/grid_model.h"
+#include "reach/model/kernel_operator.h"
 #include "reach/model/transition_kernel.h"
 #include "reach/result/problem_description.h"
 #include "reach/sets/covering_sequence.h"
@@ -33,14 +34,12 @@ struct SetSpace {
   std::optional<Index> state(std::string_view name) const;
 };
 
-class FactoredKernel;
-
-/// A built kernel: an explicit matrix, or (grid models with "kernel": "factored") a factored
-/// kernel that is never stored as one.
+/// A built kernel: any KernelOperator (model/kernel_operator.h). An explicit matrix
+/// (TransitionKernel), a factored grid kernel that is never stored as one, or a plugin's own
+/// operator: every solver takes it through the same seam.
 struct BuiltKernel {
-  std::shared_ptr<const TransitionKernel> kernel;
+  std::shared_ptr<const KernelOperator> kernel;
   KernelBuildReport report;
-  std::shared_ptr<const FactoredKernel> factored;
 };
 
 class ModelDefinition {

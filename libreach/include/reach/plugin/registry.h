@@ -27,7 +27,7 @@
 #include "reach/model/noise.h"
 #include "reach/plugin/build_context.h"
 #include "reach/plugin/model_definition.h"
-#include "reach/plugin/parameter.h"
+#include "reach/json/parameter.h"
 #include "reach/sets/state_set.h"
 #include "reach/solve/solver.h"
 #include "reach/space/grid.h"

@@ -40,7 +40,9 @@ struct UnboundedReport {
 
 struct SolveTimings {
   double total_seconds = 0;
-  std::vector<double> stage_seconds;  ///< stage_seconds[k] = time to compute V_k from V_{k+1}
+  /// stage_seconds[k] = time to compute V_k from V_{k+1}; kept with the stages only (empty when
+  /// only V_0 is stored).
+  std::vector<double> stage_seconds;
 };
 
 struct SolveResult {

@@ -33,7 +33,7 @@ struct ContinuousSimulationInput {
 /// parameters and membership is decided at the cell center. Its frequency estimates the V_0 of
 /// the abstraction directly from the sets' definition (not from their covering functions).
 SimulationResult simulate_abstraction(const ContinuousSimulationInput& in,
-                                      const TransitionKernel& kernel, Index initial_state,
+                                      const KernelOperator& kernel, Index initial_state,
                                       const SimulationSettings& settings);
 
 /// Throws ModelError if x_0 is outside the grid or the policy does not fit the model.

@@ -5,7 +5,8 @@
 //   1. graph analysis (no numbers): the states whose optimal value is 0 (Prob0E for sup,
 //      Prob0A for inf) or 1 (Prob1E, Prob1A), so that the equations left have one solution;
 //   2a. PolicyIteration: evaluate a policy by solving (I - P_mu) x = b on the remaining states
-//      with UMFPACK (SuiteSparse), improve it greedily, until no state improves. Sup starts
+//      with a direct sparse LU (UMFPACK, or Eigen's SparseLU in a build without SuiteSparse),
+//      improve it greedily, until no state improves. Sup starts
 //      from a policy that reaches the target with positive probability from every state, and
 //      switches only on a strict improvement, so every system solved is nonsingular;
 //   2b. IntervalIteration: value iteration from below (0) and above (1) at once, stopping when
@@ -48,6 +49,9 @@ ReachGraphAnalysis analyse_unbounded_reach(const TransitionKernel& kernel,
 
 class PolicyIteration final : public Solver {
  public:
+  /// The direct sparse solver of the policy evaluations: "UMFPACK" (REACH_WITH_UMFPACK, the
+  /// default build) or "Eigen's SparseLU".
+  static const char* linear_solver();
   std::string name() const override { return "policy_iteration"; }
   std::string explain_unsupported(const ReachAvoidProblem& problem) const override;
   SolveResult solve(const ReachAvoidProblem& problem, const SolverSettings& settings,

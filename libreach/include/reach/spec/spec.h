@@ -15,33 +15,25 @@
 #include <vector>
 
 #include "reach/json/json_node.h"
-#include "reach/plugin/parameter.h"
+#include "reach/json/parameter.h"
 #include "reach/plugin/registry.h"
 #include "reach/core/direction.h"
+#include "reach/problem/objective.h"
 #include "reach/solve/solver_settings.h"
 
 namespace reach {
 
 class PluginLoader;
 
-/// The objective as the user wrote it (reach is reach-avoid with K' = everything).
-enum class ObjectiveKind { Reach, ReachAvoid, Safety };
-inline constexpr std::pair<std::string_view, ObjectiveKind> kObjectiveNames[] = {
-    {"reach", ObjectiveKind::Reach},
-    {"reach_avoid", ObjectiveKind::ReachAvoid},
-    {"safety", ObjectiveKind::Safety}};
-std::string_view to_string(ObjectiveKind kind);
+/// The version of the spec format this libreach reads ("spec_version"; a missing key means 1,
+/// a newer version is refused).
+inline constexpr Index kSpecVersion = 1;
 
 inline constexpr std::pair<std::string_view, Direction> kDirectionNames[] = {
     {"max", Direction::Sup}, {"min", Direction::Inf}};
 
-/// Which value functions the result keeps ("output": {"values": ...}).
-enum class StoredValues { AllStages, FirstStage };
-inline constexpr std::pair<std::string_view, StoredValues> kStoredValuesNames[] = {
-    {"all_stages", StoredValues::AllStages}, {"first_stage", StoredValues::FirstStage}};
-
 struct ObjectiveSpec {
-  ObjectiveKind kind = ObjectiveKind::ReachAvoid;
+  Objective kind = Objective::ReachAvoid;
   Direction direction = Direction::Sup;
   Index horizon = 0;
   bool unbounded = false;          ///< "horizon": "unbounded" (then horizon is 0)
@@ -72,14 +64,12 @@ struct Spec {
 /// Reads and checks a spec. With a loader, plugins the spec names are loaded into its registry
 /// (PluginError if one cannot be); without one, they must be registered in `registry` already.
 Spec read_spec(const JsonDocument& document, Registry& registry, PluginLoader* loader = nullptr);
-Spec read_spec_file(const std::filesystem::path& path, Registry& registry,
-                    PluginLoader* loader = nullptr);
 
 /// The parameters of the spec's fixed parts (top level, objective types, report, output), the
 /// same tables the reader checks with and the schema generator describes.
 struct DocumentSchema {
   std::vector<Parameter> top_level;
-  std::vector<std::pair<ObjectiveKind, std::vector<Parameter>>> objectives;
+  std::vector<std::pair<Objective, std::vector<Parameter>>> objectives;
   std::vector<Parameter> report;
   std::vector<Parameter> output;
 };

@@ -7,6 +7,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance {
 

@@ -29,6 +29,7 @@
 #include "reach/surveillance/devices/observations.h"
 #include "reach/surveillance/devices/ptz_device.h"
 #include "reach/surveillance/plugin.h"
+#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance {
 

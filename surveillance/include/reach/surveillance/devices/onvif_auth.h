@@ -16,6 +16,7 @@
 #include <span>
 #include <string>
 #include <vector>
+#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance::onvif {
 

@@ -9,6 +9,7 @@
 #include <string>
 #include <utility>
 #include <vector>
+#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance::onvif {
 

@@ -27,6 +27,7 @@
 
 #include "reach/surveillance/devices/ptz_device.h"
 #include "reach/surveillance/devices/simulated_device.h"
+#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance::onvif {
 

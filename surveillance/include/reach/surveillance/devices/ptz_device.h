@@ -11,6 +11,7 @@
 #include <string>
 
 #include "reach/core/error.h"
+#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance {
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "reach/surveillance/devices/ptz_device.h"
+#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance {
 

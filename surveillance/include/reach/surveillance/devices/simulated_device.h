@@ -13,6 +13,7 @@
 #include <random>
 
 #include "reach/surveillance/devices/ptz_device.h"
+#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance {
 

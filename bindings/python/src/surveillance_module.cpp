@@ -1,7 +1,12 @@
-// reach.surveillance: footprints, marginals and the scene of a surveillance problem.
+// The extension reach._surveillance (reach/surveillance.py re-exports it): footprints, marginals
+// and the scene of a surveillance problem, and the camera's DeviceError. Built with the
+// surveillance plugin (REACH_BUILD_SURVEILLANCE); the core module reach._reach does not link it.
+// Its functions take the Problem of reach._reach: the section instance the surveillance plugin
+// (loaded at run time, as by the reach command) built for the spec is read as its C++ type.
 #include <pybind11/stl.h>
 
 #include "bindings.h"
+#include "reach/surveillance/devices/device_error.h"
 #include "reach/surveillance/camera_geometry.h"
 #include "reach/surveillance/plugin.h"
 
@@ -97,8 +102,24 @@ py::dict scene(const Problem& p) {
 
 }  // namespace
 
-void def_surveillance(py::module_& m) {
-  auto s = m.def_submodule("surveillance", "Helpers to draw the PTZ surveillance scene.");
+}  // namespace reach::python
+
+using namespace reach::python;
+
+PYBIND11_MODULE(_surveillance, s) {
+  s.doc() = "Helpers to draw the PTZ surveillance scene (reach.surveillance).";
+  // The camera's errors: a subclass of reach.ExternalError (the code of a DeviceError).
+  py::module_ core = py::module_::import("reach._reach");
+  static py::exception<reach::surveillance::DeviceError> device_error(
+      s, "DeviceError", core.attr("ExternalError").ptr());
+  device_error.doc() = "Camera hardware failed (a lost connection, a timeout, a refusal).";
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const reach::surveillance::DeviceError& e) {
+      PyErr_SetString(device_error.ptr(), e.what());
+    }
+  });
   s.def("footprints", &footprints, py::arg("problem"), py::arg("states") = py::none(),
         "Ground footprints of the camera's field of view at the given flat states (all states "
         "if None): an array of shape (m, 4, 2), counter-clockwise quadrilaterals in meters.");
@@ -117,5 +138,3 @@ void def_surveillance(py::module_& m) {
         "Arena bounds, camera position and height, evader names, starts (x, y, heading) and "
         "radius, samples and horizon of a surveillance problem.");
 }
-
-}  // namespace reach::python

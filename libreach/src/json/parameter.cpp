@@ -1,4 +1,4 @@
-#include "reach/plugin/parameter.h"
+#include "reach/json/parameter.h"
 
 #include <cmath>
 #include <iomanip>

@@ -1,0 +1,136 @@
+// The Result class of the Python module.
+#include <pybind11/functional.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include "bindings.h"
+#include "reach/sim/continuous_simulation.h"
+#include "reach/sim/monte_carlo.h"
+
+namespace reach::python {
+
+namespace {
+
+void def_result_arrays(py::class_<Result>& cls) {
+  cls
+      .def_property_readonly(
+          "values",
+          [](py::object self) {
+            const auto& r = self.cast<const Result&>();
+            const auto& v = r.result->value;
+            return readonly_view(v.data().data(), {v.num_stored_stages(), v.num_states()}, self);
+          },
+          "V as a read-only float64 array of shape (N+1, n) (or (1, n) with store='initial'): row "
+          "k is V_k. A view, no copy: it keeps the Result alive.")
+      .def_property_readonly(
+          "policy",
+          [](py::object self) -> py::object {
+            const auto& r = self.cast<const Result&>();
+            const auto& mu = r.result->policy;
+            if (mu.data().empty()) return py::none();
+            return readonly_view(mu.data().data(), {mu.horizon(), mu.num_states()}, self);
+          },
+          "mu as a read-only uint32 array of shape (N, n) (action ids), or None if not stored.")
+      .def_property_readonly("horizon", [](const Result& r) { return r.result->value.horizon(); })
+      .def_property_readonly("solver", [](const Result& r) { return r.result->solver; })
+      .def_property_readonly("solve_seconds",
+                             [](const Result& r) { return r.result->timings.total_seconds; })
+      .def_property_readonly(
+          "diagnostics",
+          [](const Result& r) {
+            const auto& d = r.result->diagnostics;
+            py::dict out;
+            out["max_row_deficit"] = d.kernel_deficit.max_row_deficit;
+            out["rows_with_deficit"] = d.kernel_deficit.rows_with_deficit;
+            out["largest_clamp"] = d.largest_clamp;
+            out["clamped_values"] = d.clamped_values;
+            return out;
+          },
+          "max_row_deficit (mass leaving the domain, counted as failure), rows_with_deficit, "
+          "largest_clamp, clamped_values.")
+      .def(
+          "v0",
+          [](const Result& r, Index state) {
+            auto v = r.result->value.stage(0);
+            if (state < 0 || state >= static_cast<Index>(v.size()))
+              throw py::index_error("state " + std::to_string(state) + " out of range");
+            return v[static_cast<std::size_t>(state)];
+          },
+          py::arg("state"), "V_0 at a flat state index.");
+}
+
+void def_result_methods(py::class_<Result>& cls) {
+  cls
+      .def(
+          "summary",
+          [](const Result& r) {
+            const auto& loaded = r.problem.spec_problem("summary()");
+            Host& h = host();
+            std::lock_guard lock(h.mutex);
+            return json_to_python(reach::make_summary(*loaded.built.problem,
+                                                      loaded.built.description, *r.result,
+                                                      reach::provenance(loaded, h.registry)));
+          },
+          "The summary.json document of `reach solve` (spec problems).")
+      .def(
+          "write",
+          [](const Result& r, const std::filesystem::path& directory) {
+            const auto& loaded = r.problem.spec_problem("write()");
+            Host& h = host();
+            std::lock_guard lock(h.mutex);
+            reach::write_result(directory, loaded, *r.result, h.registry);
+          },
+          py::arg("directory"),
+          "Writes summary.json, values.npy and policy.npy as `reach solve -o DIR` does.")
+      .def(
+          "simulate",
+          [](const Result& r, Index initial_state, Index episodes, std::uint64_t seed) {
+            if (r.result->policy.data().empty() && r.result->value.horizon() > 0)
+              throw reach::UnsupportedError("simulation needs the policy: solve with policy=True");
+            if (episodes <= 0) throw py::value_error("episodes must be > 0");
+            py::gil_scoped_release release;
+            auto s = reach::simulate(*r.problem.problem, r.result->policy, initial_state,
+                                     {episodes, seed});
+            return Simulation{s.episodes, s.successes, s.frequency, s.standard_error};
+          },
+          py::arg("initial_state"), py::arg("episodes") = 10000, py::arg("seed") = 1,
+          "Monte Carlo of the optimal policy on the finite model from a flat state index "
+          "(reproducible for a seed, whatever the thread count).")
+      .def(
+          "simulate_continuous",
+          [](const Result& r, std::vector<Real> point, Index mode, Index episodes,
+             std::uint64_t seed) {
+            const auto& loaded = r.problem.spec_problem("simulate_continuous()");
+            const reach::GridModel* g = loaded.built.model->grid_model();
+            if (g == nullptr)
+              throw reach::UnsupportedError("simulate_continuous needs a grid model");
+            if (r.result->policy.data().empty())
+              throw reach::UnsupportedError("simulation needs the policy: solve with policy=True");
+            if (static_cast<Index>(point.size()) != g->grid.dimension())
+              throw py::value_error("point has " + std::to_string(point.size()) +
+                                    " coordinates, the grid " +
+                                    std::to_string(g->grid.dimension()));
+            py::gil_scoped_release release;
+            reach::ContinuousSimulationInput in{*g,
+                                                *loaded.built.target_set,
+                                                *loaded.built.safe_set,
+                                                loaded.built.problem->objective(),
+                                                loaded.built.horizon,
+                                                r.result->policy};
+            auto s = reach::simulate_continuous(in, point, mode, {episodes, seed});
+            return Simulation{s.episodes, s.successes, s.frequency, s.standard_error};
+          },
+          py::arg("point"), py::arg("mode") = 0, py::arg("episodes") = 10000, py::arg("seed") = 1,
+          "Monte Carlo on the continuous system behind a grid model, from a point (as "
+          "`reach simulate` does), applying the grid policy of the cell the state is in.");
+
+}
+
+}  // namespace
+
+void def_result_class(py::class_<Result>& cls) {
+  def_result_arrays(cls);
+  def_result_methods(cls);
+}
+
+}  // namespace reach::python

@@ -1,0 +1,9 @@
+#include "reach/core/version.h"
+
+namespace reach {
+
+std::string library_version() {
+  return REACH_VERSION;
+}
+
+}  // namespace reach
