@@ -9,6 +9,9 @@ option(BUILD_SHARED_LIBS "Build libreach as a shared library (plugins need it)" 
 option(REACH_BUILD_BENCH "Build the benchmarks in bench/ (needs Google Benchmark)" ON)
 option(REACH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(REACH_FUZZ "Build the libFuzzer targets (clang; implies the sanitizers)" OFF)
+option(REACH_BUILD_SURVEILLANCE "Build the surveillance (PTZ camera) plugin" ON)
+option(REACH_WITH_DEVICES
+       "Build the plugin's camera hardware interface (needs libcurl, libxml2, cpp-httplib)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -63,7 +66,9 @@ endif()
 # Plugin modules built here land in one directory, which the loader searches last.
 set(REACH_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/plugins)
 add_subdirectory(libreach)
-add_subdirectory(surveillance)
+if(REACH_BUILD_SURVEILLANCE)
+  add_subdirectory(surveillance)
+endif()
 add_subdirectory(bindings)
 if(REACH_BUILD_CLI)
   add_subdirectory(libreach/cli)

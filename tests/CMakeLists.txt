@@ -1,9 +1,13 @@
 include(Catch)
 find_package(Boost 1.74 REQUIRED)
+# One test binary per component: reach_tests (libreach; it loads the plugins a spec names from
+# the build tree, as the reach command does), surveillance_tests (the plugin, linked) and
+# devices_tests (the camera hardware interface).
 add_executable(reach_tests
   main.cpp
   space/test_grid.cpp
   model/test_kernel.cpp
+  model/test_kernel_operator.cpp
   sets/test_covering.cpp
   solve/test_hand_models.cpp
   solve/test_fused_sweep.cpp
@@ -20,10 +24,6 @@ add_executable(reach_tests
   model/test_axis_cache.cpp
   model/test_axis_list_table.cpp
   sets/test_state_set.cpp
-  surveillance/test_geometry.cpp
-  surveillance/test_evader.cpp
-  surveillance/test_evader_density.cpp
-  surveillance/test_tasks.cpp
   examples/test_example_pins.cpp
   spec/test_schema.cpp
   assemble/test_memory_estimate.cpp
@@ -35,24 +35,47 @@ add_executable(reach_tests
   interchange/test_export.cpp
   interchange/test_property.cpp
   interchange/test_matrix_market.cpp
-  devices/test_pelco_d.cpp
-  devices/test_pelco_d_device.cpp
-  devices/test_onvif_auth.cpp
-  devices/test_onvif_messages.cpp
-  devices/test_onvif_loopback.cpp
-  devices/test_controller.cpp
 )
-target_link_libraries(reach_tests PRIVATE reach::reach reach::surveillance reach::surveillance_devices
-                      Catch2::Catch2 Boost::headers reach_build_flags)
+target_link_libraries(reach_tests PRIVATE reach::reach Catch2::Catch2 Boost::headers
+                      reach_build_flags)
+set(test_definitions REACH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                     REACH_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/plugins"
+                     REACH_TEST_BUILD_PLUGIN_DIR="${REACH_PLUGIN_OUTPUT_DIR}")
+target_compile_definitions(reach_tests PRIVATE ${test_definitions})
+if(TARGET reach_surveillance_plugin)
+  add_dependencies(reach_tests reach_surveillance_plugin)  # loaded by the specs that name it
+endif()
 # The sanitizer pass of scripts/test.sh compiles the tests in batches (a third of its build time
 # went to parsing Catch2, Eigen and nlohmann-json once per file); the release build keeps one
 # translation unit per file, so each still includes what it uses.
 option(REACH_UNITY_TESTS "Compile the test files in unity batches" OFF)
-if(REACH_UNITY_TESTS)
-  set_target_properties(reach_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+set(test_binaries reach_tests)
+if(TARGET reach_surveillance)
+  add_executable(surveillance_tests main.cpp surveillance/test_geometry.cpp
+                 surveillance/test_evader.cpp surveillance/test_evader_density.cpp
+                 surveillance/test_tasks.cpp)
+  target_link_libraries(surveillance_tests PRIVATE reach::reach reach::surveillance Catch2::Catch2
+                        reach_build_flags)
+  target_compile_definitions(surveillance_tests PRIVATE ${test_definitions}
+                             REACH_TEST_LINKS_SURVEILLANCE=1)
+  list(APPEND test_binaries surveillance_tests)
 endif()
-target_compile_definitions(reach_tests PRIVATE REACH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                           REACH_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/plugins")
+if(TARGET reach_surveillance_devices)
+  add_executable(devices_tests main.cpp devices/test_pelco_d.cpp devices/test_pelco_d_device.cpp
+                 devices/test_onvif_auth.cpp devices/test_onvif_messages.cpp
+                 devices/test_onvif_loopback.cpp devices/test_controller.cpp)
+  target_link_libraries(devices_tests PRIVATE reach::reach reach::surveillance
+                        reach::surveillance_devices Catch2::Catch2 reach_build_flags)
+  target_compile_definitions(devices_tests PRIVATE ${test_definitions}
+                             REACH_TEST_LINKS_SURVEILLANCE=1)
+  list(APPEND test_binaries devices_tests)
+endif()
+foreach(binary ${test_binaries})
+  if(REACH_UNITY_TESTS)
+    set_target_properties(${binary} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  endif()
+  catch_discover_tests(${binary})
+endforeach()
 
 # Plugin modules for the loader tests: the example plugin built from its out-of-tree source, and
 # one module per way a plugin can be refused.
@@ -71,7 +94,6 @@ foreach(bad no-entry abi duplicate throws device)
   reach_test_plugin(test_plugin_bad_${upper} reach-plugin-bad-${bad} plugin/bad_plugins.cpp)
   target_compile_definitions(test_plugin_bad_${upper} PRIVATE REACH_BAD_${upper})
 endforeach()
-catch_discover_tests(reach_tests)
 # Large examples (a 10^8-nonzero kernel): run in the release pass, not under the sanitizers.
 add_test(NAME heavy_examples COMMAND reach_tests "[.heavy]")
 set_tests_properties(heavy_examples PROPERTIES LABELS heavy)
@@ -146,13 +168,17 @@ if(TARGET reach_cli)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
   # Plugins: reach loads them at run time and never links them.
   set(run ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
-  set(surveillance_module $<TARGET_FILE:reach_surveillance_plugin>)
+  if(TARGET reach_surveillance_plugin)
+    set(surveillance_module $<TARGET_FILE:reach_surveillance_plugin>)
+  endif()
   add_test(NAME cli.reach_does_not_link_plugins
            COMMAND ${CMAKE_COMMAND} -DREACH=$<TARGET_FILE:reach_cli> -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/no_plugin_linked.cmake)
-  # The surveillance spec names its plugin; reach finds it in the build tree (last on the path).
-  add_test(NAME cli.solve_loads_surveillance_plugin
-    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;${PROJECT_SOURCE_DIR}/examples/surveillance/track_1.json"
-            "-DENV=REACH_PLUGIN_PATH=" -DEXPECT_CODE=0 "-DEXPECT_STDOUT=V_0\\(\\(pan = -0.907571, tilt = 0.698132, zoom = 1\\)\\) = 0\\.0117388804" -P ${run})
+  if(TARGET reach_surveillance_plugin)
+    # The surveillance spec names its plugin; reach finds it in the build tree (last on the path).
+    add_test(NAME cli.solve_loads_surveillance_plugin
+      COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;${PROJECT_SOURCE_DIR}/examples/surveillance/track_1.json"
+              "-DENV=REACH_PLUGIN_PATH=" -DEXPECT_CODE=0 "-DEXPECT_STDOUT=V_0\\(\\(pan = -0.907571, tilt = 0.698132, zoom = 1\\)\\) = 0\\.0117388804" -P ${run})
+  endif()
   # The example plugin, found through REACH_PLUGIN_PATH; 0.24 and 0.36 by hand (example.json).
   add_test(NAME cli.solve_example_plugin
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;${PROJECT_SOURCE_DIR}/plugins/example/example.json"
@@ -169,13 +195,16 @@ if(TARGET reach_cli)
   add_test(NAME cli.device_error_exit_code
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;--plugin;${CMAKE_CURRENT_BINARY_DIR}/plugins/reach-plugin-bad-device.so;solve;${CMAKE_CURRENT_SOURCE_DIR}/cli/device_error.json;-o;${CMAKE_CURRENT_BINARY_DIR}/device-error-out"
             -DEXPECT_CODE=8 "-DEXPECT_STDERR=reach: device error: camera at 192.0.2.7:5000 does not answer" -P ${run})
-  # The JSON Schema and the type reference are generated from the registry; stale copies fail.
-  add_test(NAME schema.up_to_date
-    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;--plugin;${surveillance_module};schema"
-            -DEXPECT_CODE=0 -DCOMPARE_FILE=${PROJECT_SOURCE_DIR}/docs/schema/reach-spec.schema.json -P ${run})
-  add_test(NAME docs.types_up_to_date
-    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;--plugin;${surveillance_module};describe;--markdown"
-            -DEXPECT_CODE=0 -DCOMPARE_FILE=${PROJECT_SOURCE_DIR}/docs/types.md -P ${run})
+  # (The committed files are those of the default build: every plugin, UMFPACK.)
+  if(TARGET reach_surveillance_plugin AND REACH_WITH_UMFPACK)
+    # The JSON Schema and the type reference are generated from the registry; stale copies fail.
+    add_test(NAME schema.up_to_date
+      COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;--plugin;${surveillance_module};schema"
+              -DEXPECT_CODE=0 -DCOMPARE_FILE=${PROJECT_SOURCE_DIR}/docs/schema/reach-spec.schema.json -P ${run})
+    add_test(NAME docs.types_up_to_date
+      COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;--plugin;${surveillance_module};describe;--markdown"
+              -DEXPECT_CODE=0 -DCOMPARE_FILE=${PROJECT_SOURCE_DIR}/docs/types.md -P ${run})
+  endif()
   add_test(NAME cli.describe_set_box
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;describe;set;box" -DEXPECT_CODE=0
             "-DEXPECT_STDOUT=set \"box\" \\(builtin\\).*bounds: an object, required" -P ${run})

@@ -85,15 +85,10 @@ class VisibleSet final : public StateSet {
   Index leaf_;
 };
 
-}  // namespace
-
-void SurveillanceExtension::configure(const JsonNode& section, const GridModel& model,
-                                      Index horizon, double memory_limit_bytes) {
-  horizon_ = horizon;
-  SurveillanceConfig& c = config_;
+// The section's parts, read into the config (the reader has checked every key and type against
+// the section's parameters: plugin_registry.cpp; what is left are the rules a table cannot say).
+void read_camera(const JsonNode& section, SurveillanceConfig& c) {
   if (auto cam = section.find("camera")) {
-    cam->require_fields(
-        {}, {"height", "pan_arm", "offset", "focal_length", "sensor", "position", "max_range"});
     if (auto v = cam->find("height")) c.camera.height = read_positive(*v, "a height");
     if (auto v = cam->find("pan_arm")) c.camera.pan_arm = v->as_real();
     if (auto v = cam->find("offset")) c.camera.offset = read_fixed(*v, 3, "[x_off, y_off, z_off]");
@@ -108,13 +103,15 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
     if (auto v = cam->find("position")) c.camera.position = read_fixed(*v, 2, "[x, y]");
     if (auto v = cam->find("max_range")) c.camera.max_range = read_positive(*v, "a range");
   }
+}
+
+void read_axes(const JsonNode& section, const GridModel& model, SurveillanceConfig& c) {
   auto axis_named = [&](const JsonNode& n) {
     auto j = model.grid.axis_index(n.as_string());
     if (!j) n.fail("unknown state axis '" + n.as_string() + "'");
     return *j;
   };
   if (auto axes = section.find("axes")) {
-    axes->require_fields({}, {"pan", "tilt", "zoom"});
     if (auto v = axes->find("pan")) c.pan_axis = axis_named(*v);
     if (auto v = axes->find("tilt")) c.tilt_axis = axis_named(*v);
     if (auto v = axes->find("zoom")) c.zoom_axis = axis_named(*v);
@@ -137,8 +134,10 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
     section.fail(
         "the grid needs a pan and a tilt axis (name them \"pan\" and \"tilt\", or map "
         "them in \"axes\")");
+}
+
+void read_arena(const JsonNode& section, SurveillanceConfig& c) {
   if (auto arena = section.find("arena")) {
-    arena->require_fields({}, {"x", "y", "cell"});
     if (auto v = arena->find("x")) {
       Eigen::VectorXd r = read_fixed(*v, 2, "[lo, hi]");
       if (!(r(0) < r(1))) v->fail_expected("[lo, hi] with lo < hi");
@@ -165,8 +164,10 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
                   std::string(c.arena.nx() < 1 ? "x" : "y") +
                   ": it would have no cells; use a smaller \"cell\"");
   }
+}
+
+void read_evader_model(const JsonNode& section, SurveillanceConfig& c) {
   if (auto em = section.find("evader_model")) {
-    em->require_fields({}, {"speed", "dt", "turn_rate_variance", "turn_rate_bound", "radius"});
     if (auto v = em->find("speed")) c.evader_model.speed = v->as_real();
     if (auto v = em->find("dt")) c.evader_model.dt = read_positive(*v, "a sampling time");
     if (auto v = em->find("turn_rate_variance")) c.evader_model.turn_rate_variance = v->as_real();
@@ -179,9 +180,10 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
       em->fail(e.what());
     }
   }
+}
+
+void read_marginals(const JsonNode& section, SurveillanceConfig& c) {
   if (auto mg = section.find("marginals")) {
-    mg->require_fields({}, {"method", "samples", "seed", "sequence", "heading_bins", "subcells",
-                            "positions", "start_sd"});
     if (auto v = mg->find("method"))
       c.method = v->as_string() == "density" ? SurveillanceConfig::MarginalMethod::Density
                                              : SurveillanceConfig::MarginalMethod::Sampling;
@@ -211,17 +213,17 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
     if (auto v = mg->find("sequence"))
       c.sequence = v->as_string() == "sobol" ? SampleSequence::Sobol : SampleSequence::Pseudo;
   }
+}
+
+void read_simulation_and_device(const JsonNode& section, SurveillanceConfig& c) {
   if (auto v = section.find("simulation"))
     c.simulation = v->as_string();  // one of the choices (checked by the reader)
   if (auto dev = section.find("device")) {
-    dev->require_fields({}, {"calibration", "max_speed", "min_command_interval"});
     if (auto cal = dev->find("calibration")) {
-      cal->require_fields({}, {"pan", "tilt", "zoom"});
       PtzCalibration pc;
       auto axis = [&](const char* name, AxisCalibration& a) {
         auto n = cal->find(name);
         if (!n) return;
-        n->require_fields({}, {"zero", "sign", "scale"});
         if (auto v = n->find("zero")) a.zero = v->as_real();
         if (auto v = n->find("sign")) {
           a.sign = v->as_real();
@@ -247,6 +249,9 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
       if (!(c.device.min_command_interval >= 0)) v->fail_expected("a time >= 0 (s)");
     }
   }
+}
+
+void read_evaders(const JsonNode& section, SurveillanceConfig& c) {
   JsonNode evaders = section.at("evaders");
   if (!evaders.is_object() || evaders.raw().empty())
     evaders.fail_expected("an object {name: [x, y, heading]}");
@@ -260,7 +265,30 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
   } catch (const ModelError& e) {
     section.at("camera").fail(e.what());
   }
+}
+
+}  // namespace
+
+void SurveillanceExtension::configure(const JsonNode& section, const GridModel& model,
+                                      Index horizon, double memory_limit_bytes) {
+  horizon_ = horizon;
+  SurveillanceConfig& c = config_;
+  read_camera(section, c);
+  read_axes(section, model, c);
+  read_arena(section, c);
+  read_evader_model(section, c);
+  read_marginals(section, c);
+  read_simulation_and_device(section, c);
+  read_evaders(section, c);
   model_ = &model;
+  compute_footprints(section, model, memory_limit_bytes);
+  check_marginal_memory(section, horizon);
+  compute_marginals(horizon);
+}
+
+void SurveillanceExtension::compute_footprints(const JsonNode& section, const GridModel& model,
+                                               double memory_limit_bytes) {
+  const SurveillanceConfig& c = config_;
   // The footprint table (one per camera state) is allocated here, before the build's memory
   // guard sees the model: it must fit in half of the build's limit by itself (fuzzer finding: a
   // pan axis of 6*10^7 nodes asked for tens of GiB and minutes of geometry).
@@ -286,6 +314,10 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
     node_footprints_.push_back(footprint(c.camera, center[static_cast<std::size_t>(c.pan_axis)],
                                          center[static_cast<std::size_t>(c.tilt_axis)], zoom));
   }
+}
+
+void SurveillanceExtension::check_marginal_memory(const JsonNode& section, Index horizon) const {
+  const SurveillanceConfig& c = config_;
   // Memory before computing the marginals. An evader is within v dt k (plus 8 sd of an uncertain
   // start) of its start at step k, so per evader and step: the sampler's counters over that box
   // (4 bytes a cell, 16 more for sample-mean sums), and at most one (cell, probability,
@@ -317,6 +349,10 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
       section.fail(msg.str());
     }
   }
+}
+
+void SurveillanceExtension::compute_marginals(Index horizon) {
+  const SurveillanceConfig& c = config_;
   const auto t0 = std::chrono::steady_clock::now();
   // Each evader has its own seed, so sampling them on separate threads gives the marginals of
   // the sequential loop; a failure is reported for the first evader that failed.

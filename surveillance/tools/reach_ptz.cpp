@@ -298,7 +298,7 @@ int main(int argc, char** argv) {
     config.password_file = password_file;
     config.capabilities.min = {-M_PI, -M_PI / 2, 0};
     config.capabilities.max = {M_PI, M_PI / 2, 100};
-    auto dev = device_registry().create(device, config);
+    auto dev = builtin_device_registry().create(device, config);
     dev->open();
     if (*status) {
       std::cout << state_json(dev->read_state()).dump() << "\n";

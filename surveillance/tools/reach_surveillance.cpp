@@ -30,8 +30,9 @@
 #include "reach/solve/backward_recursion.h"
 #include "reach/surveillance/plugin.h"
 #include "reach/surveillance/visibility.h"
+#ifdef REACH_WITH_DEVICES
 #include "run_command.h"
-#include "reach/surveillance/devices/device_error.h"
+#endif
 
 namespace fs = std::filesystem;
 using namespace reach;
@@ -330,49 +331,57 @@ int accuracy(const fs::path& examples, const std::vector<Index>& sample_counts,
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"reach-surveillance: the PTZ surveillance tasks of Kariotoglou et al."};
-  app.require_subcommand(1);
+// The options of `table` and `accuracy`.
+struct TaskOptions {
   std::string examples = "examples/surveillance", out = "out/surveillance";
   Index episodes = 100000;
   std::uint64_t seed = 1;
   bool no_sweep = false;
-  auto* t = app.add_subcommand("table", "Solve the four tasks and print the comparison table");
-  t->add_option("--examples", examples, "directory with the task specs");
-  t->add_option("--episodes", episodes, "Monte Carlo episodes per estimate")
-      ->check(CLI::Range(static_cast<Index>(1), static_cast<Index>(100'000'000)));
-  t->add_option("--seed", seed, "Monte Carlo seed");
-  t->add_option("--out", out, "output directory");
-  t->add_flag("--no-sweep", no_sweep, "skip the sensor-size sweep");
-  auto* acc = app.add_subcommand(
-      "accuracy", "Measure the error of the evader marginals (sampled, or by density)");
   std::vector<Index> sample_counts{5000, 20000, 100000};
   Index reference = 1'000'000;
-  acc->add_option("--samples", sample_counts, "trajectories per evader to compare (A B ...)")
+  std::vector<Index> heading_bins;
+  std::vector<std::string> sequences{"pseudo"};
+  std::vector<std::uint64_t> seeds{1000};
+  Index subcells = 1;
+};
+
+CLI::App* add_table(CLI::App& app, TaskOptions& o) {
+  auto* t = app.add_subcommand("table", "Solve the four tasks and print the comparison table");
+  t->add_option("--examples", o.examples, "directory with the task specs");
+  t->add_option("--episodes", o.episodes, "Monte Carlo episodes per estimate")
+      ->check(CLI::Range(static_cast<Index>(1), static_cast<Index>(100'000'000)));
+  t->add_option("--seed", o.seed, "Monte Carlo seed");
+  t->add_option("--out", o.out, "output directory");
+  t->add_flag("--no-sweep", o.no_sweep, "skip the sensor-size sweep");
+  return t;
+}
+
+CLI::App* add_accuracy(CLI::App& app, TaskOptions& o) {
+  auto* acc = app.add_subcommand(
+      "accuracy", "Measure the error of the evader marginals (sampled, or by density)");
+  acc->add_option("--samples", o.sample_counts, "trajectories per evader to compare (A B ...)")
       ->check(CLI::PositiveNumber)
       ->expected(1, 16);
-  std::vector<Index> heading_bins;
-  acc->add_option("--density", heading_bins,
+  acc->add_option("--density", o.heading_bins,
                   "also the density method with these heading bins per turn (A B ...)")
       ->check(CLI::Range(static_cast<Index>(8), static_cast<Index>(1 << 16)))
       ->expected(1, 16);
-  std::vector<std::string> sequences{"pseudo"};
-  acc->add_option("--sequence", sequences, "the draws of the compared samples: pseudo, sobol")
+  acc->add_option("--sequence", o.sequences, "the draws of the compared samples: pseudo, sobol")
       ->check(CLI::IsMember({"pseudo", "sobol"}))
       ->expected(1, 2);
-  std::vector<std::uint64_t> seeds{1000};
-  acc->add_option("--seeds", seeds,
+  acc->add_option("--seeds", o.seeds,
                   "seeds of the compared samples (each adds its count; default 1000), A B ...")
       ->expected(1, 64);
-  Index subcells = 1;
-  acc->add_option("--subcells", subcells, "the density method's subcells per cell and axis")
+  acc->add_option("--subcells", o.subcells, "the density method's subcells per cell and axis")
       ->check(CLI::Range(static_cast<Index>(1), static_cast<Index>(16)));
-  acc->add_option("--reference", reference, "trajectories per evader of the reference")
+  acc->add_option("--reference", o.reference, "trajectories per evader of the reference")
       ->check(CLI::PositiveNumber);
-  acc->add_option("--examples", examples, "directory with the task specs");
-  tools::RunArguments ra;
+  acc->add_option("--examples", o.examples, "directory with the task specs");
+  return acc;
+}
+
+#ifdef REACH_WITH_DEVICES
+CLI::App* add_run(CLI::App& app, tools::RunArguments& ra) {
   auto* run = app.add_subcommand("run", "Drive a camera with the spec's policy (docs/hardware.md)");
   run->add_option("spec", ra.spec, "the task spec")->required();
   run->add_option("--device", ra.device,
@@ -392,7 +401,10 @@ int main(int argc, char** argv) {
       ->expected(2);
   run->add_option("--user", ra.user, "ONVIF user (default: $REACH_ONVIF_USER)");
   run->add_option("--password-file", ra.password_file, "ONVIF password file (mode 600)");
-  tools::EvaluateArguments ea;
+  return run;
+}
+
+CLI::App* add_evaluate(CLI::App& app, tools::EvaluateArguments& ea) {
   auto* ev =
       app.add_subcommand("evaluate", "Success rates of both modes over the same seeded episodes");
   ev->add_option("spec", ea.spec, "the task spec")->required();
@@ -403,29 +415,44 @@ int main(int argc, char** argv) {
   ev->add_option("--observation-sd", ea.observation_sd,
                  "receding horizon: the observations' errors, POSITION_M HEADING_RAD")
       ->expected(2);
+  return ev;
+}
+#endif
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"reach-surveillance: the PTZ surveillance tasks of Kariotoglou et al."};
+  app.require_subcommand(1);
+  TaskOptions o;
+  add_table(app, o);
+  auto* acc = add_accuracy(app, o);
+#ifdef REACH_WITH_DEVICES
+  tools::RunArguments ra;
+  tools::EvaluateArguments ea;
+  auto* run = add_run(app, ra);
+  auto* ev = add_evaluate(app, ea);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
-    if (*run) return tools::run_command(ra);
+#ifdef REACH_WITH_DEVICES
+    if (*run) return tools::run_command(ra, builtin_device_registry());
     if (*ev) return tools::evaluate_command(ea);
+#endif
     if (*acc)
-      return accuracy(examples, sample_counts, sequences, heading_bins, subcells, reference, seeds);
-    return table(examples, episodes, seed, out, !no_sweep);
-  } catch (const SpecError& e) {
-    std::cerr << "reach-surveillance: spec error: " << e.what() << "\n";
-    return 3;
-  } catch (const ModelError& e) {
-    std::cerr << "reach-surveillance: model error: " << e.what() << "\n";
-    return 4;
-  } catch (const DeviceError& e) {
-    std::cerr << "reach-surveillance: device error: " << e.what() << "\n";
-    return 8;
-  } catch (const IoError& e) {
-    std::cerr << "reach-surveillance: " << e.what() << "\n";
-    return 6;
+      return accuracy(o.examples, o.sample_counts, o.sequences, o.heading_bins, o.subcells,
+                      o.reference, o.seeds);
+    return table(o.examples, o.episodes, o.seed, o.out, !o.no_sweep);
+  } catch (const Error& e) {
+    // libreach's table of error codes (core/error.h): exit code and label.
+    const std::string_view label = e.label();
+    std::cerr << "reach-surveillance: " << label << (label.empty() ? "" : ": ") << e.what()
+              << "\n";
+    return error_code_info(e.code()).exit_code;
   } catch (const std::invalid_argument& e) {
     std::cerr << "reach-surveillance: " << e.what() << "\n";
     return 2;

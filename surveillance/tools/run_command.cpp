@@ -89,7 +89,7 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-int run_command(const RunArguments& a) {
+int run_command(const RunArguments& a, const DeviceRegistry& devices) {
   const nlohmann::json spec = read_spec(a.spec);
   ControllerOptions o;
   o.mode = control_mode_from_string(a.mode);
@@ -121,7 +121,7 @@ int run_command(const RunArguments& a) {
   if (a.virtual_time) dc.simulation.clock = [clock] { return *clock; };
   auto source = observations(a.observations, controller, a.seed);
   std::signal(SIGINT, on_sigint);
-  auto device = device_registry().create(a.device, dc);
+  auto device = devices.create(a.device, dc);
   device->open();
   RunReport r = controller.run(*device, *source);
   device->close();

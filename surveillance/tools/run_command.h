@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "reach/surveillance/devices/device_registry.h"
+
 namespace reach::surveillance::tools {
 
 struct RunArguments {
@@ -16,7 +18,8 @@ struct RunArguments {
 };
 /// Exit codes: 0 ran to the horizon, 3 spec error, 4 model error, 8 device error (the camera was
 /// told to stop), 130 interrupted (SIGINT; the camera was told to stop).
-int run_command(const RunArguments& a);
+/// `devices` opens a.device.
+int run_command(const RunArguments& a, const DeviceRegistry& devices);
 
 struct EvaluateArguments {
   std::string spec;

@@ -17,9 +17,14 @@ namespace {
 
 void check_pin(const std::string& key, const nlohmann::json& pin) {
   INFO(key);
+  const fs::path file = test::source_path("examples/" + key);
+  if (const std::string missing = test::missing_plugin(test::read_text(file)); !missing.empty()) {
+    WARN(key << ": skipped, plugin '" << missing << "' was not built");
+    return;
+  }
   BuildOptions o;
   o.memory_limit_bytes = 1e12;
-  auto loaded = test::load_file(test::source_path("examples/" + key), o);
+  auto loaded = test::load_file(file, o);
   auto r = solve(loaded);
   const auto v0 = r.value.stage(0);
   REQUIRE(static_cast<Index>(v0.size()) == pin["states"].get<Index>());

@@ -73,7 +73,7 @@ TEST_CASE("A set nested 100000 deep is refused, not a stack overflow", "[regress
     "objective": {"type": "reach", "optimize": "max", "horizon": 1, "target": )" +
       set + "}}";
   CHECK_THROWS_WITH(
-      load_problem(JsonDocument::parse(spec, "deep.json"), test::registry()),
+      load_problem(JsonDocument::parse(spec, "deep.json"), test::registry(), &test::loader()),
       Contains("deep.json: at /objective/target") && Contains("nested more than 200 levels deep"));
 }
 

@@ -13,13 +13,17 @@ namespace fs = std::filesystem;
 using namespace reach;
 
 TEST_CASE("Fuzzer findings stay fixed", "[io][fuzz][errors]") {
-  Index inputs = 0;
+  Index inputs = 0, skipped = 0;
   for (const auto& entry : fs::directory_iterator(test::source_path("tests/fuzz/regressions"))) {
     if (entry.path().extension() == ".expected") continue;
     ++inputs;
-    std::ifstream in(entry.path(), std::ios::binary);
-    std::stringstream text;
-    text << in.rdbuf();
+    const std::string text = test::read_text(entry.path());
+    if (const std::string missing = test::missing_plugin(text); !missing.empty()) {
+      WARN(entry.path().filename().string() << ": skipped, plugin '" << missing
+                                            << "' was not built");
+      ++skipped;
+      continue;
+    }
     fs::path expected_file = entry.path();
     expected_file.replace_extension(".expected");
     std::string expected;
@@ -28,8 +32,8 @@ TEST_CASE("Fuzzer findings stay fixed", "[io][fuzz][errors]") {
     BuildOptions options;
     options.memory_limit_bytes = 8.0 * 1024 * 1024;  // as the fuzz target
     try {
-      (void)load_problem(JsonDocument::parse(text.str(), entry.path().string()), test::registry(),
-                         nullptr, options);
+      (void)load_problem(JsonDocument::parse(text, entry.path().string()), test::registry(),
+                         &test::loader(), options);
       CHECK(expected.empty());
     } catch (const reach::Error& e) {
       if (!expected.empty()) CHECK_THAT(e.what(), Catch::Matchers::Contains(expected));
@@ -37,5 +41,5 @@ TEST_CASE("Fuzzer findings stay fixed", "[io][fuzz][errors]") {
       FAIL("escaped as another exception: " << e.what());
     }
   }
-  CHECK(inputs > 0);
+  CHECK(inputs - skipped > 0);
 }

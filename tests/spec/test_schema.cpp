@@ -10,6 +10,8 @@ using namespace reach;
 using Catch::Matchers::Contains;
 
 TEST_CASE("Every registered type appears in the generated schema", "[io][schema]") {
+  // With the plugins of the build tree loaded, as `reach --plugin ... schema` does.
+  const bool surveillance = test::require_plugin("surveillance");
   const Registry& r = test::registry();
   const auto schema = spec_json_schema(r);
   const auto& defs = schema["$defs"];
@@ -31,13 +33,17 @@ TEST_CASE("Every registered type appears in the generated schema", "[io][schema]
     ++types;
   }
   CHECK(types >= 25);
-  CHECK(defs.contains("set.visible"));  // the plugin's type, registered like the built-in ones
+  // The plugin's type, registered like the built-in ones.
+  if (surveillance) CHECK(defs.contains("set.visible"));
 }
 
 TEST_CASE("describe documents kinds, types and parameters", "[io][schema]") {
+  const bool surveillance = test::require_plugin("surveillance");
   const Registry& r = test::registry();
   CHECK_THAT(describe_types(r), Contains("noise types:") && Contains("  gaussian"));
-  CHECK_THAT(describe_types(r, TypeKind::Set), Contains("visible: ") && Contains("[surveillance]"));
+  if (surveillance)
+    CHECK_THAT(describe_types(r, TypeKind::Set),
+               Contains("visible: ") && Contains("[surveillance]"));
   CHECK_THAT(describe_types(r, TypeKind::Set, "ball"),
              Contains("radius: a number, > 0, required") && Contains("the radius"));
   CHECK_THROWS_WITH(describe_types(r, TypeKind::Set, "cube"), Contains("no set type 'cube'"));

@@ -16,6 +16,12 @@ TEST_CASE("Each malformed spec is rejected with its expected message", "[io][spe
   Index cases = 0;
   for (const auto& entry : fs::directory_iterator(dir)) {
     if (entry.path().extension() != ".json") continue;
+    if (const std::string missing = test::missing_plugin(test::read_text(entry.path()));
+        !missing.empty()) {
+      WARN(entry.path().filename().string() << ": skipped, plugin '" << missing
+                                            << "' was not built");
+      continue;
+    }
     fs::path expected_file = entry.path();
     expected_file.replace_extension(".expected");
     REQUIRE(fs::exists(expected_file));

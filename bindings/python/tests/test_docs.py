@@ -5,9 +5,10 @@ import re
 import subprocess
 import sys
 
-from conftest import SOURCE
+from conftest import SOURCE, needs_surveillance
 
 
+@needs_surveillance  # its last section draws the surveillance scene
 def test_tutorial_runs(tmp_path, monkeypatch):
     text = (SOURCE / "docs" / "python.md").read_text()
     blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
@@ -19,6 +20,7 @@ def test_tutorial_runs(tmp_path, monkeypatch):
         exec(compile(block, "docs/python.md", "exec"), namespace)
 
 
+@needs_surveillance  # it draws acquire_1's scene
 def test_example_script_writes_its_pictures(tmp_path):
     env = dict(os.environ, MPLBACKEND="Agg")
     subprocess.run([sys.executable, str(SOURCE / "examples" / "python" / "solve_and_plot.py"),
@@ -28,13 +30,13 @@ def test_example_script_writes_its_pictures(tmp_path):
         assert png.stat().st_size > 10_000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_stubs_cover_the_module():
+def check_stubs(module_name: str):
     # Every public name of the extension has a stub, and every class's public members too.
     import ast
+    import importlib
 
-    import reach._reach as ext
-
-    tree = ast.parse((SOURCE / "bindings" / "python" / "reach" / "_reach.pyi").read_text())
+    ext = importlib.import_module(f"reach.{module_name}")
+    tree = ast.parse((SOURCE / "bindings" / "python" / "reach" / f"{module_name}.pyi").read_text())
     stubbed = {}
     for node in tree.body:
         if isinstance(node, ast.ClassDef):
@@ -49,7 +51,7 @@ def test_stubs_cover_the_module():
     for name in dir(ext):
         if name.startswith("__") and name != "__version__":
             continue
-        assert name in stubbed, f"reach._reach.{name} has no stub"
+        assert name in stubbed, f"reach.{module_name}.{name} has no stub"
         obj = getattr(ext, name)
         if isinstance(obj, type) and not issubclass(obj, BaseException):
             for member in dir(obj):
@@ -57,3 +59,12 @@ def test_stubs_cover_the_module():
                     assert member in stubbed[name], f"{name}.{member} has no stub"
         if callable(obj) and not name.startswith("_"):
             assert obj.__doc__, f"reach.{name} has no docstring"
+
+
+def test_stubs_cover_the_module():
+    check_stubs("_reach")
+
+
+@needs_surveillance
+def test_stubs_cover_the_surveillance_module():
+    check_stubs("_surveillance")

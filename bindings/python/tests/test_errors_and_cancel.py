@@ -11,13 +11,14 @@ import pytest
 import scipy.sparse as sp
 
 import reach
-from conftest import SOURCE
+from conftest import HAVE_SURVEILLANCE, SOURCE, names_surveillance
 
 FIXTURES = sorted((SOURCE / "tests" / "spec_errors").glob("*.json"))
 
 
-# The reach command does not know the surveillance types unless a spec names the plugin, so its
-# message for this one lists the types it knows instead (both refuse the spec).
+# The message for a plugin's type in a spec that does not name the plugin depends on whether the
+# process has loaded that plugin before: the module, once it has (for an earlier spec), says
+# which plugin to add; a fresh reach command lists the types it knows. Both refuse the spec.
 REGISTRY_DEPENDENT = {"surveillance_visible_without_plugin"}
 # The .expected text is the reader's without a plugin loader (tests/io/test_spec_errors.cpp); with
 # one, as here and in the reach command, the same spec is a PluginError naming the search path.
@@ -26,6 +27,8 @@ LOADER_DEPENDENT = {"plugin_unknown"}
 
 @pytest.mark.parametrize("spec", FIXTURES, ids=lambda p: p.stem)
 def test_spec_errors_match_the_reach_command(spec, cli, tmp_path):
+    if names_surveillance(spec) and not HAVE_SURVEILLANCE:
+        pytest.skip("built without the surveillance plugin")
     expected = spec.with_suffix(".expected").read_text().strip()
     cli_run = subprocess.run([cli, "solve", "-q", "-o", str(tmp_path / "out"), str(spec)],
                              capture_output=True, text=True)
@@ -38,8 +41,9 @@ def test_spec_errors_match_the_reach_command(spec, cli, tmp_path):
         assert expected in message
     assert not (tmp_path / "out").exists()
     if spec.stem not in REGISTRY_DEPENDENT:
-        # The very text the command prints, but for the memory the machine has free at the time
-        # of each run (the memory guard's message quotes it; tests running beside change it).
+        # The very text the command prints (the module loads plugins as the command does), but
+        # for the memory the machine has free at the time of each run (the memory guard's
+        # message quotes it; tests running beside change it).
         def free_memory_masked(text):
             return re.sub(r"the [0-9.e+]+ GiB available", "the N GiB available", text)
         assert free_memory_masked(message) in free_memory_masked(cli_run.stderr)

@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 import reach
-from conftest import SOURCE
+from conftest import HAVE_SURVEILLANCE, SOURCE
+
+pytestmark = pytest.mark.skipif(not HAVE_SURVEILLANCE, reason="built without the surveillance plugin")
 
 TASKS = ["acquire_1", "track_1", "track_1_acquire_2", "track_1_and_2"]
 

@@ -132,9 +132,8 @@ DeviceRegistry make_builtin() {
 
 }  // namespace
 
-DeviceRegistry& device_registry() {
-  static DeviceRegistry r = make_builtin();
-  return r;
+DeviceRegistry builtin_device_registry() {
+  return make_builtin();
 }
 
 }  // namespace reach::surveillance

@@ -82,6 +82,12 @@ class SurveillanceExtension final : public SectionInstance,
   Index horizon() const { return horizon_; }
 
  private:
+  // The parts of configure(), after the section is read into config_.
+  void compute_footprints(const JsonNode& section, const GridModel& model,
+                          double memory_limit_bytes);
+  void check_marginal_memory(const JsonNode& section, Index horizon) const;
+  void compute_marginals(Index horizon);
+
   SurveillanceConfig config_;
   std::vector<std::vector<Marginal>> marginals_;
   // Footprints of the grid's cell centers, computed once: covering functions ask for the same

@@ -7,8 +7,8 @@
 //   onvif://host[:port]                       an ONVIF camera (credentials: onvif_auth.h)
 //
 // The registry is the surveillance plugin's, not libreach's: libreach stays free of camera
-// types. A plugin adds a scheme with device_registry().add(...), and every tool (reach-ptz,
-// reach-surveillance run) can then open it.
+// types. It is a value, passed to what opens devices (no global): a tool starts from
+// builtin_device_registry(), adds its own schemes with add(...), and hands it on.
 #pragma once
 
 #include <functional>
@@ -52,7 +52,7 @@ class DeviceRegistry {
   std::map<std::string, Entry> entries_;
 };
 
-/// The registry with the built-in device types.
-DeviceRegistry& device_registry();
+/// A registry with the built-in device types.
+DeviceRegistry builtin_device_registry();
 
 }  // namespace reach::surveillance
