@@ -69,6 +69,7 @@ add_library(reach
   src/interchange/matrix_market.cpp
   src/interchange/property.cpp
   src/builtin/models.cpp
+  src/builtin/grid_model_spec.cpp
   src/builtin/imported_models.cpp
   src/builtin/dynamics_noise.cpp
   src/builtin/sets.cpp

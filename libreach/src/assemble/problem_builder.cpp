@@ -139,24 +139,13 @@ bool is_nothing(const std::optional<JsonNode>& set) {
   return set && set->at("type").as_string() == "nothing";
 }
 
-}  // namespace
-
-BuiltProblem build_problem(const Spec& spec, const Registry& registry,
-                           const BuildOptions& options) {
-  BuiltProblem out;
-  out.objective = spec.objective.kind;
-  out.horizon = spec.objective.horizon;
-  out.direction = spec.objective.direction;
-  const Index N = out.horizon;
-
-  auto t0 = Clock::now();
-  const double memory_limit =
-      options.memory_limit_bytes > 0 ? options.memory_limit_bytes : 0.9 * available_memory_bytes();
-  SpecBuildContext ctx(spec, registry, memory_limit);
+// The model, the plugin sections and the sets (every named set built, so that an unused one
+// with an error is still reported), with the description results report.
+SpecBuildContext& build_model_and_sets(SpecBuildContext& ctx, const Spec& spec, BuiltProblem& out) {
+  const auto t0 = Clock::now();
   out.model = ctx.build_model();
   const ModelDefinition& model = *out.model;
   ctx.build_sections();
-  // Named definitions are all built, so an unused one with an error is still reported.
   for (const auto& [name, node] : spec.named_sets)
     ctx.named_set(name, node);
   out.safe_set = spec.objective.safe ? ctx.expression(*spec.objective.safe) : make_everything();
@@ -180,37 +169,33 @@ BuiltProblem build_problem(const Spec& spec, const Registry& registry,
     if (out.safe_set->depends_on_step()) spec.objective.safe->fail(why);
     if (out.target_set->depends_on_step()) spec.objective.target->fail(why);
   }
+  return ctx;
+}
 
-  // The memory guard, before anything large is allocated.
+// The memory guard, before anything large is allocated.
+void check_memory(const Spec& spec, double limit, BuiltProblem& out) {
+  const ModelDefinition& model = *out.model;
+  const Index N = out.horizon;
   const Index steps = (out.safe_set->depends_on_step() ? N + 1 : 1) +
                       (out.target_set->depends_on_step() ? N + 1 : 1);
   out.memory =
       estimate_memory(model.estimate_nonzeros(), model.num_states(), N, spec.settings, steps);
-  const double limit = memory_limit;
-  if (out.memory.total_bytes() > limit) {
-    std::ostringstream msg;
-    msg << std::setprecision(3) << "this problem needs about "
-        << out.memory.total_bytes() / (1 << 30) << " GiB (" << model.num_states()
-        << " states, about " << out.memory.nonzeros.nonzeros << " kernel nonzeros), more than the "
-        << limit / (1 << 30)
-        << " GiB available; use fewer cells, a larger /model/truncation, or \"output\": "
-           "{\"values\": \"first_stage\", \"policy\": false}";
-    spec.model.fail(msg.str());
-  }
-  if (!options.build_kernel) return out;
+  if (out.memory.total_bytes() <= limit) return;
+  std::ostringstream msg;
+  msg << std::setprecision(3) << "this problem needs about " << out.memory.total_bytes() / (1 << 30)
+      << " GiB (" << model.num_states() << " states, about " << out.memory.nonzeros.nonzeros
+      << " kernel nonzeros), more than the " << limit / (1 << 30)
+      << " GiB available; use fewer cells, a larger /model/truncation, or \"output\": "
+         "{\"values\": \"first_stage\", \"policy\": false}";
+  spec.model.fail(msg.str());
+}
 
-  auto progress = [&](const char* stage) {
-    return [&options, stage](double f) {
-      if (options.progress) options.progress(stage, f);
-    };
-  };
-  t0 = Clock::now();
-  BuiltKernel built = model.build_kernel(progress("building the kernel"));
-  out.kernel_report = built.report;
-  out.timings.kernel_seconds = seconds_since(t0);
-
-  t0 = Clock::now();
-  if (options.progress) options.progress("covering functions", 0);
+// The covering sequences of the target and the safe set; on a grid, a set that covers no cell
+// center at any step is refused (a typo in its bounds, most likely).
+std::pair<CoveringSequence, CoveringSequence> build_coverings(const Spec& spec, BuiltProblem& out) {
+  const ModelDefinition& model = *out.model;
+  const Index N = out.horizon;
+  const auto t0 = Clock::now();
   CoveringSequence safe = model.covering(*out.safe_set, N);
   CoveringSequence target = model.covering(*out.target_set, N);
   out.timings.covering_seconds = seconds_since(t0);
@@ -225,32 +210,42 @@ BuiltProblem build_problem(const Spec& spec, const Registry& registry,
     if (spec.objective.safe && !is_nothing(spec.objective.safe) && all_zero(safe, N))
       spec.objective.safe->fail(why);
   }
+  return {std::move(target), std::move(safe)};
+}
 
-  const std::shared_ptr<const KernelOperator>& kernel = built.kernel;
+// make_problem, with a refusal blamed on the spec node it concerns.
+std::shared_ptr<const ReachAvoidProblem> pose_problem(const Spec& spec,
+                                                      std::shared_ptr<const KernelOperator> kernel,
+                                                      CoveringSequence target,
+                                                      CoveringSequence safe) {
   const Objective objective = spec.objective.kind;
   try {
-    out.problem = std::make_shared<const ReachAvoidProblem>(make_problem(
-        kernel, objective,
+    return std::make_shared<const ReachAvoidProblem>(make_problem(
+        std::move(kernel), objective,
         has_target(objective) ? std::optional(std::move(target)) : std::nullopt,
         has_safe_set(objective) ? std::optional(std::move(safe)) : std::nullopt,
-        spec.objective.unbounded ? std::nullopt : std::optional<Index>(N), out.direction));
+        spec.objective.unbounded ? std::nullopt : std::optional<Index>(spec.objective.horizon),
+        spec.objective.direction));
   } catch (const ProblemError& e) {
-    // Blame the set the refusal concerns, where the spec has it.
     const auto& node = e.about_target() ? spec.objective.target : spec.objective.safe;
     const bool changes_with_k = e.fault() == ProblemFault::TargetChangesWithK ||
                                 e.fault() == ProblemFault::SafeChangesWithK;
     (changes_with_k && node ? *node : spec.objective.node).fail(e.what());
   }
+}
 
-  nlohmann::json& b = d.build;
-  if (model.grid_model() != nullptr) {
+// What summary.json reports of the build: storage, truncation, integration error, estimates.
+void describe_build(BuiltProblem& out) {
+  nlohmann::json& b = out.description.build;
+  const KernelOperator& kernel = out.problem->kernel();
+  if (out.model->grid_model() != nullptr) {
     const auto& r = out.kernel_report;
     const auto& nz = out.memory.nonzeros;
     b["kernel"] = {
-        {"storage", kernel->storage()},
+        {"storage", kernel.storage()},
         {"estimated_sweep_seconds",
          {{"sparse", nz.sparse_sweep_seconds}, {"factored", nz.factored_sweep_seconds}}}};
-    if (kernel->storage() == "factored")
+    if (kernel.storage() == "factored")
       b["kernel"]["meaning"] =
           "applied axis by axis without storing the matrix; exact: nothing is truncated";
     b["truncation"] = {{"threshold", r.truncation},
@@ -270,6 +265,33 @@ BuiltProblem build_problem(const Spec& spec, const Registry& registry,
                           {"exact_count", out.memory.nonzeros.exact}};
   for (const auto& [name, section] : out.sections)
     if (auto s = section->summary(); !s.is_null()) b["sections"][name] = s;
+}
+
+}  // namespace
+
+BuiltProblem build_problem(const Spec& spec, const Registry& registry,
+                           const BuildOptions& options) {
+  BuiltProblem out;
+  out.objective = spec.objective.kind;
+  out.horizon = spec.objective.horizon;
+  out.direction = spec.objective.direction;
+  const double memory_limit =
+      options.memory_limit_bytes > 0 ? options.memory_limit_bytes : 0.9 * available_memory_bytes();
+  SpecBuildContext ctx(spec, registry, memory_limit);
+  build_model_and_sets(ctx, spec, out);
+  check_memory(spec, memory_limit, out);
+  if (!options.build_kernel) return out;
+
+  const auto t0 = Clock::now();
+  BuiltKernel built = out.model->build_kernel([&options](double f) {
+    if (options.progress) options.progress("building the kernel", f);
+  });
+  out.kernel_report = built.report;
+  out.timings.kernel_seconds = seconds_since(t0);
+  if (options.progress) options.progress("covering functions", 0);
+  auto [target, safe] = build_coverings(spec, out);
+  out.problem = pose_problem(spec, std::move(built.kernel), std::move(target), std::move(safe));
+  describe_build(out);
   return out;
 }
 

@@ -129,6 +129,13 @@ StateSetPtr random_ball(const JsonNode& node, BuildContext& ctx) {
                           samples, seed);
 }
 
+std::vector<StateSetPtr> children(const JsonNode& of, BuildContext& ctx) {
+  std::vector<StateSetPtr> out;
+  for (std::size_t i = 0; i < of.array_size(); ++i)
+    out.push_back(ctx.set(of.at(i)));
+  return out;
+}
+
 Parameter set_list(std::string name, std::string doc) {
   return {.name = std::move(name),
           .type = ParamType::SetArray,
@@ -136,9 +143,8 @@ Parameter set_list(std::string name, std::string doc) {
           .doc = std::move(doc)};
 }
 
-}  // namespace
 
-void register_builtin_sets(Registry& r) {
+void register_set_states(Registry& r) {
   r.add({.kind = TypeKind::Set,
          .name = "states",
          .summary = "the listed states of an explicit model",
@@ -156,6 +162,9 @@ void register_builtin_sets(Registry& r) {
              member[static_cast<std::size_t>(state_named(ctx, list.at(i)))] = 1;
            return std::make_shared<StateList>(std::move(member));
          })});
+}
+
+void register_set_label(Registry& r) {
   r.add({.kind = TypeKind::Set,
          .name = "label",
          .summary = "the states carrying an atomic proposition of an imported model (prism, "
@@ -185,6 +194,9 @@ void register_builtin_sets(Registry& r) {
              member[s] = 1;
            return std::make_shared<StateList>(std::move(member));
          })});
+}
+
+void register_set_covering(Registry& r) {
   r.add({.kind = TypeKind::Set,
          .name = "covering",
          .summary = "a random set of an explicit model, given by its covering function",
@@ -207,6 +219,9 @@ void register_builtin_sets(Registry& r) {
            }
            return std::make_shared<CoveringTable>(std::move(p));
          })});
+}
+
+void register_set_box(Registry& r) {
   r.add({.kind = TypeKind::Set,
          .name = "box",
          .summary = "an axis-aligned box: lo <= x_axis <= hi on the named axes",
@@ -238,6 +253,9 @@ void register_builtin_sets(Registry& r) {
            }
            return make_box(axes, lo, hi);
          })});
+}
+
+void register_set_ball(Registry& r) {
   r.add({.kind = TypeKind::Set,
          .name = "ball",
          .summary = "a Euclidean ball |x_axes - center| <= radius",
@@ -265,6 +283,9 @@ void register_builtin_sets(Registry& r) {
            }
            return make_ball(axes, c, read_positive(node.at("radius"), "a radius"));
          })});
+}
+
+void register_set_polytope(Registry& r) {
   r.add(
       {.kind = TypeKind::Set,
        .name = "polytope",
@@ -288,6 +309,9 @@ void register_builtin_sets(Registry& r) {
          return make_polytope(
              axes, A, Eigen::Map<Eigen::VectorXd>(b.data(), static_cast<Eigen::Index>(b.size())));
        })});
+}
+
+void register_set_expression(Registry& r) {
   r.add({.kind = TypeKind::Set,
          .name = "expression",
          .summary = "the points where a muparser expression of the axes and k is nonzero",
@@ -308,14 +332,23 @@ void register_builtin_sets(Registry& r) {
              e.fail(err.what());
            }
          })});
+}
+
+void register_set_everything(Registry& r) {
   r.add({.kind = TypeKind::Set,
          .name = "everything",
          .summary = "every state",
          .factory = SetFactory([](const JsonNode&, BuildContext&) { return make_everything(); })});
+}
+
+void register_set_nothing(Registry& r) {
   r.add({.kind = TypeKind::Set,
          .name = "nothing",
          .summary = "no state",
          .factory = SetFactory([](const JsonNode&, BuildContext&) { return make_nothing(); })});
+}
+
+void register_set_modes(Registry& r) {
   r.add({.kind = TypeKind::Set,
          .name = "modes",
          .summary = "the states in the named discrete modes",
@@ -333,26 +366,29 @@ void register_builtin_sets(Registry& r) {
            }
            return make_modes(modes);
          })});
-  auto children = [](const JsonNode& of, BuildContext& ctx) {
-    std::vector<StateSetPtr> out;
-    for (std::size_t i = 0; i < of.array_size(); ++i)
-      out.push_back(ctx.set(of.at(i)));
-    return out;
-  };
+}
+
+void register_set_union(Registry& r) {
   r.add({.kind = TypeKind::Set,
          .name = "union",
          .summary = "the union; covering 1 - prod(1 - p_i) (independent random parts)",
          .parameters = {set_list("of", "the sets")},
-         .factory = SetFactory([children](const JsonNode& node, BuildContext& ctx) {
+         .factory = SetFactory([](const JsonNode& node, BuildContext& ctx) {
            return make_union(children(node.at("of"), ctx));
          })});
+}
+
+void register_set_intersection(Registry& r) {
   r.add({.kind = TypeKind::Set,
          .name = "intersection",
          .summary = "the intersection; covering prod p_i (independent random parts)",
          .parameters = {set_list("of", "the sets")},
-         .factory = SetFactory([children](const JsonNode& node, BuildContext& ctx) {
+         .factory = SetFactory([](const JsonNode& node, BuildContext& ctx) {
            return make_intersection(children(node.at("of"), ctx));
          })});
+}
+
+void register_set_complement(Registry& r) {
   r.add({.kind = TypeKind::Set,
          .name = "complement",
          .summary = "the complement; covering 1 - p",
@@ -360,6 +396,9 @@ void register_builtin_sets(Registry& r) {
          .factory = SetFactory([](const JsonNode& node, BuildContext& ctx) {
            return make_complement(ctx.set(node.at("of")));
          })});
+}
+
+void register_set_time_indexed(Registry& r) {
   r.add({.kind = TypeKind::Set,
          .name = "time_indexed",
          .summary = "a different set at each step k = 0..N",
@@ -375,6 +414,9 @@ void register_builtin_sets(Registry& r) {
              per_step.push_back(ctx.set(steps.at(k)));
            return make_time_indexed(per_step);
          })});
+}
+
+void register_set_terminal(Registry& r) {
   r.add(
       {.kind = TypeKind::Set,
        .name = "terminal",
@@ -386,6 +428,9 @@ void register_builtin_sets(Registry& r) {
          per_step.push_back(ctx.set(node.at("set")));
          return make_time_indexed(per_step);
        })});
+}
+
+void register_set_ref(Registry& r) {
   r.add(
       {.kind = TypeKind::Set,
        .name = "ref",
@@ -396,6 +441,9 @@ void register_builtin_sets(Registry& r) {
          JsonNode n = node.at("name");
          return ctx.named_set(n.as_string(), n);
        })});
+}
+
+void register_set_random_ball(Registry& r) {
   r.add(
       {.kind = TypeKind::Set,
        .name = "random_ball",
@@ -431,6 +479,28 @@ void register_builtin_sets(Registry& r) {
                        .default_value = 1,
                        .minimum = 0}},
        .factory = SetFactory(random_ball)});
+}
+
+}  // namespace
+
+void register_builtin_sets(Registry& r) {
+  register_set_states(r);
+  register_set_label(r);
+  register_set_covering(r);
+  register_set_box(r);
+  register_set_ball(r);
+  register_set_polytope(r);
+  register_set_expression(r);
+  register_set_everything(r);
+  register_set_nothing(r);
+  register_set_modes(r);
+  register_set_union(r);
+  register_set_intersection(r);
+  register_set_complement(r);
+  register_set_time_indexed(r);
+  register_set_terminal(r);
+  register_set_ref(r);
+  register_set_random_ball(r);
 }
 
 }  // namespace reach::detail

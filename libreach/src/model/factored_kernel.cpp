@@ -117,9 +117,7 @@ FactoredKernel::~FactoredKernel() = default;
 FactoredKernel::FactoredKernel(GridModel model) : model_(std::move(model)) {
   model_.validate();
   if (auto why = explain_unsupported(model_); !why.empty()) throw ModelError(why);
-  const Grid& grid = model_.grid;
-  const Index d = grid.dimension();
-  const Index m = model_.actions.size();
+  const Index d = model_.grid.dimension();
   for (Index q = 0; q < model_.num_modes(); ++q) {
     const ModeModel& mm = model_.modes[static_cast<std::size_t>(q)];
     auto t = std::make_unique<ModeTables>();
@@ -129,83 +127,8 @@ FactoredKernel::FactoredKernel(GridModel model) : model_(std::move(model)) {
       level.shape = std::move(shape);
       t->levels.push_back(std::move(level));
     }
-    for (Index i = 0; i < d; ++i) {
-      ModeTables::Level& level = t->levels[static_cast<std::size_t>(i)];
-      const LevelShape& L = level.shape;
-      level.per_action.resize(static_cast<std::size_t>(m));
-      // Actions in parallel, each thread with its own copy of the dynamics (expressions are not
-      // thread-safe); the first error in action order is the one reported, as sequentially.
-      std::vector<std::exception_ptr> errors(static_cast<std::size_t>(m));
-#ifdef REACH_HAVE_OPENMP
-#pragma omp parallel num_threads(worker_threads(0)) if (m > 1)
-#endif
-      {
-        const std::unique_ptr<Dynamics> f = mm.dynamics->clone();
-        std::vector<Real> x(static_cast<std::size_t>(d)), mean(static_cast<std::size_t>(d));
-        std::vector<detail::Entry> entries;
-#ifdef REACH_HAVE_OPENMP
-#pragma omp for schedule(dynamic)
-#endif
-        for (ActionId a = 0; a < static_cast<ActionId>(m); ++a) {
-          try {
-            const Eigen::VectorXd u = model_.actions.input(a);
-            ModeTables::Table& tb = level.per_action[static_cast<std::size_t>(a)];
-            tb.lo.resize(static_cast<std::size_t>(L.rows));
-            tb.len.resize(static_cast<std::size_t>(L.rows));
-            tb.start.resize(static_cast<std::size_t>(L.rows) + 1, 0);
-            for (Index r = 0; r < L.rows; ++r) {
-              // The point: deps coordinates from r (C order over deps), the others any cell (f_i
-              // does not vary with them).
-              Index rest = r;
-              for (Index j = 0; j < d; ++j)
-                x[static_cast<std::size_t>(j)] = grid.axis(j).center(0);
-              for (std::size_t k = L.deps.size(); k-- > 0;) {
-                const Axis& ax = grid.axis(L.deps[k]);
-                x[static_cast<std::size_t>(L.deps[k])] = ax.center(rest % ax.size());
-                rest /= ax.size();
-              }
-              f->apply(x.data(), u.data(), mean.data());
-              const Real mi = mean[static_cast<std::size_t>(i)];
-              if (!std::isfinite(mi)) {
-                std::ostringstream at;
-                at << "(";
-                for (std::size_t k = 0; k < L.deps.size(); ++k)
-                  at << (k ? ", " : "") << grid.axis(L.deps[k]).name() << " = "
-                     << std::setprecision(6) << x[static_cast<std::size_t>(L.deps[k])];
-                at << ")";
-                throw ModelError("dynamics of mode '" + mm.name + "' give a non-finite " +
-                                 grid.axis(i).name() + "' at " + at.str() + " under action '" +
-                                 model_.actions.label(a) + "'");
-              }
-              detail::axis_distribution(grid.axis(i),
-                                        model_.boundaries[static_cast<std::size_t>(i)], mm.noise, i,
-                                        mi, entries);
-              const Index lo = entries.empty() ? 0 : entries.front().first;
-              const Index len = entries.empty() ? 0 : entries.back().first - lo + 1;
-              tb.lo[static_cast<std::size_t>(r)] = lo;
-              tb.len[static_cast<std::size_t>(r)] = len;
-              const std::size_t s0 = tb.p.size();
-              tb.p.resize(s0 + static_cast<std::size_t>(len), 0.0);
-              for (const auto& [cell, p] : entries)
-                tb.p[s0 + static_cast<std::size_t>(cell - lo)] = p;
-              tb.start[static_cast<std::size_t>(r) + 1] = tb.p.size();
-            }
-            tb.sum.resize(static_cast<std::size_t>(L.rows));
-            for (Index r = 0; r < L.rows; ++r) {
-              Real sum = 0;
-              for (std::size_t e = tb.start[static_cast<std::size_t>(r)];
-                   e < tb.start[static_cast<std::size_t>(r) + 1]; ++e)
-                sum += tb.p[e];
-              tb.sum[static_cast<std::size_t>(r)] = sum;
-            }
-          } catch (...) {
-            errors[static_cast<std::size_t>(a)] = std::current_exception();
-          }
-        }
-      }
-      for (const auto& e : errors)
-        if (e) std::rethrow_exception(e);
-    }
+    for (Index i = 0; i < d; ++i)
+      build_level(*t, mm, i);
     const LevelShape& last = t->levels.back().shape;
     t->indexed_by_cell = static_cast<Index>(last.src.size()) == d;
     t->final_stride.assign(static_cast<std::size_t>(d), 0);
@@ -214,24 +137,116 @@ FactoredKernel::FactoredKernel(GridModel model) : model_(std::move(model)) {
       t->final_stride[static_cast<std::size_t>(last.src[k])] = stride;
       stride *= last.src_dims[k];
     }
-    if (has_switches_from(model_, q)) {
-      const Index Q = model_.num_modes();
-      std::vector<Real> x(static_cast<std::size_t>(d));
-      t->weights.resize(static_cast<std::size_t>(m));
-      for (ActionId a = 0; a < static_cast<ActionId>(m); ++a) {
-        const Eigen::VectorXd u = model_.actions.input(a);
-        auto& w = t->weights[static_cast<std::size_t>(a)];
-        w.resize(static_cast<std::size_t>(grid.size() * Q));
-        for (Index c = 0; c < grid.size(); ++c) {
-          grid.center(c, x);
-          model_.switching_probabilities(q, x.data(), u.data(),
-                                         w.data() + static_cast<std::size_t>(c * Q));
-        }
-      }
-    }
+    if (has_switches_from(model_, q)) build_switch_weights(*t, q);
     modes_.push_back(std::move(t));
   }
   compute_deficit();
+}
+
+void FactoredKernel::build_level(ModeTables& t, const ModeModel& mm, Index i) {
+  const Grid& grid = model_.grid;
+  const Index d = grid.dimension();
+  const Index m = model_.actions.size();
+  ModeTables::Level& level = t.levels[static_cast<std::size_t>(i)];
+  const LevelShape& L = level.shape;
+  level.per_action.resize(static_cast<std::size_t>(m));
+  // Actions in parallel, each thread with its own copy of the dynamics (expressions are not
+  // thread-safe); the first error in action order is the one reported, as sequentially.
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(m));
+#ifdef REACH_HAVE_OPENMP
+#pragma omp parallel num_threads(worker_threads(0)) if (m > 1)
+#endif
+  {
+    const std::unique_ptr<Dynamics> f = mm.dynamics->clone();
+    std::vector<Real> x(static_cast<std::size_t>(d)), mean(static_cast<std::size_t>(d));
+    std::vector<detail::Entry> entries;
+#ifdef REACH_HAVE_OPENMP
+#pragma omp for schedule(dynamic)
+#endif
+    for (ActionId a = 0; a < static_cast<ActionId>(m); ++a) {
+      try {
+        const Eigen::VectorXd u = model_.actions.input(a);
+        ModeTables::Table& tb = level.per_action[static_cast<std::size_t>(a)];
+        tb.lo.resize(static_cast<std::size_t>(L.rows));
+        tb.len.resize(static_cast<std::size_t>(L.rows));
+        tb.start.resize(static_cast<std::size_t>(L.rows) + 1, 0);
+        for (Index r = 0; r < L.rows; ++r) {
+          const Real mi = factor_mean(mm, L, i, r, a, *f, u, x, mean);
+          detail::axis_distribution(grid.axis(i), model_.boundaries[static_cast<std::size_t>(i)],
+                                    mm.noise, i, mi, entries);
+          const Index lo = entries.empty() ? 0 : entries.front().first;
+          const Index len = entries.empty() ? 0 : entries.back().first - lo + 1;
+          tb.lo[static_cast<std::size_t>(r)] = lo;
+          tb.len[static_cast<std::size_t>(r)] = len;
+          const std::size_t s0 = tb.p.size();
+          tb.p.resize(s0 + static_cast<std::size_t>(len), 0.0);
+          for (const auto& [cell, p] : entries)
+            tb.p[s0 + static_cast<std::size_t>(cell - lo)] = p;
+          tb.start[static_cast<std::size_t>(r) + 1] = tb.p.size();
+        }
+        tb.sum.resize(static_cast<std::size_t>(L.rows));
+        for (Index r = 0; r < L.rows; ++r) {
+          Real sum = 0;
+          for (std::size_t e = tb.start[static_cast<std::size_t>(r)];
+               e < tb.start[static_cast<std::size_t>(r) + 1]; ++e)
+            sum += tb.p[e];
+          tb.sum[static_cast<std::size_t>(r)] = sum;
+        }
+      } catch (...) {
+        errors[static_cast<std::size_t>(a)] = std::current_exception();
+      }
+    }
+  }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+Real FactoredKernel::factor_mean(const ModeModel& mm, const detail::LevelShape& L, Index i,
+                                 Index r, ActionId a, const Dynamics& f, const Eigen::VectorXd& u,
+                                 std::vector<Real>& x, std::vector<Real>& mean) const {
+  // The point: deps coordinates from r (C order over deps), the others any cell (f_i does not
+  // vary with them).
+  const Grid& grid = model_.grid;
+  Index rest = r;
+  for (Index j = 0; j < grid.dimension(); ++j)
+    x[static_cast<std::size_t>(j)] = grid.axis(j).center(0);
+  for (std::size_t k = L.deps.size(); k-- > 0;) {
+    const Axis& ax = grid.axis(L.deps[k]);
+    x[static_cast<std::size_t>(L.deps[k])] = ax.center(rest % ax.size());
+    rest /= ax.size();
+  }
+  f.apply(x.data(), u.data(), mean.data());
+  const Real mi = mean[static_cast<std::size_t>(i)];
+  if (!std::isfinite(mi)) {
+    std::ostringstream at;
+    at << "(";
+    for (std::size_t k = 0; k < L.deps.size(); ++k)
+      at << (k ? ", " : "") << grid.axis(L.deps[k]).name() << " = " << std::setprecision(6)
+         << x[static_cast<std::size_t>(L.deps[k])];
+    at << ")";
+    throw ModelError("dynamics of mode '" + mm.name + "' give a non-finite " +
+                     grid.axis(i).name() + "' at " + at.str() + " under action '" +
+                     model_.actions.label(a) + "'");
+  }
+  return mi;
+}
+
+void FactoredKernel::build_switch_weights(ModeTables& t, Index q) {
+  const Grid& grid = model_.grid;
+  const Index Q = model_.num_modes();
+  const Index m = model_.actions.size();
+  std::vector<Real> x(static_cast<std::size_t>(grid.dimension()));
+  t.weights.resize(static_cast<std::size_t>(m));
+  for (ActionId a = 0; a < static_cast<ActionId>(m); ++a) {
+    const Eigen::VectorXd u = model_.actions.input(a);
+    auto& w = t.weights[static_cast<std::size_t>(a)];
+    w.resize(static_cast<std::size_t>(grid.size() * Q));
+    for (Index c = 0; c < grid.size(); ++c) {
+      grid.center(c, x);
+      model_.switching_probabilities(q, x.data(), u.data(),
+                                     w.data() + static_cast<std::size_t>(c * Q));
+    }
+  }
 }
 
 void FactoredKernel::compute_deficit() {

@@ -33,18 +33,12 @@ std::vector<char> positive_sup(const TransitionKernel& k, const ReverseGraph& g,
         }
     }
   }
-  while (!queue.empty()) {
-    const Index y = queue.front();
-    queue.pop_front();
-    g.for_each_predecessor_row(y, [&](Index r) {
-      const Index s = g.owner[static_cast<std::size_t>(r)];
-      if (a[static_cast<std::size_t>(s)] && !reach[static_cast<std::size_t>(s)]) {
-        reach[static_cast<std::size_t>(s)] = 1;
-        via[static_cast<std::size_t>(s)] = r;
-        queue.push_back(s);
-      }
-    });
-  }
+  g.search_backwards(queue, [&](Index r, Index s) {
+    if (!a[static_cast<std::size_t>(s)] || reach[static_cast<std::size_t>(s)]) return false;
+    reach[static_cast<std::size_t>(s)] = 1;
+    via[static_cast<std::size_t>(s)] = r;
+    return true;
+  });
   return reach;
 }
 
@@ -76,20 +70,15 @@ std::vector<char> positive_inf(const TransitionKernel& k, const ReverseGraph& g,
       queue.push_back(s);
     }
   }
-  while (!queue.empty()) {
-    const Index y = queue.front();
-    queue.pop_front();
-    g.for_each_predecessor_row(y, [&](Index r) {
-      if (hit[static_cast<std::size_t>(r)]) return;
-      hit[static_cast<std::size_t>(r)] = 1;
-      const Index s = g.owner[static_cast<std::size_t>(r)];
-      if (a[static_cast<std::size_t>(s)] && !reach[static_cast<std::size_t>(s)] &&
-          --remaining[static_cast<std::size_t>(s)] == 0) {
-        reach[static_cast<std::size_t>(s)] = 1;
-        queue.push_back(s);
-      }
-    });
-  }
+  g.search_backwards(queue, [&](Index r, Index s) {
+    if (hit[static_cast<std::size_t>(r)]) return false;
+    hit[static_cast<std::size_t>(r)] = 1;
+    if (!a[static_cast<std::size_t>(s)] || reach[static_cast<std::size_t>(s)] ||
+        --remaining[static_cast<std::size_t>(s)] != 0)
+      return false;
+    reach[static_cast<std::size_t>(s)] = 1;
+    return true;
+  });
   for (Index s = 0; s < n; ++s)
     if (a[static_cast<std::size_t>(s)] && !reach[static_cast<std::size_t>(s)])
       for (Index r = k.group_begin(s); r < k.group_end(s); ++r)
@@ -135,19 +124,14 @@ std::vector<char> certain_sup(const TransitionKernel& k, const ReverseGraph& g,
           }
       }
     }
-    while (!queue.empty()) {
-      const Index y = queue.front();
-      queue.pop_front();
-      g.for_each_predecessor_row(y, [&](Index r) {
-        const Index s = g.owner[static_cast<std::size_t>(r)];
-        if (a[static_cast<std::size_t>(s)] && u[static_cast<std::size_t>(s)] &&
-            !reach[static_cast<std::size_t>(s)] && row_ok[static_cast<std::size_t>(r)]) {
-          reach[static_cast<std::size_t>(s)] = 1;
-          via[static_cast<std::size_t>(s)] = r;
-          queue.push_back(s);
-        }
-      });
-    }
+    g.search_backwards(queue, [&](Index r, Index s) {
+      if (!a[static_cast<std::size_t>(s)] || !u[static_cast<std::size_t>(s)] ||
+          reach[static_cast<std::size_t>(s)] || !row_ok[static_cast<std::size_t>(r)])
+        return false;
+      reach[static_cast<std::size_t>(s)] = 1;
+      via[static_cast<std::size_t>(s)] = r;
+      return true;
+    });
     if (reach == u) return u;
     u = std::move(reach);
   }
@@ -171,17 +155,11 @@ std::vector<char> certain_inf(const TransitionKernel& k, const ReverseGraph& g,
       queue.push_back(s);
     }
   }
-  while (!queue.empty()) {
-    const Index y = queue.front();
-    queue.pop_front();
-    g.for_each_predecessor_row(y, [&](Index r) {
-      const Index s = g.owner[static_cast<std::size_t>(r)];
-      if (a[static_cast<std::size_t>(s)] && !bad[static_cast<std::size_t>(s)]) {
-        bad[static_cast<std::size_t>(s)] = 1;
-        queue.push_back(s);
-      }
-    });
-  }
+  g.search_backwards(queue, [&](Index, Index s) {
+    if (!a[static_cast<std::size_t>(s)] || bad[static_cast<std::size_t>(s)]) return false;
+    bad[static_cast<std::size_t>(s)] = 1;
+    return true;
+  });
   for (auto& x : bad)
     x = !x;
   return bad;

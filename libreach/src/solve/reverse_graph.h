@@ -1,6 +1,7 @@
 // Internals of the unbounded solvers: the kernel seen backwards, and the graph analysis.
 #pragma once
 
+#include <deque>
 #include <span>
 #include <vector>
 
@@ -38,6 +39,20 @@ struct ReverseGraph {
           rows[static_cast<std::size_t>(fill[cols[static_cast<std::size_t>(e)]]++)] =
               static_cast<std::uint32_t>(r);
       }
+  }
+  /// The backward search every graph analysis runs: breadth first from the states in `queue`
+  /// (marked by the caller), offering each predecessor row r of a state taken from the queue to
+  /// visit(r, s), s the row's state; visit marks s and returns true to put it in the queue.
+  template <class Visit>
+  void search_backwards(std::deque<Index>& queue, Visit&& visit) const {
+    while (!queue.empty()) {
+      const Index y = queue.front();
+      queue.pop_front();
+      for_each_predecessor_row(y, [&](Index r) {
+        const Index s = owner[static_cast<std::size_t>(r)];
+        if (visit(r, s)) queue.push_back(s);
+      });
+    }
   }
   template <class F>
   void for_each_predecessor_row(Index y, F&& f) const {

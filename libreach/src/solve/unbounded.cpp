@@ -373,6 +373,61 @@ SolveResult PolicyIteration::solve(const ReachAvoidProblem& problem, const Solve
   return result;
 }
 
+namespace {
+
+// Interval iteration's policy: inf, greedy on x; sup, greedy among the rows within `slack` of
+// the best, chosen by a backward search from the target so that no state is left circling in an
+// end component.
+std::vector<Index> interval_policy(const Analysed& analysed, const ReachSystem& sys,
+                                   const std::vector<Real>& x, Real slack) {
+  const Prepared& prep = analysed.prep;
+  const ReachGraphAnalysis& ga = analysed.ga;
+  const ReverseGraph& g = analysed.graph;
+  const auto& k = *prep.kernel;
+  const Index n = k.num_states();
+  std::vector<Index> row_of(static_cast<std::size_t>(n), -1);
+  std::vector<Real> best(static_cast<std::size_t>(n), 0);
+  for (Index s : sys.maybe) {
+    Index arg = k.group_begin(s);
+    Real b = sys.q(arg, x);
+    for (Index r = arg + 1; r < k.group_end(s); ++r)
+      if (Real v = sys.q(r, x); sys.better(v, b, 0)) b = v, arg = r;
+    row_of[static_cast<std::size_t>(s)] = arg;
+    best[static_cast<std::size_t>(s)] = b;
+  }
+  if (sys.sup && !sys.maybe.empty()) {
+    std::vector<char> done(static_cast<std::size_t>(n), 0);
+    std::deque<Index> queue;
+    for (Index s = 0; s < n; ++s)
+      if (ga.value_class[static_cast<std::size_t>(s)] == ReachValueClass::One) {
+        done[static_cast<std::size_t>(s)] = 1;
+        queue.push_back(s);
+      }
+    for (Index s : sys.maybe)
+      if (prep.sink_is_target)
+        for (Index r = k.group_begin(s); r < k.group_end(s); ++r)
+          if (g.leaks[static_cast<std::size_t>(r)] &&
+              sys.q(r, x) >= best[static_cast<std::size_t>(s)] - slack &&
+              !done[static_cast<std::size_t>(s)]) {
+            done[static_cast<std::size_t>(s)] = 1;
+            row_of[static_cast<std::size_t>(s)] = r;
+            queue.push_back(s);
+          }
+    g.search_backwards(queue, [&](Index r, Index s) {
+      if (done[static_cast<std::size_t>(s)] ||
+          ga.value_class[static_cast<std::size_t>(s)] != ReachValueClass::Maybe ||
+          sys.q(r, x) < best[static_cast<std::size_t>(s)] - slack)
+        return false;
+      done[static_cast<std::size_t>(s)] = 1;
+      row_of[static_cast<std::size_t>(s)] = r;
+      return true;
+    });
+  }
+  return row_of;
+}
+
+}  // namespace
+
 SolveResult IntervalIteration::solve(const ReachAvoidProblem& problem,
                                      const SolverSettings& settings,
                                      const ProgressObserver& observer) const {
@@ -382,11 +437,9 @@ SolveResult IntervalIteration::solve(const ReachAvoidProblem& problem,
   const auto t0 = Clock::now();
   const Analysed analysed(problem);
   const Prepared& prep = analysed.prep;
-  const ReachGraphAnalysis& ga = analysed.ga;
   const auto& k = *prep.kernel;
   const Index n = k.num_states();
   ReachSystem sys = analysed.system();
-  const ReverseGraph& g = analysed.graph;
   // For sup the upper bound converges only on the quotient by the maximal end components:
   // a component's value is the best of its rows that leave it.
   detail::EndComponents ec;
@@ -445,52 +498,8 @@ SolveResult IntervalIteration::solve(const ReachAvoidProblem& problem,
     x[static_cast<std::size_t>(s)] =
         (lower[static_cast<std::size_t>(s)] + upper[static_cast<std::size_t>(s)]) / 2;
 
-  // The policy: inf, greedy on x; sup, greedy among the near-optimal rows, choosing by a
-  // backward search from the target so that no state is left circling in an end component.
-  std::vector<Index> row_of(static_cast<std::size_t>(n), -1);
-  const Real slack = 2 * settings.precision + 1e-12;
-  std::vector<Real> best(static_cast<std::size_t>(n), 0);
-  for (Index s : sys.maybe) {
-    Index arg = k.group_begin(s);
-    Real b = sys.q(arg, x);
-    for (Index r = arg + 1; r < k.group_end(s); ++r)
-      if (Real v = sys.q(r, x); sys.better(v, b, 0)) b = v, arg = r;
-    row_of[static_cast<std::size_t>(s)] = arg;
-    best[static_cast<std::size_t>(s)] = b;
-  }
-  if (sys.sup && !sys.maybe.empty()) {
-    std::vector<char> done(static_cast<std::size_t>(n), 0);
-    std::deque<Index> queue;
-    for (Index s = 0; s < n; ++s)
-      if (ga.value_class[static_cast<std::size_t>(s)] == ReachValueClass::One) {
-        done[static_cast<std::size_t>(s)] = 1;
-        queue.push_back(s);
-      }
-    for (Index s : sys.maybe)
-      if (prep.sink_is_target)
-        for (Index r = k.group_begin(s); r < k.group_end(s); ++r)
-          if (g.leaks[static_cast<std::size_t>(r)] &&
-              sys.q(r, x) >= best[static_cast<std::size_t>(s)] - slack &&
-              !done[static_cast<std::size_t>(s)]) {
-            done[static_cast<std::size_t>(s)] = 1;
-            row_of[static_cast<std::size_t>(s)] = r;
-            queue.push_back(s);
-          }
-    while (!queue.empty()) {
-      const Index y = queue.front();
-      queue.pop_front();
-      g.for_each_predecessor_row(y, [&](Index r) {
-        const Index s = g.owner[static_cast<std::size_t>(r)];
-        if (done[static_cast<std::size_t>(s)] ||
-            ga.value_class[static_cast<std::size_t>(s)] != ReachValueClass::Maybe)
-          return;
-        if (sys.q(r, x) < best[static_cast<std::size_t>(s)] - slack) return;
-        done[static_cast<std::size_t>(s)] = 1;
-        row_of[static_cast<std::size_t>(s)] = r;
-        queue.push_back(s);
-      });
-    }
-  }
+  const std::vector<Index> row_of =
+      interval_policy(analysed, sys, x, 2 * settings.precision + 1e-12);
   SolveResult result = finish(problem, prep, sys, x, row_of, settings, "interval_iteration");
   result.unbounded.iterations = iterations;
   result.unbounded.precision = gap / 2;

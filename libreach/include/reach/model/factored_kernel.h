@@ -33,6 +33,10 @@
 
 namespace reach {
 
+namespace detail {
+struct LevelShape;
+}
+
 /// Size and cost of a factored kernel, computed from the model without building it.
 struct FactoredEstimate {
   double table_bytes = 0;      ///< per-axis factor tables (and mode-switch weights)
@@ -102,6 +106,13 @@ class FactoredKernel final : public KernelOperator {
                int threads) const;
   /// Axis i's factor row (its table row index) for cell multi-index `idx` in mode table t.
   Index factor_row(const ModeTables& t, Index i, const Index* idx) const;
+  // The constructor's parts: one axis's factor tables, the mean of one of its rows, and the
+  // mode-switch weights of mode q.
+  void build_level(ModeTables& t, const ModeModel& mm, Index i);
+  Real factor_mean(const ModeModel& mm, const detail::LevelShape& L, Index i, Index r, ActionId a,
+                   const Dynamics& f, const Eigen::VectorXd& u, std::vector<Real>& x,
+                   std::vector<Real>& mean) const;
+  void build_switch_weights(ModeTables& t, Index q);
 
   void compute_deficit();
 

@@ -1,0 +1,256 @@
+// Reading a "grid" model node: axes, inputs, modes, dynamics and noise per mode, switching.
+#include "grid_model_spec.h"
+
+#include <algorithm>
+#include <cctype>
+#include <set>
+#include <sstream>
+
+#include "reach/core/error.h"
+#include "reach/core/format.h"
+#include "reach/json/read_helpers.h"
+
+namespace reach::detail {
+
+namespace {
+
+inline constexpr std::pair<std::string_view, Boundary> kBoundaryNames[] = {
+    {"absorb", Boundary::Absorb},
+    {"saturate", Boundary::Saturate},
+    {"periodic", Boundary::Periodic}};
+
+bool is_identifier(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  return true;
+}
+
+const std::set<std::string>& reserved_names() {
+  static const std::set<std::string> r{"k", "pi", "_e", "mode"};
+  return r;
+}
+
+// Names declared so far (axes, inputs), to reject clashes.
+void check_name(const JsonNode& node, const std::string& name, std::set<std::string>& used,
+                const char* what) {
+  if (!is_identifier(name))
+    node.fail(std::string(what) + " name '" + name +
+              "' is not an identifier (letters, digits and _, not starting with a digit)");
+  if (reserved_names().count(name))
+    node.fail(std::string(what) + " name '" + name + "' is reserved (k, pi, _e, mode)");
+  if (!used.insert(name).second) node.fail("name '" + name + "' is used twice");
+}
+
+Axis parse_axis(const JsonNode& node, std::set<std::string>& names, Boundary& boundary) {
+  node.require_fields({"name", "lo", "hi"}, {"cells", "step", "boundary"});
+  JsonNode name_node = node.at("name");
+  std::string name = name_node.as_string();
+  check_name(name_node, name, names, "axis");
+  const Real lo = node.at("lo").as_real();
+  JsonNode hi_node = node.at("hi");
+  const Real hi = hi_node.as_real();
+  // Cells need a non-empty interval; nodes may be a single point (lo == hi: a fixed variable).
+  if (node.contains("step") ? !(lo <= hi) : !(lo < hi))
+    hi_node.fail("expected hi " + std::string(node.contains("step") ? ">=" : ">") +
+                 " lo = " + round_trip(lo) + ", got " + round_trip(hi));
+  boundary = Boundary::Absorb;
+  if (auto b = node.find("boundary")) boundary = b->as_enum(kBoundaryNames);
+  const bool has_cells = node.contains("cells"), has_step = node.contains("step");
+  if (has_cells == has_step)
+    node.fail("give exactly one of \"cells\" (a number of cells) or \"step\" (a node spacing)");
+  if (has_cells) return Axis::cells(name, lo, hi, node.at("cells").as_integer(1, 100'000'000));
+  JsonNode step = node.at("step");
+  const Real h = step.as_real();
+  if (!(h > 0)) step.fail_expected("a step > 0");
+  if (boundary == Boundary::Periodic)
+    node.at("boundary").fail("a periodic axis must be tiled by \"cells\" (the period is hi - lo)");
+  return Axis::nodes(name, lo, hi, h);
+}
+
+ActionSpace parse_inputs(const JsonNode* node, std::set<std::string>& names) {
+  if (node == nullptr) return ActionSpace::from_labels({"none"});
+  node->require_fields({}, {"axes", "names", "list"});
+  if (node->contains("axes")) {
+    if (node->contains("names") || node->contains("list"))
+      node->fail("give either \"axes\" (a grid of inputs) or \"names\" with \"list\", not both");
+    JsonNode axes = node->at("axes");
+    if (axes.array_size() == 0) axes.fail_expected("a non-empty array of input axes");
+    std::vector<InputAxis> list;
+    for (std::size_t i = 0; i < axes.array_size(); ++i) {
+      JsonNode a = axes.at(i);
+      a.require_fields({"name", "lo", "hi", "points"});
+      InputAxis ia;
+      ia.name = a.at("name").as_string();
+      check_name(a.at("name"), ia.name, names, "input");
+      ia.lo = a.at("lo").as_real();
+      ia.hi = a.at("hi").as_real();
+      if (ia.hi < ia.lo)
+        a.at("hi").fail("expected hi >= lo = " + round_trip(ia.lo) + ", got " + round_trip(ia.hi));
+      ia.n = a.at("points").as_integer(1, 100'000);
+      if (ia.n == 1 && ia.lo != ia.hi) a.at("points").fail("1 point needs lo == hi");
+      list.push_back(ia);
+    }
+    return ActionSpace::grid(list);
+  }
+  node->require_fields({"names", "list"});
+  JsonNode names_node = node->at("names");
+  std::vector<std::string> input_names;
+  for (std::size_t i = 0; i < names_node.array_size(); ++i) {
+    input_names.push_back(names_node.at(i).as_string());
+    check_name(names_node.at(i), input_names.back(), names, "input");
+  }
+  JsonNode list = node->at("list");
+  if (list.array_size() == 0) list.fail_expected("a non-empty array of actions");
+  std::vector<std::string> labels;
+  std::set<std::string> seen;
+  Eigen::MatrixXd inputs(static_cast<Eigen::Index>(list.array_size()),
+                         static_cast<Eigen::Index>(input_names.size()));
+  for (std::size_t i = 0; i < list.array_size(); ++i) {
+    JsonNode a = list.at(i);
+    a.require_fields({"label", "value"});
+    labels.push_back(a.at("label").as_string());
+    if (!seen.insert(labels.back()).second)
+      a.at("label").fail("action label '" + labels.back() + "' is used twice");
+    auto v = read_vector(a.at("value"), static_cast<Index>(input_names.size()), "input values");
+    for (std::size_t j = 0; j < v.size(); ++j)
+      inputs(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = v[j];
+  }
+  return ActionSpace::from_list(labels, input_names, inputs);
+}
+
+Grid parse_grid(const JsonNode& state, std::set<std::string>& names,
+                std::vector<Boundary>& boundaries) {
+  if (!state.is_array() || state.array_size() == 0)
+    state.fail_expected("a non-empty array of state axes");
+  std::vector<Axis> axes;
+  for (std::size_t i = 0; i < state.array_size(); ++i) {
+    Boundary b;
+    axes.push_back(parse_axis(state.at(i), names, b));
+    boundaries.push_back(b);
+  }
+  try {
+    return Grid(axes);
+  } catch (const ModelError& e) {
+    state.fail(e.what());
+  }
+}
+
+std::vector<std::string> parse_mode_names(const JsonNode& node) {
+  std::vector<std::string> mode_names{"default"};
+  if (auto modes = node.find("modes")) {
+    mode_names.clear();
+    std::set<std::string> seen;
+    if (modes->array_size() == 0) modes->fail_expected("a non-empty array of mode names");
+    for (std::size_t i = 0; i < modes->array_size(); ++i) {
+      mode_names.push_back(modes->at(i).as_string());
+      if (!seen.insert(mode_names.back()).second)
+        modes->at(i).fail("mode name '" + mode_names.back() + "' is used twice");
+    }
+  }
+  return mode_names;
+}
+
+// The dynamics and noise of each mode: one dynamics node for all, or {mode: node}.
+std::vector<ModeModel> parse_modes(const JsonNode& node, const std::vector<std::string>& mode_names,
+                                   const Grid& grid, const std::vector<Boundary>& boundaries,
+                                   const ActionSpace& actions, BuildContext& ctx) {
+  JsonNode dyn = node.at("dynamics");
+  std::vector<ModeModel> modes;
+  const bool per_mode = dyn.is_object() && !dyn.contains("type");
+  if (per_mode) {
+    for (const auto& [key, v] : dyn.raw().items())
+      if (std::find(mode_names.begin(), mode_names.end(), key) == mode_names.end())
+        dyn.at(key).fail("unknown mode '" + key + "' (declared in /model/modes)");
+  } else if (node.contains("modes") && mode_names.size() > 1 && !dyn.is_object()) {
+    dyn.fail_expected("a dynamics object, or one per mode");
+  }
+  for (const auto& mode : mode_names) {
+    if (per_mode && !dyn.contains(mode)) dyn.fail("missing the dynamics of mode '" + mode + "'");
+    JsonNode dm = per_mode ? dyn.at(mode) : dyn;
+    ModeModel mm;
+    mm.name = mode;
+    mm.dynamics = ctx.dynamics(dm, grid, actions);
+    mm.noise = ctx.noise(dm.at("noise"), grid.dimension());
+    for (Index j = 0; j < grid.dimension(); ++j)
+      if (boundaries[static_cast<std::size_t>(j)] == Boundary::Periodic &&
+          std::holds_alternative<CorrelatedGaussianNoise>(mm.noise))
+        dm.at("noise").fail("periodic axis '" + grid.axis(j).name() +
+                            "' needs noise independent across axes (sigma or variance)");
+    modes.push_back(std::move(mm));
+  }
+  return modes;
+}
+
+// One switch's probability: a number, or an expression of the axes and inputs.
+ModeSwitch parse_switch(const JsonNode& p_node, Index from, Index to,
+                        const std::vector<std::string>& vars) {
+  ModeSwitch s;
+  s.from = from;
+  s.to = to;
+  if (p_node.is_string()) {
+    try {
+      s.probability = std::make_shared<const Expression>(p_node.as_string(), vars);
+    } catch (const ExpressionError& e) {
+      p_node.fail(e.what());
+    }
+  } else {
+    s.probability = p_node.as_probability();
+  }
+  return s;
+}
+
+std::vector<ModeSwitch> parse_switches(const JsonNode& node,
+                                       const std::vector<std::string>& mode_names,
+                                       const Grid& grid, const ActionSpace& actions) {
+  std::vector<ModeSwitch> switches;
+  auto sw = node.find("switching");
+  if (!sw) return switches;
+  if (mode_names.size() < 2) sw->fail("switching needs at least two modes in /model/modes");
+  if (!sw->is_object()) sw->fail_expected("an object: {from mode: {to mode: probability}}");
+  std::vector<std::string> vars;
+  for (const auto& ax : grid.axes())
+    vars.push_back(ax.name());
+  for (const auto& in : actions.input_names())
+    vars.push_back(in);
+  for (const auto& [from, targets] : sw->raw().items()) {
+    JsonNode from_node = sw->at(from);
+    auto fi = std::find(mode_names.begin(), mode_names.end(), from);
+    if (fi == mode_names.end()) from_node.fail("unknown mode '" + from + "'");
+    if (!from_node.is_object()) from_node.fail_expected("an object {to mode: probability}");
+    for (const auto& [to, p] : targets.items()) {
+      JsonNode p_node = from_node.at(to);
+      auto ti = std::find(mode_names.begin(), mode_names.end(), to);
+      if (ti == mode_names.end()) p_node.fail("unknown mode '" + to + "'");
+      if (ti == fi)
+        p_node.fail("the probability of staying is what the switches leave; list other modes only");
+      switches.push_back(parse_switch(p_node, fi - mode_names.begin(), ti - mode_names.begin(), vars));
+    }
+  }
+  return switches;
+}
+
+}  // namespace
+
+GridModel parse_grid_model(const JsonNode& node, BuildContext& ctx) {
+  std::set<std::string> names;
+  std::vector<Boundary> boundaries;
+  Grid grid = parse_grid(node.at("state"), names, boundaries);
+  const std::vector<std::string> mode_names = parse_mode_names(node);
+  auto input_node = node.find("inputs");
+  ActionSpace actions = parse_inputs(input_node ? &*input_node : nullptr, names);
+  std::vector<ModeModel> modes = parse_modes(node, mode_names, grid, boundaries, actions, ctx);
+  std::vector<ModeSwitch> switches = parse_switches(node, mode_names, grid, actions);
+  Real truncation = 1e-12;
+  if (auto t = node.find("truncation")) truncation = t->as_real();
+  GridModel model{std::move(grid),    std::move(boundaries), std::move(modes),
+                  std::move(actions), std::move(switches),   truncation};
+  try {
+    model.validate();
+  } catch (const ModelError& e) {
+    node.fail(e.what());
+  }
+  return model;
+}
+
+}  // namespace reach::detail
