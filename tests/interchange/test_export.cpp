@@ -51,6 +51,7 @@ TEST_CASE("Every example exported and imported back has the same V_0 to 1e-12",
   Index checked = 0;
   for (const auto& entry : fs::recursive_directory_iterator(test::source_path("examples"))) {
     if (entry.path().extension() != ".json") continue;
+    if (!test::missing_plugin(test::read_text(entry.path())).empty()) continue;  // core-only
     BuildOptions check_only;
     check_only.build_kernel = false;
     auto estimate = test::load_file(entry.path(), check_only);

@@ -14,9 +14,11 @@ using namespace reach;
 TEST_CASE("Each malformed spec is rejected with its expected message", "[io][spec][errors]") {
   const fs::path dir = fs::path(REACH_SOURCE_DIR) / "tests" / "spec_errors";
   Index cases = 0;
+  test::load_built_plugins();  // the same messages whatever the order of the files
   for (const auto& entry : fs::directory_iterator(dir)) {
     if (entry.path().extension() != ".json") continue;
-    if (const std::string missing = test::missing_plugin(test::read_text(entry.path()));
+    if (const std::string missing = test::missing_plugin(test::read_text(entry.path()),
+                                                         entry.path().filename().string());
         !missing.empty()) {
       WARN(entry.path().filename().string() << ": skipped, plugin '" << missing
                                             << "' was not built");

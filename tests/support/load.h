@@ -53,8 +53,21 @@ inline bool require_plugin(const std::string& name) {
   return true;
 }
 
-/// The plugin a spec's text names that was not built, or "" (the spec can be loaded).
-inline std::string missing_plugin(const std::string& text) {
+/// Loads every plugin the build tree has, so that the registry is the same whatever the order
+/// of the specs a test reads (a plugin's types are known once any spec has named it).
+inline void load_built_plugins() {
+  for (const auto& path : loader().available()) {
+    const std::string stem = path.stem().string().substr(std::string("reach-plugin-").size());
+    if (registry().plugin(stem) == nullptr) loader().require(stem);
+  }
+}
+
+/// The plugin a spec's text names that was not built, or "" (the spec can be loaded). A fixture
+/// whose file name starts with "surveillance_" is about the in-tree surveillance plugin even if
+/// it does not name it (a spec that forgets to).
+inline std::string missing_plugin(const std::string& text, const std::string& file_name = "") {
+  if (file_name.rfind("surveillance_", 0) == 0 && !has_plugin("surveillance"))
+    return "surveillance";
   const auto j = nlohmann::json::parse(text, nullptr, false);
   if (!j.is_object() || !j.contains("plugin")) return {};
   const auto names = j["plugin"].is_array() ? j["plugin"] : nlohmann::json::array({j["plugin"]});

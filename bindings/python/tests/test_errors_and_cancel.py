@@ -27,7 +27,8 @@ LOADER_DEPENDENT = {"plugin_unknown"}
 
 @pytest.mark.parametrize("spec", FIXTURES, ids=lambda p: p.stem)
 def test_spec_errors_match_the_reach_command(spec, cli, tmp_path):
-    if names_surveillance(spec) and not HAVE_SURVEILLANCE:
+    # (A fixture named surveillance_* is about the plugin, even one that forgets to name it.)
+    if (names_surveillance(spec) or spec.stem.startswith("surveillance_")) and not HAVE_SURVEILLANCE:
         pytest.skip("built without the surveillance plugin")
     expected = spec.with_suffix(".expected").read_text().strip()
     cli_run = subprocess.run([cli, "solve", "-q", "-o", str(tmp_path / "out"), str(spec)],

@@ -108,34 +108,9 @@ struct Triplet {
 
 }  // namespace
 
-LabelledModel read_matrix_market_model(const std::filesystem::path& kernel_path,
-                                       const std::filesystem::path& groups_path,
-                                       const std::filesystem::path& labels,
-                                       const ExplicitImportOptions& options) {
-  std::vector<Index> groups = read_row_groups(groups_path);
-  const Index n = static_cast<Index>(groups.size()) - 1;
-  const std::string text = read_text(kernel_path);
-  const std::string file = kernel_path.string();
-  LineReader reader(text.data(), text.data() + text.size(), 1, file);
-  Line line;
-  read_banner(reader, line, file, "coordinate", "real");
-  Tokens size(line, file);
-  const Index rows = size.take_index("the number of rows (choices)");
-  const Index cols_col = size.column();
-  const Index cols = size.take_index("the number of columns (states)");
-  const Index nnz = size.take_index("the number of entries");
-  size.expect_end("after the size line");
-  if (rows != groups.back())
-    throw FileFormatError(file, line.number, 1,
-                          "the matrix has " + std::to_string(rows) + " rows, the row groups (" +
-                              groups_path.string() + ") give " + std::to_string(groups.back()) +
-                              " choices");
-  if (cols != n)
-    throw FileFormatError(file, line.number, cols_col,
-                          "the matrix has " + std::to_string(cols) +
-                              " columns, the row groups give " + std::to_string(n) + " states");
-  if (n > kMaxStates)
-    throw FileFormatError(file, line.number, cols_col, "more states than 32-bit ids address");
+// The entries after the size line, checked against it.
+std::vector<Triplet> read_triplets(LineReader& reader, Line& line, const std::string& file,
+                                   Index rows, Index cols, Index nnz) {
   std::vector<Triplet> entries;
   entries.reserve(static_cast<std::size_t>(std::min<Index>(nnz, Index{1} << 26)));
   while (reader.next(line)) {
@@ -167,6 +142,17 @@ LabelledModel read_matrix_market_model(const std::filesystem::path& kernel_path,
     throw FileFormatError(file, line.number, 0,
                           "the size line declares " + std::to_string(nnz) +
                               " entries, the file has " + std::to_string(entries.size()));
+  return entries;
+}
+
+// The entries as CSR rows, each checked to sum to 1 (within the tolerance; normalised if asked).
+struct CsrRows {
+  std::vector<Index> row_start;
+  std::vector<StateId> column;
+  std::vector<Real> value;
+};
+CsrRows to_rows(std::vector<Triplet> entries, Index rows, const std::vector<Index>& groups,
+                const std::string& file, const ExplicitImportOptions& options) {
   std::stable_sort(entries.begin(), entries.end(), [](const Triplet& a, const Triplet& b) {
     return a.row != b.row ? a.row < b.row : a.column < b.column;
   });
@@ -211,6 +197,39 @@ LabelledModel read_matrix_market_model(const std::filesystem::path& kernel_path,
       for (Index e = row_start[static_cast<std::size_t>(r)];
            e < row_start[static_cast<std::size_t>(r) + 1]; ++e)
         value[static_cast<std::size_t>(e)] /= sums[static_cast<std::size_t>(r)];
+  return {std::move(row_start), std::move(column), std::move(value)};
+}
+
+LabelledModel read_matrix_market_model(const std::filesystem::path& kernel_path,
+                                       const std::filesystem::path& groups_path,
+                                       const std::filesystem::path& labels,
+                                       const ExplicitImportOptions& options) {
+  std::vector<Index> groups = read_row_groups(groups_path);
+  const Index n = static_cast<Index>(groups.size()) - 1;
+  const std::string text = read_text(kernel_path);
+  const std::string file = kernel_path.string();
+  LineReader reader(text.data(), text.data() + text.size(), 1, file);
+  Line line;
+  read_banner(reader, line, file, "coordinate", "real");
+  Tokens size(line, file);
+  const Index rows = size.take_index("the number of rows (choices)");
+  const Index cols_col = size.column();
+  const Index cols = size.take_index("the number of columns (states)");
+  const Index nnz = size.take_index("the number of entries");
+  size.expect_end("after the size line");
+  if (rows != groups.back())
+    throw FileFormatError(file, line.number, 1,
+                          "the matrix has " + std::to_string(rows) + " rows, the row groups (" +
+                              groups_path.string() + ") give " + std::to_string(groups.back()) +
+                              " choices");
+  if (cols != n)
+    throw FileFormatError(file, line.number, cols_col,
+                          "the matrix has " + std::to_string(cols) +
+                              " columns, the row groups give " + std::to_string(n) + " states");
+  if (n > kMaxStates)
+    throw FileFormatError(file, line.number, cols_col, "more states than 32-bit ids address");
+  std::vector<Triplet> entries = read_triplets(reader, line, file, rows, cols, nnz);
+  auto [row_start, column, value] = to_rows(std::move(entries), rows, groups, file, options);
   std::vector<ActionId> row_action(static_cast<std::size_t>(rows));
   Index max_choice = 0;
   for (Index s = 0; s < n; ++s)

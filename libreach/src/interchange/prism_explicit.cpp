@@ -68,60 +68,83 @@ std::string read_small_file(const std::filesystem::path& path) {
   return std::string(buf.begin(), buf.end());
 }
 
-LabelTable read_labels(const std::filesystem::path& path, Index n, ExplicitFormat format) {
-  const std::string text = read_small_file(path);
-  const std::string file = path.string();
-  LineReader reader(text.data(), text.data() + text.size(), 1, file);
-  Line line;
-  LabelTable t;
-  std::map<std::string, std::size_t, std::less<>> by_name;
-  std::map<Index, std::size_t> by_index;
-  bool got_first = false;
-  while (!got_first && reader.next(line))
-    got_first = !is_blank(line);
-  if (!got_first)
-    throw FileFormatError(file, 1, 0,
-                          "the label file is empty: expected the declaration of the labels, "
-                          "e.g. 0=\"init\" 1=\"safe\"");
-  const bool storm = std::string_view(line.begin, static_cast<std::size_t>(line.end - line.begin))
-                         .starts_with("#DECLARATION");
-  if (format == ExplicitFormat::Prism && storm)
-    throw FileFormatError(file, line.number, 1,
-                          "a Storm label file (#DECLARATION), but the model is in PRISM's format");
-  auto declare = [&](std::string name, Index index, const Line& where, Index col) {
-    if (name.empty()) throw FileFormatError(file, where.number, col, "expected a label name");
-    if (!by_name.emplace(name, t.names.size()).second)
-      throw FileFormatError(file, where.number, col, "label \"" + name + "\" is declared twice");
-    if (index >= 0 && !by_index.emplace(index, t.names.size()).second)
-      throw FileFormatError(file, where.number, col,
+// A .lab file read in two parts: the declaration of the labels (PRISM's 0="init" ... on one
+// line, or Storm's #DECLARATION ... #END), then one line per labelled state.
+class LabelReader {
+ public:
+  LabelReader(const std::string& text, std::string file, Index n)
+      : file_(std::move(file)), n_(n), reader_(text.data(), text.data() + text.size(), 1, file_) {}
+
+  LabelTable read(ExplicitFormat format) {
+    bool got_first = false;
+    while (!got_first && reader_.next(line_))
+      got_first = !is_blank(line_);
+    if (!got_first)
+      throw FileFormatError(file_, 1, 0,
+                            "the label file is empty: expected the declaration of the labels, "
+                            "e.g. 0=\"init\" 1=\"safe\"");
+    storm_ = std::string_view(line_.begin, static_cast<std::size_t>(line_.end - line_.begin))
+                 .starts_with("#DECLARATION");
+    if (format == ExplicitFormat::Prism && storm_)
+      throw FileFormatError(file_, line_.number, 1,
+                            "a Storm label file (#DECLARATION), but the model is in PRISM's "
+                            "format");
+    declaration_line_ = line_.number;
+    if (storm_)
+      read_storm_declaration();
+    else
+      read_prism_declaration();
+    if (!by_name_.count("init"))
+      throw FileFormatError(file_, declaration_line_, 0,
+                            "no \"init\" label is declared: a label file must name the initial "
+                            "states (PRISM: \"Imported model has no initial states\")");
+    while (reader_.next(line_))
+      read_state_line();
+    for (auto& v : t_.states)
+      std::sort(v.begin(), v.end());
+    if (t_.states[by_name_.at("init")].empty())
+      throw FileFormatError(file_, declaration_line_, 0,
+                            "no state carries the \"init\" label: the model has no initial state");
+    return std::move(t_);
+  }
+
+ private:
+  void declare(std::string name, Index index, const Line& where, Index col) {
+    if (name.empty()) throw FileFormatError(file_, where.number, col, "expected a label name");
+    if (!by_name_.emplace(name, t_.names.size()).second)
+      throw FileFormatError(file_, where.number, col, "label \"" + name + "\" is declared twice");
+    if (index >= 0 && !by_index_.emplace(index, t_.names.size()).second)
+      throw FileFormatError(file_, where.number, col,
                             "label index " + std::to_string(index) + " is declared twice");
-    t.names.push_back(std::move(name));
-    t.states.emplace_back();
-  };
-  const Index declaration_line = line.number;
-  if (storm) {
+    t_.names.push_back(std::move(name));
+    t_.states.emplace_back();
+  }
+
+  void read_storm_declaration() {
     bool ended = false;
-    while (reader.next(line)) {
-      text::Tokens tok(line, file);
+    while (reader_.next(line_)) {
+      text::Tokens tok(line_, file_);
       if (tok.at_end()) continue;
       if (tok.peek_word() == "#END") {
         ended = true;
         break;
       }
       if (std::isdigit(static_cast<unsigned char>(tok.peek_word()[0])))
-        throw FileFormatError(file, declaration_line, 0,
+        throw FileFormatError(file_, declaration_line_, 0,
                               "#DECLARATION without a closing #END (line " +
-                                  std::to_string(line.number) + " lists a state's labels)");
+                                  std::to_string(line_.number) + " lists a state's labels)");
       while (!tok.at_end()) {
         const Index col = tok.column();
-        declare(std::string(tok.take_word()), -1, line, col);
+        declare(std::string(tok.take_word()), -1, line_, col);
       }
     }
     if (!ended)
-      throw FileFormatError(file, declaration_line, 0, "#DECLARATION without a closing #END");
-  } else {
-    // 0="init" 1="deadlock" ...
-    text::Tokens tok(line, file);
+      throw FileFormatError(file_, declaration_line_, 0, "#DECLARATION without a closing #END");
+  }
+
+  // 0="init" 1="deadlock" ...
+  void read_prism_declaration() {
+    text::Tokens tok(line_, file_);
     while (!tok.at_end()) {
       const Index col = tok.column();
       const std::string_view item = tok.take_word();
@@ -131,75 +154,77 @@ LabelTable read_labels(const std::filesystem::path& path, Index n, ExplicitForma
           std::from_chars(item.data(), item.data() + eq, index).ec != std::errc() || index < 0 ||
           item.size() < eq + 3 || item[eq + 1] != '"' || item.back() != '"')
         throw FileFormatError(
-            file, line.number, col,
+            file_, line_.number, col,
             "expected a label declaration INDEX=\"NAME\", got '" + std::string(item) + "'");
-      declare(std::string(item.substr(eq + 2, item.size() - eq - 3)), index, line, col);
+      declare(std::string(item.substr(eq + 2, item.size() - eq - 3)), index, line_, col);
     }
   }
-  if (!by_name.count("init"))
-    throw FileFormatError(file, declaration_line, 0,
-                          "no \"init\" label is declared: a label file must name the initial "
-                          "states (PRISM: \"Imported model has no initial states\")");
-  // State lines.
-  Index previous_state = -1;
-  std::map<Index, Index> state_line;
-  while (reader.next(line)) {
-    text::Tokens tok(line, file);
-    if (tok.at_end()) continue;
+
+  // "s: i j ..." (PRISM) or "s name name ..." (Storm).
+  void read_state_line() {
+    text::Tokens tok(line_, file_);
+    if (tok.at_end()) return;
     const Index col = tok.column();
-    Index s;
-    if (storm) {
-      s = tok.take_index("a state index");
-    } else {
-      s = tok.take_index_colon("a state index followed by ':'");
-    }
-    if (s >= n)
-      throw FileFormatError(file, line.number, col,
+    const Index s = storm_ ? tok.take_index("a state index")
+                           : tok.take_index_colon("a state index followed by ':'");
+    if (s >= n_)
+      throw FileFormatError(file_, line_.number, col,
                             "state " + std::to_string(s) + " does not exist (the model has " +
-                                std::to_string(n) + " states)");
-    if (storm && s <= previous_state)
-      throw FileFormatError(file, line.number, col,
+                                std::to_string(n_) + " states)");
+    if (storm_ && s <= previous_state_)
+      throw FileFormatError(file_, line_.number, col,
                             "state " + std::to_string(s) + " after state " +
-                                std::to_string(previous_state) +
+                                std::to_string(previous_state_) +
                                 ": Storm's label files list states in strictly ascending order");
-    if (auto [it, inserted] = state_line.emplace(s, line.number); !inserted)
-      throw FileFormatError(file, line.number, col,
+    if (auto [it, inserted] = state_line_.emplace(s, line_.number); !inserted)
+      throw FileFormatError(file_, line_.number, col,
                             "state " + std::to_string(s) + " is listed twice (also at line " +
                                 std::to_string(it->second) + ")");
-    previous_state = s;
+    previous_state_ = s;
     while (!tok.at_end()) {
       const Index lc = tok.column();
-      std::size_t label;
-      if (storm) {
-        const std::string_view name = tok.take_word();
-        auto it = by_name.find(name);
-        if (it == by_name.end())
-          throw FileFormatError(file, line.number, lc,
-                                "label \"" + std::string(name) +
-                                    "\" was never declared (between #DECLARATION and #END)");
-        label = it->second;
-      } else {
-        const Index i = tok.take_index("a label index");
-        auto it = by_index.find(i);
-        if (it == by_index.end())
-          throw FileFormatError(file, line.number, lc,
-                                "label index " + std::to_string(i) + " was never declared (line " +
-                                    std::to_string(declaration_line) + ")");
-        label = it->second;
-      }
-      auto& v = t.states[label];
+      auto& v = t_.states[storm_ ? storm_label(tok, lc) : prism_label(tok, lc)];
       if (!v.empty() && v.back() == static_cast<StateId>(s))
-        throw FileFormatError(file, line.number, lc, "the same label twice on one state");
+        throw FileFormatError(file_, line_.number, lc, "the same label twice on one state");
       v.push_back(static_cast<StateId>(s));
     }
   }
-  for (auto& v : t.states)
-    std::sort(v.begin(), v.end());
-  const auto& init = t.states[by_name.at("init")];
-  if (init.empty())
-    throw FileFormatError(file, declaration_line, 0,
-                          "no state carries the \"init\" label: the model has no initial state");
-  return t;
+
+  std::size_t storm_label(text::Tokens& tok, Index lc) {
+    const std::string_view name = tok.take_word();
+    auto it = by_name_.find(name);
+    if (it == by_name_.end())
+      throw FileFormatError(file_, line_.number, lc,
+                            "label \"" + std::string(name) +
+                                "\" was never declared (between #DECLARATION and #END)");
+    return it->second;
+  }
+
+  std::size_t prism_label(text::Tokens& tok, Index lc) {
+    const Index i = tok.take_index("a label index");
+    auto it = by_index_.find(i);
+    if (it == by_index_.end())
+      throw FileFormatError(file_, line_.number, lc,
+                            "label index " + std::to_string(i) + " was never declared (line " +
+                                std::to_string(declaration_line_) + ")");
+    return it->second;
+  }
+
+  std::string file_;
+  Index n_;
+  LineReader reader_;
+  Line line_;
+  LabelTable t_;
+  bool storm_ = false;
+  Index declaration_line_ = 0, previous_state_ = -1;
+  std::map<std::string, std::size_t, std::less<>> by_name_;
+  std::map<Index, std::size_t> by_index_;
+  std::map<Index, Index> state_line_;
+};
+
+LabelTable read_labels(const std::filesystem::path& path, Index n, ExplicitFormat format) {
+  const std::string text = read_small_file(path);
+  return LabelReader(text, path.string(), n).read(format);
 }
 
 // --- .sta ------------------------------------------------------------------------------

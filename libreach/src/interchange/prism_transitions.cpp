@@ -122,77 +122,38 @@ struct Entry {
   Index col;
 };
 
-void parse_chunk(const InputFile& file, const TraLayout& layout, const ExplicitImportOptions& opt,
-                 Key previous_key, Chunk& c, KernelArrays& k, std::vector<char>& buf) {
-  file.read(c.begin, c.end - c.begin, buf);
-  LineReader reader(buf.data(), buf.data() + buf.size(), c.first_line, file.path());
-  const bool mdp = layout.kind == LabelledModelKind::Mdp;
-  const bool storm = layout.format == ExplicitFormat::Storm;
-  const Index n = k.num_states;
-  Index e = c.entry_offset;
-  Index r = c.row_offset - 1;  // current row
-  Key key_now = previous_key;  // key of the current row
-  Index row_line = 0;          // first line of the current row
-  std::vector<Entry> row;      // entries of the current row (sorted at its end)
-  row.reserve(64);
-  std::map<std::string, std::uint32_t, std::less<>> name_ids;
-  std::optional<std::string_view> row_name;  // name of the current row's first line
-  Index row_name_col = 0;
+// One chunk of a .tra parsed into its share of the kernel's arrays (rows, entries, names): the
+// lines checked, each row sorted, its sum checked (and normalised if asked).
+class ChunkParser {
+ public:
+  ChunkParser(const InputFile& input, const TraLayout& layout,
+              const ExplicitImportOptions& options, Key previous_key, Chunk& chunk,
+              KernelArrays& arrays)
+      : file(input),
+        opt(options),
+        c(chunk),
+        k(arrays),
+        mdp(layout.kind == LabelledModelKind::Mdp),
+        storm(layout.format == ExplicitFormat::Storm),
+        n(arrays.num_states),
+        e(chunk.entry_offset),
+        r(chunk.row_offset - 1),
+        key_now(previous_key) {
+    row.reserve(64);
+  }
 
-  auto finish_row = [&]() {
-    if (row.empty()) return;
-    // Rows are short (a handful of successors): insertion sort, std::sort for long ones.
-    if (row.size() <= 32) {
-      for (std::size_t i = 1; i < row.size(); ++i)
-        for (std::size_t j = i; j > 0 && row[j].column < row[j - 1].column; --j)
-          std::swap(row[j], row[j - 1]);
-    } else {
-      std::sort(row.begin(), row.end(),
-                [](const Entry& a, const Entry& b) { return a.column < b.column; });
-    }
-    Real sum = 0;
-    for (std::size_t i = 0; i < row.size(); ++i) {
-      if (i > 0 && row[i].column == row[i - 1].column) {
-        const auto& [first, second] = std::minmax(row[i - 1].line, row[i].line);
-        throw FileFormatError(file.path(), second, 0,
-                              "duplicate transition: state " + std::to_string(key_now.state) +
-                                  (mdp ? ", choice " + std::to_string(key_now.choice) : "") +
-                                  " to state " + std::to_string(row[i].column) +
-                                  " is given twice (also at line " + std::to_string(first) + ")");
-      }
-      sum += row[i].value;
-    }
-    const Real deviation = std::abs(sum - 1);
-    if (!(deviation <= opt.sum_tolerance)) {
-      std::ostringstream msg;
-      msg << "the probabilities of state " << key_now.state;
-      if (mdp) msg << ", choice " << key_now.choice;
-      msg << " (lines " << row_line << "-" << row_line + static_cast<Index>(row.size()) - 1
-          << ") sum to " << round_trip(sum) << ", expected 1 (within "
-          << round_trip(opt.sum_tolerance) << "; set sum_tolerance or normalize)";
-      throw FileFormatError(file.path(), row_line, 0, msg.str());
-    }
-    if (!(sum <= 1 + kRowSumTolerance) && !opt.normalize) {
-      std::ostringstream msg;
-      msg << "the probabilities of state " << key_now.state;
-      if (mdp) msg << ", choice " << key_now.choice;
-      msg << " sum to " << round_trip(sum) << ", more than 1 + " << round_trip(kRowSumTolerance)
-          << " (within the tolerance, but a probability cannot exceed 1: use normalize)";
-      throw FileFormatError(file.path(), row_line, 0, msg.str());
-    }
-    c.largest_deviation = std::max(c.largest_deviation, deviation);
-    const Real scale = opt.normalize ? 1 / sum : 1;
-    for (const auto& x : row) {
-      k.column[static_cast<std::size_t>(e)] = x.column;
-      k.value[static_cast<std::size_t>(e)] = x.value * scale;
-      ++e;
-    }
-    row.clear();
-  };
+  void parse(std::vector<char>& buf) {
+    file.read(c.begin, c.end - c.begin, buf);
+    LineReader reader(buf.data(), buf.data() + buf.size(), c.first_line, file.path());
+    Line line;
+    while (reader.next(line))
+      if (!is_blank(line)) parse_line(line);
+    finish_row();
+    c.last_key = key_now;
+  }
 
-  Line line;
-  while (reader.next(line)) {
-    if (is_blank(line)) continue;
+ private:
+  void parse_line(const Line& line) {
     text::Tokens tok(line, file.path());
     Key key;
     const Index state_col = tok.column();
@@ -230,7 +191,6 @@ void parse_chunk(const InputFile& file, const TraLayout& layout, const ExplicitI
       name = tok.take_word();
       if (!storm) tok.expect_end("after the action name");
     }
-
     if (!(key == key_now)) {
       // A new choice: it must follow the previous one (same state, next choice; or the next
       // state, choice 0).
@@ -238,72 +198,155 @@ void parse_chunk(const InputFile& file, const TraLayout& layout, const ExplicitI
       const bool next_choice =
           mdp && key.state == key_now.state && key.choice == key_now.choice + 1;
       const bool next_state = key.state == key_now.state + 1 && key.choice == 0;
-      if (!next_choice && !next_state) {
-        std::string expected =
-            key_now.state < 0
-                ? std::string("the first line to be state 0") + (mdp ? ", choice 0" : "")
-                : (mdp ? "state " + std::to_string(key_now.state) + ", choice " +
-                             std::to_string(key_now.choice) + " or " +
-                             std::to_string(key_now.choice + 1) + ", or state " +
-                             std::to_string(key_now.state + 1) + ", choice 0"
-                       : "state " + std::to_string(key_now.state) + " or " +
-                             std::to_string(key_now.state + 1));
-        std::string why;
-        if (key.state > key_now.state + 1 || (key_now.state < 0 && key.state > 0))
-          why = "; state " + std::to_string(key_now.state + 1) +
-                " has no transitions (every state needs a choice: give absorbing states a "
-                "self-loop)";
-        else if (key.state < key_now.state ||
-                 (key.state == key_now.state && key.choice <= key_now.choice))
-          why = "; lines must be sorted by state, then choice, and each choice given once";
-        else if (mdp && key.state == key_now.state + 1 && key.choice != 0)
-          why = "; choices of a state count from 0";
-        else if (mdp)
-          why = "; choice " + std::to_string(key_now.choice + 1) + " is missing";
-        throw FileFormatError(file.path(), line.number,
-                              mdp && key.state == key_now.state ? choice_col : state_col,
-                              "expected " + expected + ", got state " + std::to_string(key.state) +
-                                  (mdp ? ", choice " + std::to_string(key.choice) : "") + why);
-      }
-      ++r;
-      if (key.choice == 0) k.row_group_start[static_cast<std::size_t>(key.state)] = r;
-      k.row_start[static_cast<std::size_t>(r)] = e;
-      k.row_action[static_cast<std::size_t>(r)] = static_cast<ActionId>(key.choice);
-      c.max_choice = std::max(c.max_choice, key.choice);
-      key_now = key;
-      row_line = line.number;
-      row_name = name;
-      row_name_col = name_col;
-      std::uint32_t id = static_cast<std::uint32_t>(-1);
-      if (name && !storm) {
-        auto [it, inserted] =
-            name_ids.try_emplace(std::string(*name), static_cast<std::uint32_t>(c.names.size()));
-        if (inserted) c.names.emplace_back(*name);
-        id = it->second;
-        if (!c.any_name) c.first_named_line = line;
-        c.any_name = true;
-      } else if (!storm) {
-        if (!c.any_unnamed) c.first_unnamed_line = line;
-        c.any_unnamed = true;
-      }
-      c.row_name.push_back(id);
+      if (!next_choice && !next_state) out_of_order(line, key, state_col, choice_col);
+      start_row(line, key, name, name_col);
     } else if (!storm && name != row_name) {
-      throw FileFormatError(file.path(), line.number, name ? name_col : 0,
-                            "the action of state " + std::to_string(key.state) + ", choice " +
-                                std::to_string(key.choice) + " is " +
-                                (name ? "'" + std::string(*name) + "'" : "not named") +
-                                " here but " +
-                                (row_name ? "'" + std::string(*row_name) + "'" : "not named") +
-                                " at line " + std::to_string(row_line) +
-                                (row_name ? ", column " + std::to_string(row_name_col) : "") +
-                                " (a choice has one action)");
+      action_mismatch(line, key, name, name_col);
     }
     if (row.size() >= 1u << 24)
       throw FileFormatError(file.path(), line.number, 0, "a choice with more than 2^24 successors");
     row.push_back({static_cast<StateId>(target), p, line.number, target_col});
   }
-  finish_row();
-  c.last_key = key_now;
+
+  void start_row(const Line& line, const Key& key, std::optional<std::string_view> name,
+                 Index name_col) {
+  ++r;
+  if (key.choice == 0) k.row_group_start[static_cast<std::size_t>(key.state)] = r;
+  k.row_start[static_cast<std::size_t>(r)] = e;
+  k.row_action[static_cast<std::size_t>(r)] = static_cast<ActionId>(key.choice);
+  c.max_choice = std::max(c.max_choice, key.choice);
+  key_now = key;
+  row_line = line.number;
+  row_name = name;
+  row_name_col = name_col;
+  std::uint32_t id = static_cast<std::uint32_t>(-1);
+  if (name && !storm) {
+    auto [it, inserted] =
+        name_ids.try_emplace(std::string(*name), static_cast<std::uint32_t>(c.names.size()));
+    if (inserted) c.names.emplace_back(*name);
+    id = it->second;
+    if (!c.any_name) c.first_named_line = line;
+    c.any_name = true;
+  } else if (!storm) {
+    if (!c.any_unnamed) c.first_unnamed_line = line;
+    c.any_unnamed = true;
+  }
+  c.row_name.push_back(id);
+  }
+
+  // The current row is complete: sorted, checked, stored.
+  void finish_row() {
+  if (row.empty()) return;
+  // Rows are short (a handful of successors): insertion sort, std::sort for long ones.
+  if (row.size() <= 32) {
+    for (std::size_t i = 1; i < row.size(); ++i)
+      for (std::size_t j = i; j > 0 && row[j].column < row[j - 1].column; --j)
+        std::swap(row[j], row[j - 1]);
+  } else {
+    std::sort(row.begin(), row.end(),
+              [](const Entry& a, const Entry& b) { return a.column < b.column; });
+  }
+  Real sum = 0;
+  for (std::size_t i = 0; i < row.size(); ++i) {
+    if (i > 0 && row[i].column == row[i - 1].column) {
+      const auto& [first, second] = std::minmax(row[i - 1].line, row[i].line);
+      throw FileFormatError(file.path(), second, 0,
+                            "duplicate transition: state " + std::to_string(key_now.state) +
+                                (mdp ? ", choice " + std::to_string(key_now.choice) : "") +
+                                " to state " + std::to_string(row[i].column) +
+                                " is given twice (also at line " + std::to_string(first) + ")");
+    }
+    sum += row[i].value;
+  }
+  const Real deviation = std::abs(sum - 1);
+  if (!(deviation <= opt.sum_tolerance)) {
+    std::ostringstream msg;
+    msg << "the probabilities of state " << key_now.state;
+    if (mdp) msg << ", choice " << key_now.choice;
+    msg << " (lines " << row_line << "-" << row_line + static_cast<Index>(row.size()) - 1
+        << ") sum to " << round_trip(sum) << ", expected 1 (within "
+        << round_trip(opt.sum_tolerance) << "; set sum_tolerance or normalize)";
+    throw FileFormatError(file.path(), row_line, 0, msg.str());
+  }
+  if (!(sum <= 1 + kRowSumTolerance) && !opt.normalize) {
+    std::ostringstream msg;
+    msg << "the probabilities of state " << key_now.state;
+    if (mdp) msg << ", choice " << key_now.choice;
+    msg << " sum to " << round_trip(sum) << ", more than 1 + " << round_trip(kRowSumTolerance)
+        << " (within the tolerance, but a probability cannot exceed 1: use normalize)";
+    throw FileFormatError(file.path(), row_line, 0, msg.str());
+  }
+  c.largest_deviation = std::max(c.largest_deviation, deviation);
+  const Real scale = opt.normalize ? 1 / sum : 1;
+  for (const auto& x : row) {
+    k.column[static_cast<std::size_t>(e)] = x.column;
+    k.value[static_cast<std::size_t>(e)] = x.value * scale;
+    ++e;
+  }
+  row.clear();
+  }
+
+  [[noreturn]] void out_of_order(const Line& line, const Key& key, Index state_col,
+                                 Index choice_col) const {
+  std::string expected =
+      key_now.state < 0
+          ? std::string("the first line to be state 0") + (mdp ? ", choice 0" : "")
+          : (mdp ? "state " + std::to_string(key_now.state) + ", choice " +
+                       std::to_string(key_now.choice) + " or " +
+                       std::to_string(key_now.choice + 1) + ", or state " +
+                       std::to_string(key_now.state + 1) + ", choice 0"
+                 : "state " + std::to_string(key_now.state) + " or " +
+                       std::to_string(key_now.state + 1));
+  std::string why;
+  if (key.state > key_now.state + 1 || (key_now.state < 0 && key.state > 0))
+    why = "; state " + std::to_string(key_now.state + 1) +
+          " has no transitions (every state needs a choice: give absorbing states a "
+          "self-loop)";
+  else if (key.state < key_now.state ||
+           (key.state == key_now.state && key.choice <= key_now.choice))
+    why = "; lines must be sorted by state, then choice, and each choice given once";
+  else if (mdp && key.state == key_now.state + 1 && key.choice != 0)
+    why = "; choices of a state count from 0";
+  else if (mdp)
+    why = "; choice " + std::to_string(key_now.choice + 1) + " is missing";
+  throw FileFormatError(file.path(), line.number,
+                        mdp && key.state == key_now.state ? choice_col : state_col,
+                        "expected " + expected + ", got state " + std::to_string(key.state) +
+                            (mdp ? ", choice " + std::to_string(key.choice) : "") + why);
+  }
+
+  [[noreturn]] void action_mismatch(const Line& line, const Key& key,
+                                    std::optional<std::string_view> name, Index name_col) const {
+    throw FileFormatError(file.path(), line.number, name ? name_col : 0,
+                          "the action of state " + std::to_string(key.state) + ", choice " +
+                              std::to_string(key.choice) + " is " +
+                              (name ? "'" + std::string(*name) + "'" : "not named") +
+                              " here but " +
+                              (row_name ? "'" + std::string(*row_name) + "'" : "not named") +
+                              " at line " + std::to_string(row_line) +
+                              (row_name ? ", column " + std::to_string(row_name_col) : "") +
+                              " (a choice has one action)");
+  }
+
+  const InputFile& file;
+  const ExplicitImportOptions& opt;
+  Chunk& c;
+  KernelArrays& k;
+  const bool mdp, storm;
+  const Index n;
+  Index e;                  // next entry
+  Index r;                  // current row
+  Key key_now;              // key of the current row
+  Index row_line = 0;       // first line of the current row
+  std::vector<Entry> row;   // entries of the current row (sorted at its end)
+  std::map<std::string, std::uint32_t, std::less<>> name_ids;
+  std::optional<std::string_view> row_name;  // name of the current row's first line
+  Index row_name_col = 0;
+};
+
+void parse_chunk(const InputFile& file, const TraLayout& layout, const ExplicitImportOptions& opt,
+                 Key previous_key, Chunk& c, KernelArrays& k, std::vector<char>& buf) {
+  ChunkParser(file, layout, opt, previous_key, c, k).parse(buf);
 }
 
 void throw_first(std::vector<Chunk>& chunks) {
@@ -314,6 +357,65 @@ void throw_first(std::vector<Chunk>& chunks) {
 int thread_count(int requested) {
   if (requested > 0) return requested;
   return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+// The body against itself and the header.
+void check_counts(const InputFile& file, const TraLayout& layout, const Key& last_key,
+                  Index num_states, Index lines, Index entries, Index rows) {
+  if (last_key.state + 1 < num_states)
+    throw FileFormatError(file.path(), lines - 1, 0,
+                          "state " + std::to_string(last_key.state + 1) +
+                              " has no transitions (the header declares " +
+                              std::to_string(num_states) +
+                              " states; every state needs a choice: give absorbing states a "
+                              "self-loop)");
+  if (layout.format != ExplicitFormat::Storm) {
+    if (layout.header_entries != entries)
+      throw FileFormatError(file.path(), 1, layout.col_entries,
+                            "the header declares " + std::to_string(layout.header_entries) +
+                                " transitions, the file has " + std::to_string(entries));
+    if (layout.kind == LabelledModelKind::Mdp && layout.header_choices != rows)
+      throw FileFormatError(file.path(), 1, layout.col_choices,
+                            "the header declares " + std::to_string(layout.header_choices) +
+                                " choices, the file has " + std::to_string(rows));
+  }
+}
+
+// Action names: merge the chunks' tables (PRISM's dialect; Storm ignores the text).
+void merge_action_names(const InputFile& file, const std::vector<Chunk>& chunks, Index rows,
+                        LabelledModel& model) {
+  bool any_name = false, any_unnamed = false;
+  const Chunk* named = nullptr;
+  const Chunk* unnamed = nullptr;
+  for (const auto& c : chunks) {
+    if (c.any_name && !named) named = &c;
+    if (c.any_unnamed && !unnamed) unnamed = &c;
+    any_name |= c.any_name;
+    any_unnamed |= c.any_unnamed;
+  }
+  if (any_name && any_unnamed) {
+    // Either every choice names its action or none does (an unnamed one would need a name).
+    const Line& l = unnamed->first_unnamed_line;
+    throw FileFormatError(file.path(), l.number, 0,
+                          "this choice has no action name, but line " +
+                              std::to_string(named->first_named_line.number) +
+                              " names one: name every choice's action or none");
+  }
+  if (any_name) {
+    std::map<std::string, std::uint32_t, std::less<>> global;
+    model.row_action_name.resize(static_cast<std::size_t>(rows));
+    for (const auto& c : chunks) {
+      std::vector<std::uint32_t> remap(c.names.size());
+      for (std::size_t j = 0; j < c.names.size(); ++j) {
+        auto [it, inserted] =
+            global.try_emplace(c.names[j], static_cast<std::uint32_t>(model.action_names.size()));
+        if (inserted) model.action_names.push_back(c.names[j]);
+        remap[j] = it->second;
+      }
+      for (std::size_t j = 0; j < c.row_name.size(); ++j)
+        model.row_action_name[static_cast<std::size_t>(c.row_offset) + j] = remap[c.row_name[j]];
+    }
+  }
 }
 
 KernelArrays read_transitions(const InputFile& file, const TraLayout& layout,
@@ -369,60 +471,11 @@ KernelArrays read_transitions(const InputFile& file, const TraLayout& layout,
   });
   throw_first(chunks);
 
-  // The body against itself and the header.
-  if (last_key.state + 1 < k.num_states)
-    throw FileFormatError(file.path(), lines - 1, 0,
-                          "state " + std::to_string(last_key.state + 1) +
-                              " has no transitions (the header declares " +
-                              std::to_string(k.num_states) +
-                              " states; every state needs a choice: give absorbing states a "
-                              "self-loop)");
-  if (!storm) {
-    if (layout.header_entries != entries)
-      throw FileFormatError(file.path(), 1, layout.col_entries,
-                            "the header declares " + std::to_string(layout.header_entries) +
-                                " transitions, the file has " + std::to_string(entries));
-    if (layout.kind == LabelledModelKind::Mdp && layout.header_choices != rows)
-      throw FileFormatError(file.path(), 1, layout.col_choices,
-                            "the header declares " + std::to_string(layout.header_choices) +
-                                " choices, the file has " + std::to_string(rows));
-  }
+  check_counts(file, layout, last_key, k.num_states, lines, entries, rows);
   k.row_group_start.back() = rows;
   k.row_start.back() = entries;
 
-  // Action names: merge the chunks' tables (PRISM's dialect; Storm ignores the text).
-  bool any_name = false, any_unnamed = false;
-  const Chunk* named = nullptr;
-  const Chunk* unnamed = nullptr;
-  for (const auto& c : chunks) {
-    if (c.any_name && !named) named = &c;
-    if (c.any_unnamed && !unnamed) unnamed = &c;
-    any_name |= c.any_name;
-    any_unnamed |= c.any_unnamed;
-  }
-  if (any_name && any_unnamed) {
-    // Either every choice names its action or none does (an unnamed one would need a name).
-    const Line& l = unnamed->first_unnamed_line;
-    throw FileFormatError(file.path(), l.number, 0,
-                          "this choice has no action name, but line " +
-                              std::to_string(named->first_named_line.number) +
-                              " names one: name every choice's action or none");
-  }
-  if (any_name) {
-    std::map<std::string, std::uint32_t, std::less<>> global;
-    model.row_action_name.resize(static_cast<std::size_t>(rows));
-    for (const auto& c : chunks) {
-      std::vector<std::uint32_t> remap(c.names.size());
-      for (std::size_t j = 0; j < c.names.size(); ++j) {
-        auto [it, inserted] =
-            global.try_emplace(c.names[j], static_cast<std::uint32_t>(model.action_names.size()));
-        if (inserted) model.action_names.push_back(c.names[j]);
-        remap[j] = it->second;
-      }
-      for (std::size_t j = 0; j < c.row_name.size(); ++j)
-        model.row_action_name[static_cast<std::size_t>(c.row_offset) + j] = remap[c.row_name[j]];
-    }
-  }
+  merge_action_names(file, chunks, rows, model);
   for (const auto& c : chunks)
     report.largest_sum_deviation = std::max(report.largest_sum_deviation, c.largest_deviation);
   return k;

@@ -68,11 +68,130 @@ class OutputFile {
   bool committed_ = false;
 };
 
+void write_transitions(OutputFile& f, const LabelledModel& m, bool storm) {
+  const TransitionKernel& k = *m.kernel;
+  const bool dtmc = m.kind == LabelledModelKind::Dtmc;
+  std::string& b = f.buffer();
+  if (storm) {
+    b += dtmc ? "dtmc\n" : "mdp\n";
+  } else {
+    append_index(b, k.num_states());
+    b += ' ';
+    if (!dtmc) {
+      append_index(b, k.num_rows());
+      b += ' ';
+    }
+    append_index(b, k.num_nonzeros());
+    b += '\n';
+  }
+  const auto cols = k.columns();
+  const auto vals = k.values();
+  for (Index s = 0; s < k.num_states(); ++s)
+    for (Index r = k.group_begin(s); r < k.group_end(s); ++r) {
+      const std::string_view name = m.action_name(r);
+      for (Index e = k.row_begin(r); e < k.row_end(r); ++e) {
+        append_index(b, s);
+        b += ' ';
+        if (!dtmc) {
+          append_index(b, r - k.group_begin(s));
+          b += ' ';
+        }
+        append_index(b, cols[static_cast<std::size_t>(e)]);
+        b += ' ';
+        append_real(b, vals[static_cast<std::size_t>(e)]);
+        if (!name.empty()) {
+          b += ' ';
+          b += name;
+        }
+        b += '\n';
+      }
+      f.flush_if_full();
+    }
+  f.close();
+}
+
+// Always written: it names the initial states.
+void write_labels(OutputFile& f, const LabelledModel& m, bool storm) {
+  std::string& b = f.buffer();
+  std::vector<std::string> names = m.label_names;
+  std::vector<const std::vector<StateId>*> sets;
+  for (auto& v : m.label_states)
+    sets.push_back(&v);
+  if (!m.label("init")) {
+    names.insert(names.begin(), "init");
+    sets.insert(sets.begin(), &m.initial_states);
+  }
+  if (storm) {
+    b += "#DECLARATION\n";
+    for (std::size_t i = 0; i < names.size(); ++i)
+      b += (i ? " " : "") + names[i];
+    b += "\n#END\n";
+  } else {
+    for (std::size_t i = 0; i < names.size(); ++i)
+      b += (i ? " " : "") + std::to_string(i) + "=\"" + names[i] + "\"";
+    b += '\n';
+  }
+  // One line per labelled state, ascending.
+  std::vector<std::size_t> pos(sets.size(), 0);
+  for (;;) {
+    StateId s = std::numeric_limits<StateId>::max();
+    bool any = false;
+    for (std::size_t i = 0; i < sets.size(); ++i)
+      if (pos[i] < sets[i]->size()) {
+        s = std::min(s, (*sets[i])[pos[i]]);
+        any = true;
+      }
+    if (!any) break;
+    append_index(b, s);
+    b += storm ? "" : ":";
+    for (std::size_t i = 0; i < sets.size(); ++i)
+      if (pos[i] < sets[i]->size() && (*sets[i])[pos[i]] == s) {
+        b += ' ';
+        if (storm)
+          b += names[i];
+        else
+          append_index(b, static_cast<Index>(i));
+        ++pos[i];
+      }
+    b += '\n';
+    f.flush_if_full();
+  }
+  f.close();
+}
+
+void write_states(OutputFile& f, const LabelledModel& m) {
+  const TransitionKernel& k = *m.kernel;
+  std::string& b = f.buffer();
+  if (m.valuations.empty()) {
+    b += "(s)\n";
+    for (Index s = 0; s < k.num_states(); ++s) {
+      append_index(b, s);
+      b += ":(";
+      append_index(b, s);
+      b += ")\n";
+      f.flush_if_full();
+    }
+  } else {
+    b += "(";
+    for (std::size_t i = 0; i < m.variables.size(); ++i)
+      b += (i ? "," : "") + m.variables[i];
+    b += ")\n";
+    for (Index s = 0; s < k.num_states(); ++s) {
+      append_index(b, s);
+      b += ':';
+      b += m.valuations[static_cast<std::size_t>(s)];
+      b += '\n';
+      f.flush_if_full();
+    }
+  }
+  f.close();
+}
+
 }  // namespace
 
 std::vector<std::filesystem::path> write_explicit_model(const LabelledModel& m,
                                                         const std::filesystem::path& prefix,
-                                                        ExplicitFormat format, bool write_states) {
+                                                        ExplicitFormat format, bool write_states_file) {
   const bool storm = format == ExplicitFormat::Storm;
   const TransitionKernel& k = *m.kernel;
   const bool dtmc = m.kind == LabelledModelKind::Dtmc;
@@ -87,127 +206,13 @@ std::vector<std::filesystem::path> write_explicit_model(const LabelledModel& m,
   };
   if (prefix.has_parent_path()) std::filesystem::create_directories(prefix.parent_path());
   std::vector<std::unique_ptr<OutputFile>> files;
-
-  // .tra
   files.push_back(std::make_unique<OutputFile>(path_with(".tra")));
-  {
-    auto& f = *files.back();
-    std::string& b = f.buffer();
-    if (storm) {
-      b += dtmc ? "dtmc\n" : "mdp\n";
-    } else {
-      append_index(b, k.num_states());
-      b += ' ';
-      if (!dtmc) {
-        append_index(b, k.num_rows());
-        b += ' ';
-      }
-      append_index(b, k.num_nonzeros());
-      b += '\n';
-    }
-    const auto cols = k.columns();
-    const auto vals = k.values();
-    for (Index s = 0; s < k.num_states(); ++s)
-      for (Index r = k.group_begin(s); r < k.group_end(s); ++r) {
-        const std::string_view name = m.action_name(r);
-        for (Index e = k.row_begin(r); e < k.row_end(r); ++e) {
-          append_index(b, s);
-          b += ' ';
-          if (!dtmc) {
-            append_index(b, r - k.group_begin(s));
-            b += ' ';
-          }
-          append_index(b, cols[static_cast<std::size_t>(e)]);
-          b += ' ';
-          append_real(b, vals[static_cast<std::size_t>(e)]);
-          if (!name.empty()) {
-            b += ' ';
-            b += name;
-          }
-          b += '\n';
-        }
-        f.flush_if_full();
-      }
-    f.close();
-  }
-  // .lab (always: it names the initial states)
+  write_transitions(*files.back(), m, storm);
   files.push_back(std::make_unique<OutputFile>(path_with(".lab")));
-  {
-    auto& f = *files.back();
-    std::string& b = f.buffer();
-    std::vector<std::string> names = m.label_names;
-    std::vector<const std::vector<StateId>*> sets;
-    for (auto& v : m.label_states)
-      sets.push_back(&v);
-    if (!m.label("init")) {
-      names.insert(names.begin(), "init");
-      sets.insert(sets.begin(), &m.initial_states);
-    }
-    if (storm) {
-      b += "#DECLARATION\n";
-      for (std::size_t i = 0; i < names.size(); ++i)
-        b += (i ? " " : "") + names[i];
-      b += "\n#END\n";
-    } else {
-      for (std::size_t i = 0; i < names.size(); ++i)
-        b += (i ? " " : "") + std::to_string(i) + "=\"" + names[i] + "\"";
-      b += '\n';
-    }
-    // One line per labelled state, ascending.
-    std::vector<std::size_t> pos(sets.size(), 0);
-    for (;;) {
-      StateId s = std::numeric_limits<StateId>::max();
-      bool any = false;
-      for (std::size_t i = 0; i < sets.size(); ++i)
-        if (pos[i] < sets[i]->size()) {
-          s = std::min(s, (*sets[i])[pos[i]]);
-          any = true;
-        }
-      if (!any) break;
-      append_index(b, s);
-      b += storm ? "" : ":";
-      for (std::size_t i = 0; i < sets.size(); ++i)
-        if (pos[i] < sets[i]->size() && (*sets[i])[pos[i]] == s) {
-          b += ' ';
-          if (storm)
-            b += names[i];
-          else
-            append_index(b, static_cast<Index>(i));
-          ++pos[i];
-        }
-      b += '\n';
-      f.flush_if_full();
-    }
-    f.close();
-  }
-  // .sta
-  if (!m.valuations.empty() || write_states) {
+  write_labels(*files.back(), m, storm);
+  if (!m.valuations.empty() || write_states_file) {
     files.push_back(std::make_unique<OutputFile>(path_with(".sta")));
-    auto& f = *files.back();
-    std::string& b = f.buffer();
-    if (m.valuations.empty()) {
-      b += "(s)\n";
-      for (Index s = 0; s < k.num_states(); ++s) {
-        append_index(b, s);
-        b += ":(";
-        append_index(b, s);
-        b += ")\n";
-        f.flush_if_full();
-      }
-    } else {
-      b += "(";
-      for (std::size_t i = 0; i < m.variables.size(); ++i)
-        b += (i ? "," : "") + m.variables[i];
-      b += ")\n";
-      for (Index s = 0; s < k.num_states(); ++s) {
-        append_index(b, s);
-        b += ':';
-        b += m.valuations[static_cast<std::size_t>(s)];
-        b += '\n';
-        f.flush_if_full();
-      }
-    }
-    f.close();
+    write_states(*files.back(), m);
   }
   std::vector<std::filesystem::path> out;
   for (auto& f : files) {
