@@ -237,22 +237,12 @@ void pin_exact_positions(std::vector<Marginal>& marginals, const EvaderState& st
 
 }  // namespace detail
 
-std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState& start,
-                                       Index horizon, const GroundGrid& grid, Index samples,
-                                       std::uint64_t seed, CellPosition position,
-                                       StartUncertainty start_sd, SampleSequence sequence) {
-  m.validate();
-  REACH_THROW_UNLESS(samples >= 1, ModelError, "evader: samples must be >= 1");
-  const bool uncertain = start_sd.position_sd > 0 || start_sd.heading_sd > 0;
-  const Index dimensions = horizon + (uncertain ? 3 : 0);
-  REACH_THROW_UNLESS(sequence == SampleSequence::Pseudo || dimensions <= kSobolMaxDimension,
-                     ModelError,
-                     "evader: the Sobol sequence has directions for "
-                         << kSobolMaxDimension << " draws per trajectory; this horizon needs "
-                         << dimensions << " (use \"sequence\": \"pseudo\")");
-  REACH_THROW_UNLESS(grid.nx() >= 1 && grid.ny() >= 1, ModelError,
-                     "evader: the ground grid has no cells");
-  const bool means = position == CellPosition::SampleMean;
+namespace {
+
+// Per step, the box of cells an evader can reach by then (its counters); samples outside it go
+// to the step's overflow list.
+std::vector<StepCounts> step_boxes(const UnicycleModel& m, const EvaderState& start, Index horizon,
+                                   const GroundGrid& grid, StartUncertainty start_sd, bool means) {
   const Index nx = grid.nx(), ny = grid.ny();
   const double inv_cell = 1.0 / grid.cell;
   std::vector<StepCounts> steps(static_cast<std::size_t>(horizon) + 1);
@@ -273,6 +263,18 @@ std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState
     c.count.assign(static_cast<std::size_t>(c.w * c.h), 0);
     if (means) c.sum.assign(c.count.size(), Eigen::Vector2d::Zero());
   }
+  return steps;
+}
+
+// The trajectories, counted into `steps`.
+void sample_trajectories(const UnicycleModel& m, const EvaderState& start, Index horizon,
+                         const GroundGrid& grid, Index samples, std::uint64_t seed,
+                         StartUncertainty start_sd, SampleSequence sequence, bool means,
+                         std::vector<StepCounts>& steps) {
+  const bool uncertain = start_sd.position_sd > 0 || start_sd.heading_sd > 0;
+  const Index dimensions = horizon + (uncertain ? 3 : 0);
+  const Index nx = grid.nx(), ny = grid.ny();
+  const double inv_cell = 1.0 / grid.cell;
   const TurnRateSampler turn_rate(m);
   std::mt19937_64 rng(seed);
   QuasiRandomDraws quasi(sequence == SampleSequence::Sobol ? dimensions : 0, rng);
@@ -338,6 +340,13 @@ std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState
       }
     }
   }
+}
+
+// The counts as marginals: the box's cells and the overflow's, merged in increasing flat order.
+std::vector<Marginal> counts_to_marginals(std::vector<StepCounts>& steps, Index samples,
+                                          const GroundGrid& grid, bool means) {
+  const Index nx = grid.nx(), ny = grid.ny();
+  const auto horizon = static_cast<Index>(steps.size()) - 1;
   std::vector<Marginal> out(static_cast<std::size_t>(horizon) + 1);
   const double inv = 1.0 / static_cast<double>(samples);
   for (std::size_t k = 0; k < out.size(); ++k) {
@@ -378,6 +387,30 @@ std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState
     }
     emit_overflow_below(nx * ny);
   }
+  return out;
+}
+
+}  // namespace
+
+std::vector<Marginal> evader_marginals(const UnicycleModel& m, const EvaderState& start,
+                                       Index horizon, const GroundGrid& grid, Index samples,
+                                       std::uint64_t seed, CellPosition position,
+                                       StartUncertainty start_sd, SampleSequence sequence) {
+  m.validate();
+  REACH_THROW_UNLESS(samples >= 1, ModelError, "evader: samples must be >= 1");
+  const bool uncertain = start_sd.position_sd > 0 || start_sd.heading_sd > 0;
+  const Index dimensions = horizon + (uncertain ? 3 : 0);
+  REACH_THROW_UNLESS(sequence == SampleSequence::Pseudo || dimensions <= kSobolMaxDimension,
+                     ModelError,
+                     "evader: the Sobol sequence has directions for "
+                         << kSobolMaxDimension << " draws per trajectory; this horizon needs "
+                         << dimensions << " (use \"sequence\": \"pseudo\")");
+  REACH_THROW_UNLESS(grid.nx() >= 1 && grid.ny() >= 1, ModelError,
+                     "evader: the ground grid has no cells");
+  const bool means = position == CellPosition::SampleMean;
+  std::vector<StepCounts> steps = step_boxes(m, start, horizon, grid, start_sd, means);
+  sample_trajectories(m, start, horizon, grid, samples, seed, start_sd, sequence, means, steps);
+  std::vector<Marginal> out = counts_to_marginals(steps, samples, grid, means);
   detail::pin_exact_positions(out, start, start_sd);
   return out;
 }

@@ -143,117 +143,134 @@ Marginal marginal_of(const PointMasses& s, const GroundGrid& grid, bool means, I
 }
 
 }  // namespace
-std::vector<Marginal> evader_density_marginals(const UnicycleModel& m, const EvaderState& start,
-                                               Index horizon, const GroundGrid& grid,
-                                               const DensityOptions& options, CellPosition position,
-                                               StartUncertainty start_sd, DensityReport* report) {
-  m.validate();
-  REACH_THROW_UNLESS(grid.nx() >= 1 && grid.ny() >= 1, ModelError,
-                     "evader: the ground grid has no cells");
-  REACH_THROW_UNLESS(
-      options.heading_bins >= 4 && options.heading_bins <= (1 << 20), ModelError,
-      "evader density: heading_bins must be in [4, 2^20], got " << options.heading_bins);
-  REACH_THROW_UNLESS(options.subcells >= 1 && options.subcells <= 64, ModelError,
-                     "evader density: subcells must be in [1, 64], got " << options.subcells);
-  REACH_THROW_UNLESS(options.drop_below >= 0 && options.drop_below < 1e-3, ModelError,
-                     "evader density: drop_below must be in [0, 1e-3)");
-  REACH_THROW_UNLESS(std::isfinite(start.x) && std::isfinite(start.y) && std::isfinite(start.phi),
-                     ModelError, "evader density: the start must be finite");
-  REACH_THROW_UNLESS(horizon >= 0, ModelError, "evader density: horizon must be >= 0");
-  const bool means = position == CellPosition::SampleMean;
-  const double bin = 2 * M_PI / static_cast<double>(options.heading_bins);
-  const Index sub = options.subcells;
-  const double lattice = grid.cell / static_cast<double>(sub), inv_cell = 1.0 / lattice;
-  const std::vector<double> turn = heading_step_distribution(m, bin);
-  const std::size_t taps = turn.size();
-  const auto half = static_cast<Index>(taps / 2);
-  auto cell_of = [&](double v, double lo) {
-    return static_cast<std::int64_t>(std::floor((v - lo) * inv_cell));
-  };
-  DensityReport rep;
+namespace {
 
-  PointMasses now, moved, next;
+// The density of one evader's (position, heading) as point masses on the lattice (cells of
+// cell / subcells) times heading bins, propagated step by step: move, gather, turn.
+class DensityPropagator {
+ public:
+  DensityPropagator(const UnicycleModel& model, const EvaderState& start,
+                    const GroundGrid& ground, const DensityOptions& opts)
+      : m(model),
+        grid(ground),
+        options(opts),
+        bin(2 * M_PI / static_cast<double>(opts.heading_bins)),
+        sub(opts.subcells),
+        lattice(ground.cell / static_cast<double>(sub)),
+        inv_cell(1.0 / lattice),
+        turn(heading_step_distribution(model, bin)),
+        taps(turn.size()),
+        half(static_cast<Index>(taps / 2)) {
+    // The step of heading bin b: v dt (sin, cos) of its centre. Headings are periodic, so bins b
+    // and b + heading_bins share it.
+    const Index turn_bins = opts.heading_bins;
+    steps.resize(static_cast<std::size_t>(turn_bins));
+    for (Index b = 0; b < turn_bins; ++b) {
+      const double phi = start.phi + static_cast<double>(b) * bin;
+      steps[static_cast<std::size_t>(b)] =
+          m.speed * m.dt * Eigen::Vector2d(std::sin(phi), std::cos(phi));
+    }
+  }
+
   // k = 0: the start, or its Gaussian discretised per lattice cell and heading bin (8 sd each
   // way), each piece at its exact mean.
-  auto set = [&](std::size_t at, double q, double x, double y) {
+  void initial(const EvaderState& start, StartUncertainty start_sd) {
+    if (start_sd.position_sd > 0 || start_sd.heading_sd > 0) {
+      auto axis = [&](double mu, double sd, double lo) {
+        std::vector<std::pair<std::int64_t, IntervalMoment>> cells;
+        if (sd == 0) {
+          cells.push_back({cell_of(mu, lo), {1.0, mu}});
+          return cells;
+        }
+        for (std::int64_t c = cell_of(mu - 8 * sd, lo); c <= cell_of(mu + 8 * sd, lo); ++c) {
+          const double a = lo + static_cast<double>(c) * lattice;
+          cells.push_back({c, gaussian_interval(mu, sd, a, a + lattice)});
+        }
+        return cells;
+      };
+      const auto xs = axis(start.x, start_sd.position_sd, grid.x_lo);
+      const auto ys = axis(start.y, start_sd.position_sd, grid.y_lo);
+      // Heading bins t = -H..H around the start's heading.
+      std::vector<double> heading{1.0};
+      Index heading_half = 0;
+      if (start_sd.heading_sd > 0) {
+        heading_half = static_cast<Index>(std::ceil(8 * start_sd.heading_sd / bin));
+        heading.clear();
+        for (Index t = -heading_half; t <= heading_half; ++t)
+          heading.push_back(
+              normal_interval((static_cast<double>(t) - 0.5) * bin / start_sd.heading_sd,
+                              (static_cast<double>(t) + 0.5) * bin / start_sd.heading_sd));
+      }
+      double kept = 0;
+      for (const auto& [cj, my] : ys)
+        for (const auto& [ci, mx] : xs) {
+          if (mx.mass * my.mass == 0) continue;
+          const std::size_t off =
+              now.add_entry(ci, cj, -heading_half, static_cast<Index>(heading.size()));
+          for (std::size_t t = 0; t < heading.size(); ++t) {
+            const double q = mx.mass * my.mass * heading[t];
+            if (q == 0) continue;
+            set(off + t, q, mx.sum / mx.mass, my.sum / my.mass);
+            kept += q;
+          }
+        }
+      rep.dropped_mass += std::max(0.0, 1 - kept);
+    } else {
+      const std::size_t off =
+          now.add_entry(cell_of(start.x, grid.x_lo), cell_of(start.y, grid.y_lo), 0, 1);
+      set(off, 1.0, start.x, start.y);
+    }
+
+  }
+
+  // One step of the evader (k counts steps, for messages).
+  void step(Index k) {
+    if (!move()) {
+      now.clear();
+      return;
+    }
+    gather(k);
+    turn_and_trim();
+    std::swap(now, next);
+    // 24 bytes per point mass, held about three times (now, moved, next): 2^27 of them is 10 GB.
+    REACH_THROW_UNLESS(now.size() <= (std::size_t{1} << 27), ModelError,
+                       "evader density: more than 2^27 (cell, heading) point masses at step "
+                           << k << "; use fewer \"heading_bins\" or \"subcells\", or a larger "
+                           << "arena \"cell\"");
+    rep.peak_point_masses = std::max(rep.peak_point_masses, static_cast<Index>(now.size()));
+  }
+
+  Marginal marginal(bool means) const { return marginal_of(now, grid, means, sub); }
+  std::size_t size() const { return now.size(); }
+  DensityReport rep;
+
+ private:
+  std::int64_t cell_of(double v, double lo) const {
+    return static_cast<std::int64_t>(std::floor((v - lo) * inv_cell));
+  }
+  void set(std::size_t at, double q, double x, double y) {
     now.ch[kMass][at] = q;
     now.ch[kX][at] = q * x;
     now.ch[kY][at] = q * y;
-  };
-  if (start_sd.position_sd > 0 || start_sd.heading_sd > 0) {
-    auto axis = [&](double mu, double sd, double lo) {
-      std::vector<std::pair<std::int64_t, IntervalMoment>> cells;
-      if (sd == 0) {
-        cells.push_back({cell_of(mu, lo), {1.0, mu}});
-        return cells;
-      }
-      for (std::int64_t c = cell_of(mu - 8 * sd, lo); c <= cell_of(mu + 8 * sd, lo); ++c) {
-        const double a = lo + static_cast<double>(c) * lattice;
-        cells.push_back({c, gaussian_interval(mu, sd, a, a + lattice)});
-      }
-      return cells;
-    };
-    const auto xs = axis(start.x, start_sd.position_sd, grid.x_lo);
-    const auto ys = axis(start.y, start_sd.position_sd, grid.y_lo);
-    // Heading bins t = -H..H around the start's heading.
-    std::vector<double> heading{1.0};
-    Index heading_half = 0;
-    if (start_sd.heading_sd > 0) {
-      heading_half = static_cast<Index>(std::ceil(8 * start_sd.heading_sd / bin));
-      heading.clear();
-      for (Index t = -heading_half; t <= heading_half; ++t)
-        heading.push_back(
-            normal_interval((static_cast<double>(t) - 0.5) * bin / start_sd.heading_sd,
-                            (static_cast<double>(t) + 0.5) * bin / start_sd.heading_sd));
-    }
-    double kept = 0;
-    for (const auto& [cj, my] : ys)
-      for (const auto& [ci, mx] : xs) {
-        if (mx.mass * my.mass == 0) continue;
-        const std::size_t off =
-            now.add_entry(ci, cj, -heading_half, static_cast<Index>(heading.size()));
-        for (std::size_t t = 0; t < heading.size(); ++t) {
-          const double q = mx.mass * my.mass * heading[t];
-          if (q == 0) continue;
-          set(off + t, q, mx.sum / mx.mass, my.sum / my.mass);
-          kept += q;
-        }
-      }
-    rep.dropped_mass += std::max(0.0, 1 - kept);
-  } else {
-    const std::size_t off =
-        now.add_entry(cell_of(start.x, grid.x_lo), cell_of(start.y, grid.y_lo), 0, 1);
-    set(off, 1.0, start.x, start.y);
   }
-
-  std::vector<Marginal> out;
-  out.reserve(static_cast<std::size_t>(horizon) + 1);
-  out.push_back(marginal_of(now, grid, means, sub));
-  rep.peak_point_masses = static_cast<Index>(now.size());
-
-  // Scratch reused by every step: per point mass its target cell; per cell of the targets'
-  // bounding box its entry in `moved` and its range of heading bins.
-  std::vector<std::int64_t> target_i, target_j, box_entry;
-  std::vector<Index> box_lo, box_hi;
-  // The step of heading bin b: v dt (sin, cos) of its centre. Headings are periodic, so bins b
-  // and b + heading_bins share it.
-  const Index turn_bins = options.heading_bins;
-  std::vector<Eigen::Vector2d> steps(static_cast<std::size_t>(turn_bins));
-  for (Index b = 0; b < turn_bins; ++b) {
-    const double phi = start.phi + static_cast<double>(b) * bin;
-    steps[static_cast<std::size_t>(b)] =
-        m.speed * m.dt * Eigen::Vector2d(std::sin(phi), std::cos(phi));
-  }
-  auto step_of = [&](Index b) -> const Eigen::Vector2d& {
+  const Eigen::Vector2d& step_of(Index b) const {
+    const Index turn_bins = options.heading_bins;
     return steps[static_cast<std::size_t>(((b % turn_bins) + turn_bins) % turn_bins)];
-  };
-  for (Index k = 1; k <= horizon; ++k) {
-    // 1. Move each point mass by v dt (sin, cos) of its bin's heading: the sums shift by mass
-    // times that.
+  }
+  std::size_t box_of(std::size_t at) const {
+    return static_cast<std::size_t>((target_j[at] - j0) * w + (target_i[at] - i0));
+  }
+
+  // 1. Move each point mass by v dt (sin, cos) of its bin's heading: the sums shift by mass
+  // times that. False if nothing is left.
+  bool move() {
     auto& c = now.ch;
     target_i.assign(now.size(), 0);
     target_j.assign(now.size(), 0);
-    std::int64_t i0 = std::numeric_limits<std::int64_t>::max(), j0 = i0, i1 = -i0, j1 = -i0;
+    i0 = std::numeric_limits<std::int64_t>::max();
+    j0 = i0;
+    i1 = -i0;
+    j1 = -i0;
     for (std::size_t e = 0; e < now.i.size(); ++e)
       for (Index t = 0; t < now.length[e]; ++t) {
         const std::size_t at = now.offset[e] + static_cast<std::size_t>(t);
@@ -269,12 +286,15 @@ std::vector<Marginal> evader_density_marginals(const UnicycleModel& m, const Eva
         j0 = std::min(j0, target_j[at]);
         j1 = std::max(j1, target_j[at]);
       }
-    if (i0 > i1) {  // everything was dropped
-      now.clear();
-      out.push_back(marginal_of(now, grid, means, sub));
-      continue;
-    }
-    const std::int64_t w = i1 - i0 + 1, h = j1 - j0 + 1;
+    if (i0 > i1) return false;  // everything was dropped
+    return true;
+  }
+
+  // 2. Gather the moved point masses per (target cell, heading bin), cells in box order.
+  void gather(Index k) {
+    const auto& c = now.ch;
+    w = i1 - i0 + 1;
+    const std::int64_t h = j1 - j0 + 1;
     REACH_THROW_UNLESS(static_cast<double>(w) * static_cast<double>(h) <= 1e8, ModelError,
                        "evader density: the evader spreads over more than 1e8 cells at step "
                            << k << "; use a larger arena \"cell\"");
@@ -282,9 +302,6 @@ std::vector<Marginal> evader_density_marginals(const UnicycleModel& m, const Eva
     box_entry.assign(box_cells, -1);
     box_lo.assign(box_cells, std::numeric_limits<Index>::max());
     box_hi.assign(box_cells, std::numeric_limits<Index>::min());
-    auto box_of = [&](std::size_t at) {
-      return static_cast<std::size_t>((target_j[at] - j0) * w + (target_i[at] - i0));
-    };
     for (std::size_t e = 0; e < now.i.size(); ++e)
       for (Index t = 0; t < now.length[e]; ++t) {
         const std::size_t at = now.offset[e] + static_cast<std::size_t>(t);
@@ -311,8 +328,11 @@ std::vector<Marginal> evader_density_marginals(const UnicycleModel& m, const Eva
         for (std::size_t ch = 0; ch < kChannels; ++ch)
           moved.ch[ch][to] += c[ch][at];
       }
-    // 3. Turn: each cell's heading vector convolved with the turn's distribution; then masses
-    // below drop_below go, and each cell keeps the range of heading bins that remain.
+  }
+
+  // 3. Turn: each cell's heading vector convolved with the turn's distribution; then masses
+  // below drop_below go, and each cell keeps the range of heading bins that remain.
+  void turn_and_trim() {
     next.clear();
     for (std::size_t d = 0; d < moved.i.size(); ++d) {
       const Index len = moved.length[d] + 2 * half;
@@ -348,17 +368,58 @@ std::vector<Marginal> evader_density_marginals(const UnicycleModel& m, const Eva
       next.heading_lo.back() += first;
       next.length.back() = std::max<Index>(0, last - first + 1);
     }
-    std::swap(now, next);
-    // 24 bytes per point mass, held about three times (now, moved, next): 2^27 of them is 10 GB.
-    REACH_THROW_UNLESS(now.size() <= (std::size_t{1} << 27), ModelError,
-                       "evader density: more than 2^27 (cell, heading) point masses at step "
-                           << k << "; use fewer \"heading_bins\" or \"subcells\", or a larger "
-                           << "arena \"cell\"");
-    rep.peak_point_masses = std::max(rep.peak_point_masses, static_cast<Index>(now.size()));
-    out.push_back(marginal_of(now, grid, means, sub));
+  }
+
+  const UnicycleModel& m;
+  const GroundGrid& grid;
+  const DensityOptions& options;
+  const double bin;
+  const Index sub;
+  const double lattice, inv_cell;
+  const std::vector<double> turn;
+  const std::size_t taps;
+  const Index half;
+  std::vector<Eigen::Vector2d> steps;
+  PointMasses now, moved, next;
+  // Scratch reused by every step: per point mass its target cell; per cell of the targets'
+  // bounding box its entry in `moved` and its range of heading bins.
+  std::vector<std::int64_t> target_i, target_j, box_entry;
+  std::vector<Index> box_lo, box_hi;
+  std::int64_t i0 = 0, j0 = 0, i1 = 0, j1 = 0, w = 0;
+};
+
+}  // namespace
+
+std::vector<Marginal> evader_density_marginals(const UnicycleModel& m, const EvaderState& start,
+                                               Index horizon, const GroundGrid& grid,
+                                               const DensityOptions& options, CellPosition position,
+                                               StartUncertainty start_sd, DensityReport* report) {
+  m.validate();
+  REACH_THROW_UNLESS(grid.nx() >= 1 && grid.ny() >= 1, ModelError,
+                     "evader: the ground grid has no cells");
+  REACH_THROW_UNLESS(
+      options.heading_bins >= 4 && options.heading_bins <= (1 << 20), ModelError,
+      "evader density: heading_bins must be in [4, 2^20], got " << options.heading_bins);
+  REACH_THROW_UNLESS(options.subcells >= 1 && options.subcells <= 64, ModelError,
+                     "evader density: subcells must be in [1, 64], got " << options.subcells);
+  REACH_THROW_UNLESS(options.drop_below >= 0 && options.drop_below < 1e-3, ModelError,
+                     "evader density: drop_below must be in [0, 1e-3)");
+  REACH_THROW_UNLESS(std::isfinite(start.x) && std::isfinite(start.y) && std::isfinite(start.phi),
+                     ModelError, "evader density: the start must be finite");
+  REACH_THROW_UNLESS(horizon >= 0, ModelError, "evader density: horizon must be >= 0");
+  const bool means = position == CellPosition::SampleMean;
+  DensityPropagator density(m, start, grid, options);
+  density.initial(start, start_sd);
+  std::vector<Marginal> out;
+  out.reserve(static_cast<std::size_t>(horizon) + 1);
+  out.push_back(density.marginal(means));
+  density.rep.peak_point_masses = static_cast<Index>(density.size());
+  for (Index k = 1; k <= horizon; ++k) {
+    density.step(k);
+    out.push_back(density.marginal(means));
   }
   detail::pin_exact_positions(out, start, start_sd);
-  if (report != nullptr) *report = rep;
+  if (report != nullptr) *report = density.rep;
   return out;
 }
 
