@@ -222,107 +222,130 @@ nlohmann::json state_json(const PtzState& s) {
       {"tilt", s.tilt},        {"moving", s.moving},      {"estimated", s.estimated}};
 }
 
+// Moves and waits for the move to end, up to `wait` seconds: until the device says it is idle
+// and the position has settled (Pelco-D heads report no motion status; closing the device stops
+// the camera, so leaving early would cut the move short).
+PtzState move_and_wait(PtzDevice& dev, double pan, double tilt, double zoom, double wait) {
+  dev.move_to(pan * M_PI / 180, tilt * M_PI / 180, zoom);
+  PtzState s = dev.read_state();
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait);
+  while (std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    const PtzState n = dev.read_state();
+    const bool settled =
+        !n.moving && std::abs(n.pan - s.pan) < 1e-5 && std::abs(n.tilt - s.tilt) < 1e-5;
+    s = n;
+    if (settled) break;
+  }
+  return s;
+}
+
+// Every option of every command.
+struct Options {
+  int address = 1;
+  std::string command;
+  std::vector<std::string> args, hex;
+  bool pty = false, garbage = false, split = false, http_digest = false;
+  std::string listen, user, password_file;
+  double skew = 5;
+  std::string device;
+  double pan = NAN, tilt = NAN, zoom = 1, wait = 10;
+};
+
+struct Commands {
+  CLI::App *enc, *dec, *serve_pelco, *serve_onvif, *status, *move, *stop;
+};
+
+Commands add_commands(CLI::App& app, Options& o) {
+  Commands c{};
+  auto* pelco = app.add_subcommand("pelco-d", "encode and decode Pelco-D frames");
+  pelco->require_subcommand(1);
+  c.enc = pelco->add_subcommand("encode", "print a frame as hex bytes");
+  c.enc->add_option("--address", o.address, "camera address 1..255")->check(CLI::Range(1, 255));
+  c.enc->add_option("command", o.command, "the command (see docs/hardware.md)")->required();
+  c.enc->add_option("args", o.args, "speed, angle (degrees), zoom counts or preset");
+  c.dec = pelco->add_subcommand("decode", "print a frame as JSON (exit 1: bad checksum)");
+  c.dec->add_option("hex", o.hex, "7 bytes in hex")->required();
+
+  auto* serve = app.add_subcommand("serve", "run a camera simulator");
+  serve->require_subcommand(1);
+  c.serve_pelco = serve->add_subcommand("pelco-d", "a Pelco-D camera on a pseudo-terminal");
+  c.serve_pelco->add_flag("--pty", o.pty, "on a new pseudo-terminal (prints its path)")->required();
+  c.serve_pelco->add_option("--address", o.address, "camera address")->check(CLI::Range(1, 255));
+  c.serve_pelco->add_flag("--garbage", o.garbage, "prefix every reply with noise bytes (tests)");
+  c.serve_pelco->add_flag("--split", o.split, "write replies a byte at a time (tests)");
+  c.serve_onvif = serve->add_subcommand("onvif", "an ONVIF PTZ camera on loopback");
+  c.serve_onvif->add_option("--listen", o.listen, "127.0.0.1:PORT (0: any free port)")->required();
+  c.serve_onvif->add_option("--user", o.user, "the user name")->required();
+  c.serve_onvif->add_option("--password-file", o.password_file, "a file only its owner can read")
+      ->required();
+  c.serve_onvif->add_flag("--http-digest", o.http_digest, "require HTTP Digest too");
+  c.serve_onvif->add_option("--skew", o.skew, "accepted clock skew of WS-Security timestamps (s)");
+
+  auto add_device = [&](CLI::App* cmd) {
+    cmd->add_option("device", o.device,
+                    "sim | pelco-d:/dev/ttyUSB0[@baud][#address] | "
+                    "pelco-d-tcp:host:port | onvif://host[:port]")
+        ->required();
+    cmd->add_option("--user", o.user, "ONVIF user (default: $REACH_ONVIF_USER)");
+    cmd->add_option("--password-file", o.password_file,
+                    "ONVIF password file (default: $REACH_ONVIF_PASSWORD_FILE, then "
+                    "$REACH_ONVIF_PASSWORD)");
+  };
+  c.status = app.add_subcommand("status", "print the camera's position (JSON)");
+  add_device(c.status);
+  c.move = app.add_subcommand("move", "move the camera to a position");
+  add_device(c.move);
+  c.move->add_option("--pan", o.pan, "degrees (the model's convention)")->required();
+  c.move->add_option("--tilt", o.tilt, "degrees, positive looking down")->required();
+  c.move->add_option("--zoom", o.zoom, "zoom factor");
+  c.move->add_option("--wait", o.wait, "seconds to wait at most for the move to end");
+  c.stop = app.add_subcommand("stop", "stop the camera");
+  add_device(c.stop);
+  return c;
+}
+
+int run(const Commands& c, const Options& o) {
+  if (*c.enc) {
+    const auto bytes =
+        pelco_d::encode(encode_command(static_cast<std::uint8_t>(o.address), o.command, o.args));
+    std::cout << pelco_d::to_hex(bytes) << "\n";
+    return 0;
+  }
+  if (*c.dec) return decode(o.hex);
+  if (*c.serve_pelco) return serve_pelco(o.address, o.garbage, o.split);
+  if (*c.serve_onvif) return serve_onvif(o.listen, o.user, o.password_file, o.http_digest, o.skew);
+  DeviceConfig config;
+  config.user = o.user;
+  config.password_file = o.password_file;
+  config.capabilities.min = {-M_PI, -M_PI / 2, 0};
+  config.capabilities.max = {M_PI, M_PI / 2, 100};
+  auto dev = builtin_device_registry().create(o.device, config);
+  dev->open();
+  if (*c.status)
+    std::cout << state_json(dev->read_state()).dump() << "\n";
+  else if (*c.move)
+    std::cout << state_json(move_and_wait(*dev, o.pan, o.tilt, o.zoom, o.wait)).dump() << "\n";
+  else if (*c.stop)
+    dev->stop();
+  dev->close();
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"reach-ptz: PTZ camera tools (Pelco-D, ONVIF, simulators); docs/hardware.md"};
   app.require_subcommand(1);
-  auto* pelco = app.add_subcommand("pelco-d", "encode and decode Pelco-D frames");
-  pelco->require_subcommand(1);
-  int address = 1;
-  std::string command;
-  std::vector<std::string> args, hex;
-  auto* enc = pelco->add_subcommand("encode", "print a frame as hex bytes");
-  enc->add_option("--address", address, "camera address 1..255")->check(CLI::Range(1, 255));
-  enc->add_option("command", command, "the command (see docs/hardware.md)")->required();
-  enc->add_option("args", args, "speed, angle (degrees), zoom counts or preset");
-  auto* dec = pelco->add_subcommand("decode", "print a frame as JSON (exit 1: bad checksum)");
-  dec->add_option("hex", hex, "7 bytes in hex")->required();
-
-  auto* serve = app.add_subcommand("serve", "run a camera simulator");
-  serve->require_subcommand(1);
-  bool pty = false, garbage = false, split = false, http_digest = false;
-  auto* sp = serve->add_subcommand("pelco-d", "a Pelco-D camera on a pseudo-terminal");
-  sp->add_flag("--pty", pty, "on a new pseudo-terminal (prints its path)")->required();
-  sp->add_option("--address", address, "camera address")->check(CLI::Range(1, 255));
-  sp->add_flag("--garbage", garbage, "prefix every reply with noise bytes (tests)");
-  sp->add_flag("--split", split, "write replies a byte at a time (tests)");
-  std::string listen, user, password_file;
-  double skew = 5;
-  auto* so = serve->add_subcommand("onvif", "an ONVIF PTZ camera on loopback");
-  so->add_option("--listen", listen, "127.0.0.1:PORT (0: any free port)")->required();
-  so->add_option("--user", user, "the user name")->required();
-  so->add_option("--password-file", password_file, "a file only its owner can read")->required();
-  so->add_flag("--http-digest", http_digest, "require HTTP Digest too");
-  so->add_option("--skew", skew, "accepted clock skew of WS-Security timestamps (s)");
-
-  std::string device;
-  double pan = NAN, tilt = NAN, zoom = 1, wait = 10;
-  auto add_device = [&](CLI::App* c) {
-    c->add_option("device", device,
-                  "sim | pelco-d:/dev/ttyUSB0[@baud][#address] | "
-                  "pelco-d-tcp:host:port | onvif://host[:port]")
-        ->required();
-    c->add_option("--user", user, "ONVIF user (default: $REACH_ONVIF_USER)");
-    c->add_option("--password-file", password_file,
-                  "ONVIF password file (default: $REACH_ONVIF_PASSWORD_FILE, then "
-                  "$REACH_ONVIF_PASSWORD)");
-  };
-  auto* status = app.add_subcommand("status", "print the camera's position (JSON)");
-  add_device(status);
-  auto* move = app.add_subcommand("move", "move the camera to a position");
-  add_device(move);
-  move->add_option("--pan", pan, "degrees (the model's convention)")->required();
-  move->add_option("--tilt", tilt, "degrees, positive looking down")->required();
-  move->add_option("--zoom", zoom, "zoom factor");
-  move->add_option("--wait", wait, "seconds to wait at most for the move to end");
-  auto* stop = app.add_subcommand("stop", "stop the camera");
-  add_device(stop);
+  Options options;
+  const Commands commands = add_commands(app, options);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
-    if (*enc) {
-      const auto bytes =
-          pelco_d::encode(encode_command(static_cast<std::uint8_t>(address), command, args));
-      std::cout << pelco_d::to_hex(bytes) << "\n";
-      return 0;
-    }
-    if (*dec) return decode(hex);
-    if (*sp) return serve_pelco(address, garbage, split);
-    if (*so) return serve_onvif(listen, user, password_file, http_digest, skew);
-    DeviceConfig config;
-    config.user = user;
-    config.password_file = password_file;
-    config.capabilities.min = {-M_PI, -M_PI / 2, 0};
-    config.capabilities.max = {M_PI, M_PI / 2, 100};
-    auto dev = builtin_device_registry().create(device, config);
-    dev->open();
-    if (*status) {
-      std::cout << state_json(dev->read_state()).dump() << "\n";
-    } else if (*move) {
-      dev->move_to(pan * M_PI / 180, tilt * M_PI / 180, zoom);
-      // Wait for the move to end, up to --wait seconds: until the device says it is idle and
-      // the position has settled (Pelco-D heads report no motion status; closing the device
-      // stops the camera, so leaving early would cut the move short).
-      PtzState s = dev->read_state();
-      const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait);
-      while (std::chrono::steady_clock::now() < until) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(200));
-        const PtzState n = dev->read_state();
-        const bool settled =
-            !n.moving && std::abs(n.pan - s.pan) < 1e-5 && std::abs(n.tilt - s.tilt) < 1e-5;
-        s = n;
-        if (settled) break;
-      }
-      std::cout << state_json(s).dump() << "\n";
-    } else if (*stop) {
-      dev->stop();
-    }
-    dev->close();
-    return 0;
+    return run(commands, options);
   } catch (const UsageError& e) {
     std::cerr << "reach-ptz: " << e.what() << "\n";
     return 2;

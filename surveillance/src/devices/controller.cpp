@@ -135,59 +135,75 @@ PtzState SurveillanceController::initial_camera_state() const {
   return s;
 }
 
-RunReport SurveillanceController::run(PtzDevice& device, ObservationSource& observations) {
-  Impl& im = *impl_;
-  const ControllerOptions& opt = im.options;
-  const auto& ext = im.ext();
-  const auto& cfg = ext.config();
-  const GridModel& g = im.grid();
-  const Index N = im.base.built.horizon;
-  const double step_dt = cfg.evader_model.dt;
-  const bool complemented = im.base.built.direction == Direction::Inf;
-  const Objective objective = im.base.built.problem->objective();
-  const PtzCapabilities grid_caps = grid_capabilities();
-  const PtzCapabilities dev_caps = device.capabilities();
-  RunReport report;
-  report.solve_ms.push_back(im.base_solve_ms);
-  auto log = [&](const nlohmann::json& j) {
+// One run of the controller on a device, step by step (SurveillanceController::run).
+class Episode {
+ public:
+  Episode(SurveillanceController& controller, SurveillanceController::Impl& impl,
+          PtzDevice& camera, ObservationSource& source)
+      : im(impl),
+        opt(impl.options),
+        ext(impl.ext()),
+        cfg(ext.config()),
+        g(impl.grid()),
+        N(impl.base.built.horizon),
+        step_dt(cfg.evader_model.dt),
+        complemented(impl.base.built.direction == Direction::Inf),
+        objective(impl.base.built.problem->objective()),
+        grid_caps(controller.grid_capabilities()),
+        dev_caps(camera.capabilities()),
+        device(camera),
+        observations(source) {
+    report.solve_ms.push_back(impl.base_solve_ms);
+    Index max_leaf = -1;
+    for (std::size_t e = 0; e < cfg.evader_names.size(); ++e)
+      max_leaf = std::max(max_leaf, ext.leaf_of(static_cast<Index>(e)));
+    draw.resize(static_cast<std::size_t>(max_leaf + 1));
+  }
+
+  RunReport run() {
+    log_header();
+    t0 = now_seconds();
+    for (Index k = 0; k <= N; ++k)
+      if (!step(k)) break;
+    stop_camera();
+    log_summary();
+    return report;
+  }
+
+ private:
+  void log(const nlohmann::json& j) const {
     if (opt.log) *opt.log << j.dump() << "\n" << std::flush;
-  };
-  log({{"header",
-        {{"spec", opt.spec_name},
-         {"mode", to_string(opt.mode)},
-         {"device", device.name()},
-         {"dt", step_dt},
-         {"horizon", N},
-         {"virtual_time", opt.virtual_time},
-         {"evaders", cfg.evader_names},
-         {"evader_radius", cfg.evader_model.radius},
-         {"arena",
-          {{"x", {cfg.arena.x_lo, cfg.arena.x_hi}}, {"y", {cfg.arena.y_lo, cfg.arena.y_hi}}}},
-         {"camera_position", {cfg.camera.position.x(), cfg.camera.position.y()}}}}});
+  }
 
-  Index max_leaf = -1;
-  for (std::size_t e = 0; e < cfg.evader_names.size(); ++e)
-    max_leaf = std::max(max_leaf, ext.leaf_of(static_cast<Index>(e)));
-  SetDraw draw(static_cast<std::size_t>(max_leaf + 1));
+  void log_header() const {
+    log({{"header",
+          {{"spec", opt.spec_name},
+           {"mode", to_string(opt.mode)},
+           {"device", device.name()},
+           {"dt", step_dt},
+           {"horizon", N},
+           {"virtual_time", opt.virtual_time},
+           {"evaders", cfg.evader_names},
+           {"evader_radius", cfg.evader_model.radius},
+           {"arena",
+            {{"x", {cfg.arena.x_lo, cfg.arena.x_hi}}, {"y", {cfg.arena.y_lo, cfg.arena.y_hi}}}},
+           {"camera_position", {cfg.camera.position.x(), cfg.camera.position.y()}}}}});
+  }
 
-  std::unique_ptr<LoadedProblem> resolved;
-  SolveResult resolved_result;
-  const double t0 = now_seconds();
-  double last_command = -1e300;
-  bool decided = false;
-  for (Index k = 0; k <= N; ++k) {
+  // Step k; false ends the run.
+  bool step(Index k) {
     const double t = opt.virtual_time ? static_cast<double>(k) * step_dt : now_seconds() - t0;
     nlohmann::json line{{"k", k}, {"t", t}};
     if (opt.interrupted && opt.interrupted()) {
       report.stop_reason = "interrupted";
-      break;
+      return false;
     }
     PtzState st;
     try {
       st = device.read_state();
     } catch (const DeviceError& e) {
       report.stop_reason = std::string("device error: ") + e.what();
-      break;
+      return false;
     }
     ++report.steps;
     std::vector<Real> x(static_cast<std::size_t>(g.grid.dimension()));
@@ -197,61 +213,86 @@ RunReport SurveillanceController::run(PtzDevice& device, ObservationSource& obse
     std::vector<Real> in_grid = x;
     if (!g.apply_boundaries(in_grid.data())) {
       report.stop_reason = "the camera is outside the model's grid";
-      break;
+      return false;
     }
     const Index s = g.state_index(0, g.locate(in_grid.data()));
+    log_camera(line, st, x, s);
+    std::optional<Observation> obs = observations.at_step(static_cast<long>(k), t);
+    const bool all_observed = observe(line, obs, x);
+    if (all_observed && !decided) judge_step(line, x, k);
+    ActionId action = 0;
+    double value = 0;
+    if (!choose(line, k, s, obs, all_observed, in_grid, action, value)) return false;
+    const double predicted = complemented ? 1 - value : value;
+    line["predicted_success"] = predicted;
+    if (k == 0) report.predicted_initial = predicted;
+    if (k == N || (decided && opt.stop_at_verdict)) {
+      log(line);
+      report.completed = true;
+      return false;
+    }
+    if (!command(line, st, x, action, t)) return false;
+    wait(line, k);
+    return true;
+  }
+
+  void log_camera(nlohmann::json& line, const PtzState& st, const std::vector<Real>& x,
+                  Index s) const {
     line["camera"] = {{"pan", st.pan},
                       {"tilt", st.tilt},
                       {"zoom", st.zoom},
                       {"estimated", st.estimated},
                       {"moving", st.moving}};
     line["cell"] = s;
-    {
-      const Footprint f = ext.footprint_at(x.data());
-      nlohmann::json fp = nlohmann::json::array();
-      for (const auto& v : f.vertices)
-        fp.push_back({v.x(), v.y()});
-      line["footprint"] = fp;
-    }
+    const Footprint f = ext.footprint_at(x.data());
+    nlohmann::json fp = nlohmann::json::array();
+    for (const auto& v : f.vertices)
+      fp.push_back({v.x(), v.y()});
+    line["footprint"] = fp;
+  }
 
-    // Where the evaders are, and what the camera sees of them.
-    std::optional<Observation> obs = observations.at_step(static_cast<long>(k), t);
+  // Where the evaders are, and what the camera sees of them; true if every evader is observed.
+  bool observe(nlohmann::json& line, const std::optional<Observation>& obs,
+               const std::vector<Real>& x) {
     for (auto& w : observations.take_warnings())
       line["warnings"].push_back(w);
     bool all_observed = obs.has_value();
-    if (obs) {
-      nlohmann::json ev = nlohmann::json::object(), vis = nlohmann::json::object();
-      for (std::size_t e = 0; e < cfg.evader_names.size(); ++e) {
-        auto it = obs->evaders.find(cfg.evader_names[e]);
-        const Index leaf = ext.leaf_of(static_cast<Index>(e));
-        if (it == obs->evaders.end()) {
-          all_observed = false;
-          continue;
-        }
-        ev[it->first] = {it->second.x, it->second.y, it->second.phi};
-        if (leaf >= 0) draw[static_cast<std::size_t>(leaf)] = {it->second.x, it->second.y};
-        vis[it->first] = disc_meets_footprint(ext.footprint_at(x.data()),
-                                              Eigen::Vector2d(it->second.x, it->second.y),
-                                              cfg.evader_model.radius);
+    if (!obs) return false;
+    nlohmann::json ev = nlohmann::json::object(), vis = nlohmann::json::object();
+    for (std::size_t e = 0; e < cfg.evader_names.size(); ++e) {
+      auto it = obs->evaders.find(cfg.evader_names[e]);
+      const Index leaf = ext.leaf_of(static_cast<Index>(e));
+      if (it == obs->evaders.end()) {
+        all_observed = false;
+        continue;
       }
-      line["evaders"] = ev;
-      line["visible"] = vis;
+      ev[it->first] = {it->second.x, it->second.y, it->second.phi};
+      if (leaf >= 0) draw[static_cast<std::size_t>(leaf)] = {it->second.x, it->second.y};
+      vis[it->first] = disc_meets_footprint(ext.footprint_at(x.data()),
+                                            Eigen::Vector2d(it->second.x, it->second.y),
+                                            cfg.evader_model.radius);
     }
-    if (all_observed && !decided) {
-      const bool in_target = im.base.built.target_set->contains(x.data(), 0, k, draw);
-      const bool in_safe = im.base.built.safe_set->contains(x.data(), 0, k, draw);
-      const Verdict v = judge(objective, in_target, in_safe, k, N);
-      if (v != Verdict::Continue) {
-        decided = true;
-        report.verdict = v == Verdict::Success ? "success" : "failure";
-        report.task_success = (v == Verdict::Success) != complemented;
-        line["verdict"] = report.verdict;
-      }
-    }
+    line["evaders"] = ev;
+    line["visible"] = vis;
+    return all_observed;
+  }
 
-    // The action: the initial policy, or that of a re-solve from the observations.
-    ActionId action = 0;
-    double value = 0;
+  void judge_step(nlohmann::json& line, const std::vector<Real>& x, Index k) {
+    const bool in_target = im.base.built.target_set->contains(x.data(), 0, k, draw);
+    const bool in_safe = im.base.built.safe_set->contains(x.data(), 0, k, draw);
+    const Verdict v = judge(objective, in_target, in_safe, k, N);
+    if (v == Verdict::Continue) return;
+    decided = true;
+    report.verdict = v == Verdict::Success ? "success" : "failure";
+    report.task_success = (v == Verdict::Success) != complemented;
+    line["verdict"] = report.verdict;
+  }
+
+  // The action: the initial policy, or that of a re-solve from the observations. False if the
+  // re-solve failed (the run ends).
+  bool choose(nlohmann::json& line, Index k, Index s, const std::optional<Observation>& obs,
+              bool all_observed, const std::vector<Real>& in_grid, ActionId& action,
+              double& value) {
     bool moved_on = k > 0;  // at k = 0 the initial solve is current unless the evaders differ
     if (!moved_on && obs)
       for (std::size_t e = 0; e < cfg.evader_names.size(); ++e) {
@@ -261,72 +302,69 @@ RunReport SurveillanceController::run(PtzDevice& device, ObservationSource& obse
             (it->second.x != s0.x || it->second.y != s0.y || it->second.phi != s0.phi))
           moved_on = true;
       }
-    if (opt.mode == ControlMode::RecedingHorizon && moved_on && k < N && all_observed) {
-      nlohmann::json j = im.spec;
-      for (const auto& [name, e] : obs->evaders)
-        if (j["surveillance"]["evaders"].contains(name))
-          j["surveillance"]["evaders"][name] = {e.x, e.y, e.phi};
-      j["objective"]["horizon"] = N - k;
-      j["report"]["initial_states"] = nlohmann::json::array({in_grid});
-      // Re-solve from the measured camera state itself, not its cell's center: shift the
-      // node grid of each axis (by less than a step, staying inside its range) so that a node
-      // lies on the measurement. Inputs that are multiples of the step keep the camera on nodes.
-      auto& axes = j["model"]["state"];
-      if (axes.is_array())
-        for (auto& ax : axes) {
-          if (!ax.is_object() || !ax.contains("lo") || !ax.contains("step") || !ax.contains("name"))
-            continue;
-          const Index a = g.grid.dimension() > 0 ? [&] {
-            for (Index i = 0; i < g.grid.dimension(); ++i)
-              if (g.grid.axis(i).name() == ax["name"].get<std::string>()) return i;
-            return Index{-1};
-          }() : Index{-1};
-          const double lo = ax["lo"].get<double>(), width = ax["step"].get<double>();
-          if (a < 0 || !(width > 0) || g.grid.axis(a).size() < 2) continue;
-          const double m = in_grid[static_cast<std::size_t>(a)];
-          const double shifted = m - std::floor((m - lo) / width + 1e-9) * width;
-          if (shifted >= lo && shifted < lo + width) ax["lo"] = shifted;
-        }
-      if (opt.resolve_samples > 0) j["surveillance"]["marginals"]["samples"] = opt.resolve_samples;
-      // Narrow re-solve marginals make the rounding of positions to cell centers decisive.
-      j["surveillance"]["marginals"]["positions"] = "sample_means";
-      if (opt.observation_sd[0] > 0 || opt.observation_sd[1] > 0)
-        j["surveillance"]["marginals"]["start_sd"] = {opt.observation_sd[0], opt.observation_sd[1]};
-
-      j["surveillance"]["marginals"]["seed"] = cfg.seed + 104729 * static_cast<std::uint64_t>(k);
-      const double ts = now_seconds();
-      try {
-        resolved = std::make_unique<LoadedProblem>(im.load(j));
-        resolved_result = solve(*resolved, resolved->spec.settings);
-      } catch (const Error& e) {
-        report.stop_reason = std::string("re-solve failed: ") + e.what();
-        break;
-      }
-      const double ms = 1e3 * (now_seconds() - ts);
-      report.solve_ms.push_back(ms);
-      line["resolve_ms"] = ms;
-      const GridModel& rg = *resolved->built.model->grid_model();
-      std::vector<Real> p = in_grid;
-      rg.apply_boundaries(p.data());
-      const Index rs = rg.state_index(0, rg.locate(p.data()));
-      line["resolve_cell"] = rs;
-      if (k < N) action = resolved_result.policy(0, rs);
-      value = resolved_result.value(0, rs);
-    } else {
+    if (opt.mode != ControlMode::RecedingHorizon || !moved_on || k >= N || !all_observed) {
       if (k < N) action = im.base_result.policy(k, s);
       value = im.base_result.value(k, s);
+      return true;
     }
-    const double predicted = complemented ? 1 - value : value;
-    line["predicted_success"] = predicted;
-    if (k == 0) report.predicted_initial = predicted;
-
-    if (k == N || (decided && opt.stop_at_verdict)) {
-      log(line);
-      report.completed = true;
-      break;
+    const double ts = now_seconds();
+    try {
+      resolved = std::make_unique<LoadedProblem>(im.load(resolve_spec(k, *obs, in_grid)));
+      resolved_result = solve(*resolved, resolved->spec.settings);
+    } catch (const Error& e) {
+      report.stop_reason = std::string("re-solve failed: ") + e.what();
+      return false;
     }
+    const double ms = 1e3 * (now_seconds() - ts);
+    report.solve_ms.push_back(ms);
+    line["resolve_ms"] = ms;
+    const GridModel& rg = *resolved->built.model->grid_model();
+    std::vector<Real> p = in_grid;
+    rg.apply_boundaries(p.data());
+    const Index rs = rg.state_index(0, rg.locate(p.data()));
+    line["resolve_cell"] = rs;
+    if (k < N) action = resolved_result.policy(0, rs);
+    value = resolved_result.value(0, rs);
+    return true;
+  }
 
-    // The command: f(x, u), clamped to the grid's and the device's limits, at a bounded speed.
+  // The spec of a re-solve at step k: the observed evaders, N - k steps, from the camera state.
+  nlohmann::json resolve_spec(Index k, const Observation& obs,
+                              const std::vector<Real>& in_grid) const {
+    nlohmann::json j = im.spec;
+    for (const auto& [name, e] : obs.evaders)
+      if (j["surveillance"]["evaders"].contains(name))
+        j["surveillance"]["evaders"][name] = {e.x, e.y, e.phi};
+    j["objective"]["horizon"] = N - k;
+    j["report"]["initial_states"] = nlohmann::json::array({in_grid});
+    // Re-solve from the measured camera state itself, not its cell's center: shift the node
+    // grid of each axis (by less than a step, staying inside its range) so that a node lies on
+    // the measurement. Inputs that are multiples of the step keep the camera on nodes.
+    auto& axes = j["model"]["state"];
+    if (axes.is_array())
+      for (auto& ax : axes) {
+        if (!ax.is_object() || !ax.contains("lo") || !ax.contains("step") || !ax.contains("name"))
+          continue;
+        const auto a = g.grid.axis_index(ax["name"].get<std::string>());
+        const double lo = ax["lo"].get<double>(), width = ax["step"].get<double>();
+        if (!a || !(width > 0) || g.grid.axis(*a).size() < 2) continue;
+        const double m = in_grid[static_cast<std::size_t>(*a)];
+        const double shifted = m - std::floor((m - lo) / width + 1e-9) * width;
+        if (shifted >= lo && shifted < lo + width) ax["lo"] = shifted;
+      }
+    if (opt.resolve_samples > 0) j["surveillance"]["marginals"]["samples"] = opt.resolve_samples;
+    // Narrow re-solve marginals make the rounding of positions to cell centers decisive.
+    j["surveillance"]["marginals"]["positions"] = "sample_means";
+    if (opt.observation_sd[0] > 0 || opt.observation_sd[1] > 0)
+      j["surveillance"]["marginals"]["start_sd"] = {opt.observation_sd[0], opt.observation_sd[1]};
+    j["surveillance"]["marginals"]["seed"] = cfg.seed + 104729 * static_cast<std::uint64_t>(k);
+    return j;
+  }
+
+  // The command: f(x, u), clamped to the grid's and the device's limits, at a bounded speed.
+  // False if the device failed (the run ends).
+  bool command(nlohmann::json& line, const PtzState& st, const std::vector<Real>& x,
+               ActionId action, double t) {
     const Eigen::VectorXd u = g.actions.input(action);
     std::vector<Real> next(x.size());
     g.modes[0].dynamics->apply(x.data(), u.data(), next.data());
@@ -347,25 +385,28 @@ RunReport SurveillanceController::run(PtzDevice& device, ObservationSource& obse
       ++report.rate_limited;
       line["command"] = nullptr;
       line["rate_limited"] = true;
-    } else {
-      try {
-        device.move_to(target[0], target[1], target[2], speed);
-      } catch (const DeviceError& e) {
-        report.stop_reason = std::string("device error: ") + e.what();
-        log(line);
-        break;
-      }
-      last_command = now;
-      ++report.commands;
-      line["command"] = {
-          {"pan", target[0]}, {"tilt", target[1]}, {"zoom", target[2]}, {"speed", speed}};
+      return true;
     }
+    try {
+      device.move_to(target[0], target[1], target[2], speed);
+    } catch (const DeviceError& e) {
+      report.stop_reason = std::string("device error: ") + e.what();
+      log(line);
+      return false;
+    }
+    last_command = now;
+    ++report.commands;
+    line["command"] = {
+        {"pan", target[0]}, {"tilt", target[1]}, {"zoom", target[2]}, {"speed", speed}};
+    return true;
+  }
 
-    // Wait for the next step.
+  // Wait for step k + 1 (virtual time: advance the clock).
+  void wait(nlohmann::json& line, Index k) {
     if (opt.virtual_time) {
       log(line);
       if (opt.advance_clock) opt.advance_clock(step_dt);
-      continue;
+      return;
     }
     const double deadline = t0 + static_cast<double>(k + 1) * step_dt;
     if (now_seconds() > deadline) {
@@ -380,25 +421,54 @@ RunReport SurveillanceController::run(PtzDevice& device, ObservationSource& obse
           std::clamp<long>(static_cast<long>(1e3 * (deadline - now_seconds())), 1, 10)));
     }
   }
+
   // Whatever happened, the camera is told to stop.
-  try {
-    device.stop();
-  } catch (const DeviceError& e) {
-    if (!report.stop_reason.empty()) report.stop_reason += "; ";
-    report.stop_reason += std::string("could not stop the camera: ") + e.what();
+  void stop_camera() {
+    try {
+      device.stop();
+    } catch (const DeviceError& e) {
+      if (!report.stop_reason.empty()) report.stop_reason += "; ";
+      report.stop_reason += std::string("could not stop the camera: ") + e.what();
+    }
   }
-  nlohmann::json summary{{"steps", report.steps},
-                         {"completed", report.completed},
-                         {"verdict", report.verdict},
-                         {"task_success", report.task_success},
-                         {"predicted_initial", report.predicted_initial},
-                         {"missed_deadlines", report.missed_deadlines},
-                         {"commands", report.commands},
-                         {"rate_limited", report.rate_limited},
-                         {"solve_ms", report.solve_ms}};
-  if (!report.stop_reason.empty()) summary["stop_reason"] = report.stop_reason;
-  log({{"summary", summary}});
-  return report;
+
+  void log_summary() const {
+    nlohmann::json summary{{"steps", report.steps},
+                           {"completed", report.completed},
+                           {"verdict", report.verdict},
+                           {"task_success", report.task_success},
+                           {"predicted_initial", report.predicted_initial},
+                           {"missed_deadlines", report.missed_deadlines},
+                           {"commands", report.commands},
+                           {"rate_limited", report.rate_limited},
+                           {"solve_ms", report.solve_ms}};
+    if (!report.stop_reason.empty()) summary["stop_reason"] = report.stop_reason;
+    log({{"summary", summary}});
+  }
+
+  SurveillanceController::Impl& im;
+  const ControllerOptions& opt;
+  const SurveillanceExtension& ext;
+  const SurveillanceConfig& cfg;
+  const GridModel& g;
+  const Index N;
+  const double step_dt;
+  const bool complemented;
+  const Objective objective;
+  const PtzCapabilities grid_caps, dev_caps;
+  PtzDevice& device;
+  ObservationSource& observations;
+  RunReport report;
+  SetDraw draw;
+  std::unique_ptr<LoadedProblem> resolved;
+  SolveResult resolved_result;
+  double t0 = 0;
+  double last_command = -1e300;
+  bool decided = false;
+};
+
+RunReport SurveillanceController::run(PtzDevice& device, ObservationSource& observations) {
+  return Episode(*this, *impl_, device, observations).run();
 }
 
 }  // namespace reach::surveillance

@@ -182,11 +182,248 @@ void Simulator::stop() {
   if (ticker_.joinable()) ticker_.join();
 }
 
+namespace {
+
+void reply_date_and_time(XmlElement& reply, double now) {
+  const auto t = std::chrono::system_clock::time_point(
+      std::chrono::duration_cast<std::chrono::system_clock::duration>(
+          std::chrono::duration<double>(now)));
+  const std::time_t tt = std::chrono::system_clock::to_time_t(t);
+  std::tm tm{};
+  gmtime_r(&tt, &tm);
+  XmlElement& sdt = reply.add({.name = "SystemDateAndTime"});
+  sdt.add({.name = "DateTimeType", .ns = kSchemaNs, .text = "NTP"});
+  sdt.add({.name = "DaylightSavings", .ns = kSchemaNs, .text = "false"});
+  XmlElement& tz = sdt.add({.name = "TimeZone", .ns = kSchemaNs});
+  tz.add(text("TZ", "UTC0"));
+  XmlElement& utc = sdt.add({.name = "UTCDateTime", .ns = kSchemaNs});
+  XmlElement& time = utc.add({.name = "Time"});
+  time.add(text("Hour", std::to_string(tm.tm_hour)));
+  time.add(text("Minute", std::to_string(tm.tm_min)));
+  time.add(text("Second", std::to_string(tm.tm_sec)));
+  XmlElement& date = utc.add({.name = "Date"});
+  date.add(text("Year", std::to_string(tm.tm_year + 1900)));
+  date.add(text("Month", std::to_string(tm.tm_mon + 1)));
+  date.add(text("Day", std::to_string(tm.tm_mday)));
+}
+
+void reply_services(XmlElement& reply, const std::string& base) {
+  const std::pair<const char*, const char*> services[] = {{kDeviceNs, "/onvif/device_service"},
+                                                          {kMediaNs, "/onvif/media_service"},
+                                                          {kPtzNs, "/onvif/ptz_service"}};
+  for (const auto& [ns, p] : services) {
+    XmlElement& s = reply.add({.name = "Service"});
+    s.add(text("Namespace", ns));
+    s.add(text("XAddr", base + p));
+    XmlElement& v = s.add({.name = "Version"});
+    v.add({.name = "Major", .ns = kSchemaNs, .text = "2"});
+    v.add({.name = "Minor", .ns = kSchemaNs, .text = "4"});
+  }
+}
+
+void reply_capabilities(XmlElement& reply, const std::string& base) {
+  XmlElement& caps = reply.add({.name = "Capabilities", .ns = kSchemaNs});
+  caps.add({.name = "Device"}).add(text("XAddr", base + "/onvif/device_service"));
+  caps.add({.name = "Media"}).add(text("XAddr", base + "/onvif/media_service"));
+  caps.add({.name = "PTZ"}).add(text("XAddr", base + "/onvif/ptz_service"));
+}
+
+void reply_profiles(XmlElement& reply) {
+  XmlElement& p =
+      reply.add({.name = "Profiles", .attributes = {{"token", "profile0"}, {"fixed", "true"}}});
+  p.add({.name = "Name", .ns = kSchemaNs, .text = "main"});
+  XmlElement& vsc = p.add(
+      {.name = "VideoSourceConfiguration", .ns = kSchemaNs, .attributes = {{"token", "vsc0"}}});
+  vsc.add(text("Name", "vsc0"));
+  vsc.add(text("UseCount", "1"));
+  vsc.add(text("SourceToken", "vs0"));
+  vsc.add({.name = "Bounds",
+           .attributes = {{"x", "0"}, {"y", "0"}, {"width", "640"}, {"height", "480"}}});
+  XmlElement& vec = p.add({.name = "VideoEncoderConfiguration",
+                           .ns = kSchemaNs,
+                           .attributes = {{"token", "vec0"}}});
+  vec.add(text("Name", "vec0"));
+  vec.add(text("UseCount", "1"));
+  vec.add(text("Encoding", "H264"));
+  XmlElement& res = vec.add({.name = "Resolution"});
+  res.add(text("Width", "640"));
+  res.add(text("Height", "480"));
+  vec.add(text("Quality", "5"));
+  XmlElement pc = ptz_configuration("PTZConfiguration");
+  pc.ns = kSchemaNs;
+  p.add(pc);
+}
+
+void reply_video_sources(XmlElement& reply) {
+  XmlElement& v = reply.add({.name = "VideoSources", .attributes = {{"token", "vs0"}}});
+  v.add({.name = "Framerate", .ns = kSchemaNs, .text = "25"});
+  XmlElement& r = v.add({.name = "Resolution", .ns = kSchemaNs});
+  r.add(text("Width", "640"));
+  r.add(text("Height", "480"));
+}
+
+void reply_nodes(XmlElement& reply, const std::string& op) {
+  XmlElement& n =
+      reply.add({.name = op == "GetNodes" ? "PTZNode" : "PTZNode",
+                 .attributes = {{"token", "node0"}, {"FixedHomePosition", "false"}}});
+  n.add({.name = "Name", .ns = kSchemaNs, .text = "reach simulated head"});
+  n.add(spaces("SupportedPTZSpaces"));
+  n.add({.name = "MaximumNumberOfPresets", .ns = kSchemaNs, .text = "0"});
+  n.add({.name = "HomeSupported", .ns = kSchemaNs, .text = "false"});
+}
+
+void reply_configuration_options(XmlElement& reply) {
+  XmlElement& o = reply.add({.name = "PTZConfigurationOptions"});
+  o.add(spaces("Spaces"));
+  XmlElement& t = o.add({.name = "PTZTimeout", .ns = kSchemaNs});
+  t.add(text("Min", "PT0S"));
+  t.add(text("Max", "PT60S"));
+}
+
+void reply_service_capabilities(XmlElement& reply) {
+  reply.add({.name = "Capabilities",
+             .attributes = {{"EFlip", "false"},
+                            {"Reverse", "false"},
+                            {"MoveStatus", "true"},
+                            {"StatusPosition", "true"}}});
+}
+
+}  // namespace
+
+// HTTP Digest, the transport's authentication (RFC 7616), where the simulator asks for it.
+void Simulator::check_http_digest(const std::string& authorization, const std::string& method,
+                                  const std::string& path, double now, std::string& www) {
+  bool ok = false;
+  if (authorization.rfind("Digest", 0) == 0) {
+    auto p = parse_digest_authorization(authorization);
+    const std::string algorithm = p.count("algorithm") ? p["algorithm"] : "MD5";
+    if (digest_nonces_.count(p["nonce"]) && p["username"] == options_.user &&
+        p["realm"] == kRealm && (algorithm == "MD5" || algorithm == "SHA-256")) {
+      const std::string expect =
+          http_digest_response(algorithm, options_.user, kRealm, options_.password, method,
+                               p["uri"], p["nonce"], p["nc"], p["cnonce"], p["qop"]);
+      ok = expect == p["response"] && (p["uri"] == path || p["uri"].rfind(path, 0) == 0);
+    }
+  }
+  if (!ok) {
+    const std::string nonce = base64_encode(random_bytes(16));
+    digest_nonces_[nonce] = now;
+    www = std::string("Digest realm=\"") + kRealm + "\", qop=\"auth\", nonce=\"" + nonce +
+          "\", algorithm=SHA-256";
+    throw Fault{401, "Sender", "ter:NotAuthorized", "HTTP Digest authentication is required"};
+  }
+}
+
+// WS-Security's UsernameToken, the message's authentication (ONVIF Core 5.12).
+void Simulator::check_ws_security(const XmlDocument& doc, double now) {
+  auto token = doc.root().find({"UsernameToken"});
+  if (!token)
+    throw Fault{400, "Sender", "ter:NotAuthorized",
+                "The action requested requires authorization and the sender is not "
+                "authorized (no WS-Security UsernameToken)"};
+  const std::string user = token.find({"Username"}).text();
+  const std::string digest = token.find({"Password"}).text();
+  const std::string nonce = token.find({"Nonce"}).text();
+  const std::string created = token.find({"Created"}).text();
+  bool good = user == options_.user && !nonce.empty() && !created.empty();
+  double created_s = 0;
+  if (good) {
+    try {
+      created_s =
+          std::chrono::duration<double>(parse_xsd_datetime(created).time_since_epoch()).count();
+      good = password_digest(nonce, created, options_.password) == digest;
+    } catch (const DeviceError&) {
+      good = false;
+    }
+  }
+  if (!good)
+    throw Fault{400, "Sender", "ter:NotAuthorized",
+                "The action requested requires authorization and the sender is not "
+                "authorized"};
+  if (std::abs(created_s - now) > options_.skew_tolerance_s)
+    throw Fault{400, "Sender", "ter:NotAuthorized",
+                "the UsernameToken's Created time is " + num(created_s - now) +
+                    " s from the device's clock (tolerance " + num(options_.skew_tolerance_s) +
+                    " s): call GetSystemDateAndTime"};
+  for (auto it = seen_nonces_.begin(); it != seen_nonces_.end();)
+    it = now - it->second > 2 * options_.skew_tolerance_s ? seen_nonces_.erase(it)
+                                                          : std::next(it);
+  if (!seen_nonces_.emplace(nonce, now).second)
+    throw Fault{400, "Sender", "ter:NotAuthorized", "a replayed nonce"};
+}
+
+// AbsoluteMove, RelativeMove, ContinuousMove.
+void Simulator::move(const std::string& op, const XmlDocument::Node& content) {
+  const char* what = op == "AbsoluteMove"   ? "Position"
+                     : op == "RelativeMove" ? "Translation"
+                                            : "Velocity";
+  auto vec = content.find({what});
+  if (!vec) throw Fault{400, "Sender", "ter:InvalidArgVal", std::string("no ") + what};
+  auto pt = vec.find({"PanTilt"});
+  auto z = vec.find({"Zoom"});
+  for (auto n : {pt, z})
+    if (n) {
+      auto sp = n.attribute("space");
+      if (sp && !sp->empty() && *sp != kGenericPanTilt && *sp != kGenericZoom &&
+          *sp != kTranslationPanTilt && *sp != kTranslationZoom && *sp != kVelocityPanTilt &&
+          *sp != kVelocityZoom)
+        throw Fault{400, "Sender", "ter:InvalidArgVal",
+                    "space " + *sp + " is not supported (ter:SpaceNotSupported)"};
+    }
+  const PtzState s = head_.read_state();
+  double px = s.pan, py = s.tilt, pz = s.zoom;
+  try {
+    if (op == "ContinuousMove") {
+      const double vx = pt ? pt.number("x") : 0, vy = pt ? pt.number("y") : 0;
+      const double vz = z ? z.number("x") : 0;
+      if (std::abs(vx) > 1 || std::abs(vy) > 1 || std::abs(vz) > 1)
+        throw Fault{400, "Sender", "ter:InvalidArgVal", "a velocity outside [-1, 1]"};
+      double timeout = 5;
+      if (auto t = content.find({"Timeout"})) timeout = parse_duration(t.text());
+      head_.set_velocity(vx * options_.pan_speed, vy * options_.tilt_speed,
+                         vz * options_.zoom_speed);
+      velocity_deadline_ = steady_clock_seconds()() + timeout;
+    } else {
+      if (pt) {
+        px = (op == "RelativeMove" ? px : 0) + pt.number("x");
+        py = (op == "RelativeMove" ? py : 0) + pt.number("y");
+      }
+      if (z) pz = (op == "RelativeMove" ? pz : 0) + z.number("x");
+      if (std::abs(px) > 1 || std::abs(py) > 1 || pz < 0 || pz > 1)
+        throw Fault{400, "Sender", "ter:InvalidArgVal",
+                    "the position is outside the space's range (ter:InvalidPosition)"};
+      double speed = 0;
+      if (auto sp = content.find({"Speed"}))
+        if (auto spt = sp.find({"PanTilt"})) speed = spt.number("x") * options_.pan_speed;
+      head_.move_to(px, py, pz, speed);
+      velocity_deadline_ = -1;
+    }
+  } catch (const DeviceError& e) {
+    throw Fault{400, "Sender", "ter:InvalidArgVal", e.what()};
+  }
+  ++moves_;
+}
+
+void Simulator::reply_status(XmlElement& reply, double now) {
+  const PtzState s = head_.read_state();
+  XmlElement& st = reply.add({.name = "PTZStatus"});
+  XmlElement& pos = st.add({.name = "Position", .ns = kSchemaNs});
+  pos.add({.name = "PanTilt",
+           .attributes = {{"space", kGenericPanTilt}, {"x", num(s.pan)}, {"y", num(s.tilt)}}});
+  pos.add({.name = "Zoom", .attributes = {{"space", kGenericZoom}, {"x", num(s.zoom)}}});
+  XmlElement& ms = st.add({.name = "MoveStatus", .ns = kSchemaNs});
+  ms.add(text("PanTilt", s.moving ? "MOVING" : "IDLE"));
+  ms.add(text("Zoom", "IDLE"));
+  const auto t = std::chrono::system_clock::time_point(
+      std::chrono::duration_cast<std::chrono::system_clock::duration>(
+          std::chrono::duration<double>(now)));
+  st.add({.name = "UtcTime", .ns = kSchemaNs, .text = xsd_datetime(t, false)});
+}
+
 std::string Simulator::handle(const std::string& body, const std::string& authorization,
                               const std::string& method, const std::string& path, int& status,
                               std::string& www) {
   ++requests_;
-  std::string op;
   try {
     if (body.empty() && options_.http_digest) {
       // A client probing for the authentication scheme (libcurl sends an empty POST first).
@@ -200,230 +437,43 @@ std::string Simulator::handle(const std::string& body, const std::string& author
     XmlDocument doc = XmlDocument::parse(body, "the request");
     auto content = doc.body_content();
     if (!content) throw Fault{400, "Sender", "ter:WellFormed", "no SOAP Body"};
-    op = content.name();
+    const std::string op = content.name();
     const double now = device_now(options_.clock_offset_s);
     std::lock_guard lock(mutex_);
     if (op != "GetSystemDateAndTime") {
       // HTTP Digest first (the transport), then WS-Security (the message).
-      if (options_.http_digest) {
-        bool ok = false;
-        if (authorization.rfind("Digest", 0) == 0) {
-          auto p = parse_digest_authorization(authorization);
-          const std::string algorithm = p.count("algorithm") ? p["algorithm"] : "MD5";
-          if (digest_nonces_.count(p["nonce"]) && p["username"] == options_.user &&
-              p["realm"] == kRealm && (algorithm == "MD5" || algorithm == "SHA-256")) {
-            const std::string expect =
-                http_digest_response(algorithm, options_.user, kRealm, options_.password, method,
-                                     p["uri"], p["nonce"], p["nc"], p["cnonce"], p["qop"]);
-            ok = expect == p["response"] && (p["uri"] == path || p["uri"].rfind(path, 0) == 0);
-          }
-        }
-        if (!ok) {
-          const std::string nonce = base64_encode(random_bytes(16));
-          digest_nonces_[nonce] = now;
-          www = std::string("Digest realm=\"") + kRealm + "\", qop=\"auth\", nonce=\"" + nonce +
-                "\", algorithm=SHA-256";
-          throw Fault{401, "Sender", "ter:NotAuthorized", "HTTP Digest authentication is required"};
-        }
-      }
-      auto token = doc.root().find({"UsernameToken"});
-      if (!token)
-        throw Fault{400, "Sender", "ter:NotAuthorized",
-                    "The action requested requires authorization and the sender is not "
-                    "authorized (no WS-Security UsernameToken)"};
-      const std::string user = token.find({"Username"}).text();
-      const std::string digest = token.find({"Password"}).text();
-      const std::string nonce = token.find({"Nonce"}).text();
-      const std::string created = token.find({"Created"}).text();
-      bool good = user == options_.user && !nonce.empty() && !created.empty();
-      double created_s = 0;
-      if (good) {
-        try {
-          created_s =
-              std::chrono::duration<double>(parse_xsd_datetime(created).time_since_epoch()).count();
-          good = password_digest(nonce, created, options_.password) == digest;
-        } catch (const DeviceError&) {
-          good = false;
-        }
-      }
-      if (!good)
-        throw Fault{400, "Sender", "ter:NotAuthorized",
-                    "The action requested requires authorization and the sender is not "
-                    "authorized"};
-      if (std::abs(created_s - now) > options_.skew_tolerance_s)
-        throw Fault{400, "Sender", "ter:NotAuthorized",
-                    "the UsernameToken's Created time is " + num(created_s - now) +
-                        " s from the device's clock (tolerance " + num(options_.skew_tolerance_s) +
-                        " s): call GetSystemDateAndTime"};
-      for (auto it = seen_nonces_.begin(); it != seen_nonces_.end();)
-        it = now - it->second > 2 * options_.skew_tolerance_s ? seen_nonces_.erase(it)
-                                                              : std::next(it);
-      if (!seen_nonces_.emplace(nonce, now).second)
-        throw Fault{400, "Sender", "ter:NotAuthorized", "a replayed nonce"};
+      if (options_.http_digest) check_http_digest(authorization, method, path, now, www);
+      check_ws_security(doc, now);
     }
-
     XmlElement reply{.name = op + "Response"};
     auto service_ns = content.ns();
     reply.ns = service_ns.empty() ? kPtzNs : service_ns;
     const std::string base = "http://" + options_.host + ":" + std::to_string(port_);
     if (op == "GetSystemDateAndTime") {
-      const auto t = std::chrono::system_clock::time_point(
-          std::chrono::duration_cast<std::chrono::system_clock::duration>(
-              std::chrono::duration<double>(now)));
-      const std::time_t tt = std::chrono::system_clock::to_time_t(t);
-      std::tm tm{};
-      gmtime_r(&tt, &tm);
-      XmlElement& sdt = reply.add({.name = "SystemDateAndTime"});
-      sdt.add({.name = "DateTimeType", .ns = kSchemaNs, .text = "NTP"});
-      sdt.add({.name = "DaylightSavings", .ns = kSchemaNs, .text = "false"});
-      XmlElement& tz = sdt.add({.name = "TimeZone", .ns = kSchemaNs});
-      tz.add(text("TZ", "UTC0"));
-      XmlElement& utc = sdt.add({.name = "UTCDateTime", .ns = kSchemaNs});
-      XmlElement& time = utc.add({.name = "Time"});
-      time.add(text("Hour", std::to_string(tm.tm_hour)));
-      time.add(text("Minute", std::to_string(tm.tm_min)));
-      time.add(text("Second", std::to_string(tm.tm_sec)));
-      XmlElement& date = utc.add({.name = "Date"});
-      date.add(text("Year", std::to_string(tm.tm_year + 1900)));
-      date.add(text("Month", std::to_string(tm.tm_mon + 1)));
-      date.add(text("Day", std::to_string(tm.tm_mday)));
+      reply_date_and_time(reply, now);
     } else if (op == "GetServices") {
-      const std::pair<const char*, const char*> services[] = {{kDeviceNs, "/onvif/device_service"},
-                                                              {kMediaNs, "/onvif/media_service"},
-                                                              {kPtzNs, "/onvif/ptz_service"}};
-      for (const auto& [ns, p] : services) {
-        XmlElement& s = reply.add({.name = "Service"});
-        s.add(text("Namespace", ns));
-        s.add(text("XAddr", base + p));
-        XmlElement& v = s.add({.name = "Version"});
-        v.add({.name = "Major", .ns = kSchemaNs, .text = "2"});
-        v.add({.name = "Minor", .ns = kSchemaNs, .text = "4"});
-      }
+      reply_services(reply, base);
     } else if (op == "GetCapabilities") {
-      XmlElement& caps = reply.add({.name = "Capabilities", .ns = kSchemaNs});
-      caps.add({.name = "Device"}).add(text("XAddr", base + "/onvif/device_service"));
-      caps.add({.name = "Media"}).add(text("XAddr", base + "/onvif/media_service"));
-      caps.add({.name = "PTZ"}).add(text("XAddr", base + "/onvif/ptz_service"));
+      reply_capabilities(reply, base);
     } else if (op == "GetProfiles") {
-      XmlElement& p =
-          reply.add({.name = "Profiles", .attributes = {{"token", "profile0"}, {"fixed", "true"}}});
-      p.add({.name = "Name", .ns = kSchemaNs, .text = "main"});
-      XmlElement& vsc = p.add(
-          {.name = "VideoSourceConfiguration", .ns = kSchemaNs, .attributes = {{"token", "vsc0"}}});
-      vsc.add(text("Name", "vsc0"));
-      vsc.add(text("UseCount", "1"));
-      vsc.add(text("SourceToken", "vs0"));
-      vsc.add({.name = "Bounds",
-               .attributes = {{"x", "0"}, {"y", "0"}, {"width", "640"}, {"height", "480"}}});
-      XmlElement& vec = p.add({.name = "VideoEncoderConfiguration",
-                               .ns = kSchemaNs,
-                               .attributes = {{"token", "vec0"}}});
-      vec.add(text("Name", "vec0"));
-      vec.add(text("UseCount", "1"));
-      vec.add(text("Encoding", "H264"));
-      XmlElement& res = vec.add({.name = "Resolution"});
-      res.add(text("Width", "640"));
-      res.add(text("Height", "480"));
-      vec.add(text("Quality", "5"));
-      XmlElement pc = ptz_configuration("PTZConfiguration");
-      pc.ns = kSchemaNs;
-      p.add(pc);
+      reply_profiles(reply);
     } else if (op == "GetVideoSources") {
-      XmlElement& v = reply.add({.name = "VideoSources", .attributes = {{"token", "vs0"}}});
-      v.add({.name = "Framerate", .ns = kSchemaNs, .text = "25"});
-      XmlElement& r = v.add({.name = "Resolution", .ns = kSchemaNs});
-      r.add(text("Width", "640"));
-      r.add(text("Height", "480"));
+      reply_video_sources(reply);
     } else if (op == "GetNodes" || op == "GetNode") {
-      XmlElement& n =
-          reply.add({.name = op == "GetNodes" ? "PTZNode" : "PTZNode",
-                     .attributes = {{"token", "node0"}, {"FixedHomePosition", "false"}}});
-      n.add({.name = "Name", .ns = kSchemaNs, .text = "reach simulated head"});
-      n.add(spaces("SupportedPTZSpaces"));
-      n.add({.name = "MaximumNumberOfPresets", .ns = kSchemaNs, .text = "0"});
-      n.add({.name = "HomeSupported", .ns = kSchemaNs, .text = "false"});
+      reply_nodes(reply, op);
     } else if (op == "GetConfigurations" || op == "GetConfiguration") {
-      XmlElement c =
-          ptz_configuration(op == "GetConfigurations" ? "PTZConfiguration" : "PTZConfiguration");
-      reply.add(c);
+      reply.add(ptz_configuration("PTZConfiguration"));
     } else if (op == "GetConfigurationOptions") {
-      XmlElement& o = reply.add({.name = "PTZConfigurationOptions"});
-      o.add(spaces("Spaces"));
-      XmlElement& t = o.add({.name = "PTZTimeout", .ns = kSchemaNs});
-      t.add(text("Min", "PT0S"));
-      t.add(text("Max", "PT60S"));
+      reply_configuration_options(reply);
     } else if (op == "GetServiceCapabilities") {
-      reply.add({.name = "Capabilities",
-                 .attributes = {{"EFlip", "false"},
-                                {"Reverse", "false"},
-                                {"MoveStatus", "true"},
-                                {"StatusPosition", "true"}}});
+      reply_service_capabilities(reply);
     } else if (op == "AbsoluteMove" || op == "RelativeMove" || op == "ContinuousMove") {
-      const char* what = op == "AbsoluteMove"   ? "Position"
-                         : op == "RelativeMove" ? "Translation"
-                                                : "Velocity";
-      auto vec = content.find({what});
-      if (!vec) throw Fault{400, "Sender", "ter:InvalidArgVal", std::string("no ") + what};
-      auto pt = vec.find({"PanTilt"});
-      auto z = vec.find({"Zoom"});
-      for (auto n : {pt, z})
-        if (n) {
-          auto sp = n.attribute("space");
-          if (sp && !sp->empty() && *sp != kGenericPanTilt && *sp != kGenericZoom &&
-              *sp != kTranslationPanTilt && *sp != kTranslationZoom && *sp != kVelocityPanTilt &&
-              *sp != kVelocityZoom)
-            throw Fault{400, "Sender", "ter:InvalidArgVal",
-                        "space " + *sp + " is not supported (ter:SpaceNotSupported)"};
-        }
-      const PtzState s = head_.read_state();
-      double px = s.pan, py = s.tilt, pz = s.zoom;
-      try {
-        if (op == "ContinuousMove") {
-          const double vx = pt ? pt.number("x") : 0, vy = pt ? pt.number("y") : 0;
-          const double vz = z ? z.number("x") : 0;
-          if (std::abs(vx) > 1 || std::abs(vy) > 1 || std::abs(vz) > 1)
-            throw Fault{400, "Sender", "ter:InvalidArgVal", "a velocity outside [-1, 1]"};
-          double timeout = 5;
-          if (auto t = content.find({"Timeout"})) timeout = parse_duration(t.text());
-          head_.set_velocity(vx * options_.pan_speed, vy * options_.tilt_speed,
-                             vz * options_.zoom_speed);
-          velocity_deadline_ = steady_clock_seconds()() + timeout;
-        } else {
-          if (pt) {
-            px = (op == "RelativeMove" ? px : 0) + pt.number("x");
-            py = (op == "RelativeMove" ? py : 0) + pt.number("y");
-          }
-          if (z) pz = (op == "RelativeMove" ? pz : 0) + z.number("x");
-          if (std::abs(px) > 1 || std::abs(py) > 1 || pz < 0 || pz > 1)
-            throw Fault{400, "Sender", "ter:InvalidArgVal",
-                        "the position is outside the space's range (ter:InvalidPosition)"};
-          double speed = 0;
-          if (auto sp = content.find({"Speed"}))
-            if (auto spt = sp.find({"PanTilt"})) speed = spt.number("x") * options_.pan_speed;
-          head_.move_to(px, py, pz, speed);
-          velocity_deadline_ = -1;
-        }
-      } catch (const DeviceError& e) {
-        throw Fault{400, "Sender", "ter:InvalidArgVal", e.what()};
-      }
-      ++moves_;
+      move(op, content);
     } else if (op == "Stop") {
       head_.stop();
       velocity_deadline_ = -1;
     } else if (op == "GetStatus") {
-      const PtzState s = head_.read_state();
-      XmlElement& st = reply.add({.name = "PTZStatus"});
-      XmlElement& pos = st.add({.name = "Position", .ns = kSchemaNs});
-      pos.add({.name = "PanTilt",
-               .attributes = {{"space", kGenericPanTilt}, {"x", num(s.pan)}, {"y", num(s.tilt)}}});
-      pos.add({.name = "Zoom", .attributes = {{"space", kGenericZoom}, {"x", num(s.zoom)}}});
-      XmlElement& ms = st.add({.name = "MoveStatus", .ns = kSchemaNs});
-      ms.add(text("PanTilt", s.moving ? "MOVING" : "IDLE"));
-      ms.add(text("Zoom", "IDLE"));
-      const auto t = std::chrono::system_clock::time_point(
-          std::chrono::duration_cast<std::chrono::system_clock::duration>(
-              std::chrono::duration<double>(now)));
-      st.add({.name = "UtcTime", .ns = kSchemaNs, .text = xsd_datetime(t, false)});
+      reply_status(reply, now);
     } else {
       throw Fault{400, "Sender", "ter:ActionNotSupported",
                   "the simulator does not implement " + op};

@@ -97,6 +97,7 @@ class SurveillanceController {
 
  private:
   struct Impl;
+  friend class Episode;  // one run (controller.cpp)
   std::unique_ptr<Impl> impl_;
 };
 

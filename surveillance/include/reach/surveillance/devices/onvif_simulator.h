@@ -25,6 +25,7 @@
 #include <string>
 #include <thread>
 
+#include "reach/surveillance/devices/onvif_messages.h"
 #include "reach/surveillance/devices/ptz_device.h"
 #include "reach/surveillance/devices/simulated_device.h"
 #include "reach/surveillance/devices/device_error.h"
@@ -67,6 +68,12 @@ class Simulator {
   std::string handle(const std::string& body, const std::string& authorization,
                      const std::string& method, const std::string& path, int& status,
                      std::string& www_authenticate);
+  // The parts of handle(): authentication, the moves, the status.
+  void check_http_digest(const std::string& authorization, const std::string& method,
+                         const std::string& path, double now, std::string& www);
+  void check_ws_security(const XmlDocument& doc, double now);
+  void move(const std::string& op, const XmlDocument::Node& content);
+  void reply_status(XmlElement& reply, double now);
   SimulatorOptions options_;
   std::unique_ptr<Impl> impl_;
   SimulatedPtzDevice head_;
