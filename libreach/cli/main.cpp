@@ -131,8 +131,7 @@ void print_values(const reach::LoadedProblem& p, const reach::SolveResult& resul
         "%s: %lld iterations, precision %.3g (%s); graph analysis: %lld states 0, %lld "
         "states 1, %lld left",
         u.method.c_str(), static_cast<long long>(u.iterations), u.precision,
-        u.method == "policy_iteration" ? "largest Bellman residual"
-                                       : "half the gap between the bounds",
+        std::string(u.precision_meaning(false)).c_str(),
         static_cast<long long>(u.states_zero), static_cast<long long>(u.states_one),
         static_cast<long long>(u.states_maybe));
     if (u.end_components > 0)

@@ -55,26 +55,14 @@ ActionSpace choice_labels(const LabelledModel& m) {
   return ActionSpace::from_labels(labels);
 }
 
-class ImportedModelDefinition final : public ModelDefinition {
+class ImportedModelDefinition final : public IndexedModelDefinition {
  public:
   ImportedModelDefinition(std::string type, LabelledModel model, nlohmann::json facts)
-      : type_(std::move(type)),
+      : IndexedModelDefinition(model.kernel, choice_labels(model)),
+        type_(std::move(type)),
         m_(std::move(model)),
-        actions_(choice_labels(m_)),
         facts_(std::move(facts)) {}
   std::string type() const override { return type_; }
-  Index num_states() const override { return m_.num_states(); }
-  const ActionSpace& actions() const override { return actions_; }
-  const SetSpace& set_space() const override { return space_; }
-  CoveringSequence covering(const StateSet& set, Index horizon) const override {
-    return covering_by_state_index(set, num_states(), horizon);
-  }
-  NonzeroEstimate estimate_nonzeros() const override { return exact_nonzeros(*m_.kernel); }
-  BuiltKernel build_kernel(const std::function<void(double)>&) const override {
-    BuiltKernel k;
-    k.kernel = m_.kernel;
-    return k;
-  }
   InitialState initial_state(const JsonNode& node) const override {
     if (!node.is_number())
       node.fail_expected("a state index (imported models' states are numbered from 0)");
@@ -112,8 +100,6 @@ class ImportedModelDefinition final : public ModelDefinition {
   }
   std::string type_;
   LabelledModel m_;
-  ActionSpace actions_;
-  SetSpace space_;
   nlohmann::json facts_;
 };
 

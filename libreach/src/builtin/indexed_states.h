@@ -6,6 +6,7 @@
 
 #include "reach/assemble/memory_estimate.h"
 #include "reach/model/transition_kernel.h"
+#include "reach/plugin/model_definition.h"
 #include "reach/sets/covering_sequence.h"
 #include "reach/sets/state_set.h"
 
@@ -37,5 +38,30 @@ inline NonzeroEstimate exact_nonzeros(const TransitionKernel& k) {
   e.exact = true;
   return e;
 }
+
+/// A model whose kernel is an explicit matrix built when the model was read (explicit and
+/// imported models): the kernel, its exact size, and sets over states numbered 0..n-1.
+class IndexedModelDefinition : public ModelDefinition {
+ public:
+  IndexedModelDefinition(std::shared_ptr<const TransitionKernel> kernel, ActionSpace actions)
+      : kernel_(std::move(kernel)), actions_(std::move(actions)) {}
+  Index num_states() const override { return kernel_->num_states(); }
+  const ActionSpace& actions() const override { return actions_; }
+  const SetSpace& set_space() const override { return space_; }
+  CoveringSequence covering(const StateSet& set, Index horizon) const override {
+    return covering_by_state_index(set, num_states(), horizon);
+  }
+  NonzeroEstimate estimate_nonzeros() const override { return exact_nonzeros(*kernel_); }
+  BuiltKernel build_kernel(const std::function<void(double)>&) const override {
+    BuiltKernel k;
+    k.kernel = kernel_;
+    return k;
+  }
+
+ protected:
+  std::shared_ptr<const TransitionKernel> kernel_;
+  ActionSpace actions_;
+  SetSpace space_;
+};
 
 }  // namespace reach::detail

@@ -263,24 +263,13 @@ ExplicitModel parse_explicit_model(const JsonNode& model) {
   return ExplicitModel{std::move(states), std::move(actions), std::move(kernel)};
 }
 
-class ExplicitModelDefinition final : public ModelDefinition {
+class ExplicitModelDefinition final : public IndexedModelDefinition {
  public:
-  explicit ExplicitModelDefinition(ExplicitModel m) : m_(std::move(m)) {
+  explicit ExplicitModelDefinition(ExplicitModel m)
+      : IndexedModelDefinition(m.kernel, m.actions), m_(std::move(m)) {
     space_.state_names = m_.states.names();
   }
   std::string type() const override { return "explicit"; }
-  Index num_states() const override { return m_.states.size(); }
-  const ActionSpace& actions() const override { return m_.actions; }
-  const SetSpace& set_space() const override { return space_; }
-  CoveringSequence covering(const StateSet& set, Index horizon) const override {
-    return covering_by_state_index(set, num_states(), horizon);
-  }
-  NonzeroEstimate estimate_nonzeros() const override { return exact_nonzeros(*m_.kernel); }
-  BuiltKernel build_kernel(const std::function<void(double)>&) const override {
-    BuiltKernel k;
-    k.kernel = m_.kernel;
-    return k;
-  }
   InitialState initial_state(const JsonNode& node) const override {
     InitialState s;
     s.state = m_.states.lookup(node);
@@ -291,7 +280,6 @@ class ExplicitModelDefinition final : public ModelDefinition {
 
  private:
   ExplicitModel m_;
-  SetSpace space_;
 };
 
 }  // namespace

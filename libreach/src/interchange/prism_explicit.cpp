@@ -31,14 +31,6 @@ std::string_view LabelledModel::action_name(Index row) const {
   return action_names[row_action_name[static_cast<std::size_t>(row)]];
 }
 
-std::vector<char> LabelledModel::label_mask(std::string_view name) const {
-  const auto* states = label(name);
-  if (states == nullptr) throw std::out_of_range("no label '" + std::string(name) + "'");
-  std::vector<char> mask(static_cast<std::size_t>(num_states()), 0);
-  for (StateId s : *states)
-    mask[s] = 1;
-  return mask;
-}
 namespace {
 
 using detail::InputFile;

@@ -47,13 +47,4 @@ Real read_nonnegative(const JsonNode& node, const std::string& what) {
   return v;
 }
 
-std::vector<std::string> read_strings(const JsonNode& node, const std::string& what) {
-  if (!node.is_array() || node.array_size() == 0)
-    node.fail_expected("a non-empty array of " + what);
-  std::vector<std::string> out;
-  for (std::size_t i = 0; i < node.array_size(); ++i)
-    out.push_back(node.at(i).as_string());
-  return out;
-}
-
 }  // namespace reach

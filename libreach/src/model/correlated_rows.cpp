@@ -97,7 +97,6 @@ void CorrelatedRows::compute(const Real* mean, Real threshold, std::vector<Entry
   const Pattern* pattern = nullptr;
   if (auto it = cache_.find(key); it != cache_.end()) {
     pattern = &it->second;
-    ++hits_;
   } else {
     compute_pattern(w_, threshold, scratch_);
     if (cached_entries_ + scratch_.entries.size() <= kCacheEntries) {

@@ -42,9 +42,6 @@ class CorrelatedRows {
   /// entries, for the nonzero estimate).
   double candidate_cells(const Real* mean);
 
-  /// Rows served from the pattern cache so far.
-  Index cache_hits() const { return hits_; }
-
  private:
   struct AxisWindow {
     Index base = 0;   // cell holding the snapped mean (may lie outside the grid)
@@ -72,7 +69,6 @@ class CorrelatedRows {
   std::vector<Real> sigma_;
   std::map<std::vector<long long>, Pattern> cache_;
   std::size_t cached_entries_ = 0;
-  Index hits_ = 0;
   std::vector<AxisWindow> w_;
   Pattern scratch_;
   std::vector<Real> left_, right_;  // corner values on two x-lines (d = 2)

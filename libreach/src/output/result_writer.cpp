@@ -74,10 +74,7 @@ nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescr
     j["unbounded"] = {{"method", u.method},
                       {"iterations", u.iterations},
                       {"precision", u.precision},
-                      {"precision_meaning", u.method == "policy_iteration"
-                                                ? "largest Bellman residual of the solution"
-                                                : "half the gap between the upper and lower "
-                                                  "bounds: V0 is within it of the true value"},
+                      {"precision_meaning", std::string(u.precision_meaning(true))},
                       {"graph_analysis",
                        {{"states_zero", u.states_zero},
                         {"states_one", u.states_one},

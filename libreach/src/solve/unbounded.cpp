@@ -366,6 +366,7 @@ SolveResult PolicyIteration::solve(const ReachAvoidProblem& problem, const Solve
                            << iterations << " improvements (max_iterations)");
   }
   SolveResult result = finish(problem, prep, sys, x, row_of, settings, "policy_iteration");
+  result.unbounded.precision_kind = UnboundedReport::Precision::BellmanResidual;
   result.unbounded.iterations = iterations;
   result.unbounded.precision = sys.residual(x);
   result.unbounded.graph_seconds = graph_seconds;

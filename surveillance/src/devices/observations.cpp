@@ -44,15 +44,6 @@ Observation parse_observation(const std::string& line) {
   return o;
 }
 
-std::string to_json_line(const Observation& o) {
-  nlohmann::json j;
-  j["t"] = o.t;
-  j["evaders"] = nlohmann::json::object();
-  for (const auto& [n, s] : o.evaders)
-    j["evaders"][n] = {s.x, s.y, s.phi};
-  return j.dump();
-}
-
 StreamObservations::StreamObservations(std::istream& in) {
   std::thread([shared = shared_, &in] {
     std::string line;

@@ -43,8 +43,6 @@ struct LabelledModel {
   const std::vector<StateId>* label(std::string_view name) const;
   /// The name of a row's action ("" if unnamed).
   std::string_view action_name(Index row) const;
-  /// A per-state 0/1 mask of `label` (throws std::out_of_range if it is not declared).
-  std::vector<char> label_mask(std::string_view name) const;
 };
 
 }  // namespace reach

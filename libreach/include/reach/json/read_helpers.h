@@ -19,7 +19,5 @@ Eigen::MatrixXd read_matrix(const JsonNode& node, Index rows, Index cols, const 
 Real read_positive(const JsonNode& node, const std::string& what);
 /// A finite number >= 0.
 Real read_nonnegative(const JsonNode& node, const std::string& what);
-/// A non-empty array of strings.
-std::vector<std::string> read_strings(const JsonNode& node, const std::string& what);
 
 }  // namespace reach

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "reach/core/types.h"
@@ -25,7 +26,13 @@ struct SolveDiagnostics {
 
 /// How an unbounded-horizon solve went (solve/unbounded.h); empty method for finite horizons.
 struct UnboundedReport {
+  /// What `precision` measures.
+  enum class Precision {
+    BellmanResidual,  ///< policy iteration: the linear solves are exact up to rounding
+    HalfGap,          ///< interval iteration: V0 is within it of the true value
+  };
   std::string method;    ///< "policy_iteration" or "interval_iteration"
+  Precision precision_kind = Precision::HalfGap;
   Index iterations = 0;  ///< policy improvements, or value sweeps
   /// Interval iteration: half the largest gap between the upper and lower bound (the reported
   /// midpoint is within it of the true value). Policy iteration: the largest Bellman residual
@@ -36,6 +43,15 @@ struct UnboundedReport {
   Index states_maybe = 0;    ///< left for the numerical method
   Index end_components = 0;  ///< maximal end components among them (collapsed for sup)
   double graph_seconds = 0;
+
+  /// What `precision` is, in a few words ("largest Bellman residual") or a sentence.
+  std::string_view precision_meaning(bool sentence) const {
+    if (precision_kind == Precision::BellmanResidual)
+      return sentence ? "largest Bellman residual of the solution" : "largest Bellman residual";
+    return sentence ? "half the gap between the upper and lower bounds: V0 is within it of the "
+                      "true value"
+                    : "half the gap between the bounds";
+  }
 };
 
 struct SolveTimings {

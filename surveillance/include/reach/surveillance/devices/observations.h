@@ -27,7 +27,6 @@ struct Observation {
 
 /// Parses one line; throws SpecError-like std::invalid_argument naming what was expected.
 Observation parse_observation(const std::string& line);
-std::string to_json_line(const Observation& o);
 
 class ObservationSource {
  public:

@@ -59,7 +59,6 @@ class Client {
   void set_ptz_address(const std::string& xaddr);
   const ClientOptions& options() const { return options_; }
   /// The last HTTP status (for tests and messages).
-  long last_http_status() const { return last_status_; }
 
  private:
   XmlDocument call(const std::string& path, const char* service_ns, const std::string& op,

@@ -98,7 +98,6 @@ class StreamParser {
   /// The next complete, valid frame, if any.
   std::optional<Frame> next();
   std::size_t discarded() const { return discarded_; }
-  std::size_t buffered() const { return buffer_.size(); }
 
  private:
   std::deque<std::uint8_t> buffer_;
