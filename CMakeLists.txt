@@ -1,5 +1,6 @@
+# SPDX-License-Identifier: Apache-2.0
 cmake_minimum_required(VERSION 3.22)
-project(libreach VERSION 0.2.0 LANGUAGES C CXX
+project(libreach VERSION 0.3.0 LANGUAGES C CXX
         DESCRIPTION "Stochastic reachability of discrete-time stochastic hybrid systems")
 
 option(REACH_BUILD_TESTS "Build the Catch2 test suite" ON)

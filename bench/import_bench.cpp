@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Import speed of PRISM's explicit format: a generated MDP of the size (10^6 states, 9
 // choices, 3-5 successors: 3.6e7 transitions, about 780 MB of text), read with 1 and 2 threads.
 // PRISM 4.10 needs 33.6-48.4 s for such a file on a 2-core machine (its explicit engine).

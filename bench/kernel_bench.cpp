@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Sweep and kernel benchmarks of docs/performance.md (not tests: run `bash scripts/bench.sh`).
 //
 //   BM_Stream            memory bandwidth (triad a = b + s c over 3 x 64 MiB), the bound
@@ -29,9 +30,9 @@
 #endif
 
 #include "reach/builtin/builtin_types.h"
-#include "reach/pipeline.h"
 #include "reach/model/factored_kernel.h"
 #include "reach/model/kernel_builder.h"
+#include "reach/pipeline.h"
 #include "reach/solve/backward_recursion.h"
 
 using namespace reach;

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """NumPy baseline for the 3-D system of bench/specs/cube3d_gaussian.json, exact (no truncation).
 
 The same DP as libreach's factored kernel, written independently with NumPy: the per-axis

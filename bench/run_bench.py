@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Runs the benchmarks of docs/performance.md and prints one table (scripts/bench.sh calls it).
 
 Each group runs in its own process, so the peak resident memory (os.wait4) is that group's.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stage timings of the paper's surveillance tasks (not a test: run it, read medians and ratios).
 //
 //   ./build/bench/reach_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
@@ -13,9 +14,9 @@
 #include <fstream>
 
 #include "reach/builtin/builtin_types.h"
-#include "reach/pipeline.h"
 #include "reach/core/random.h"
 #include "reach/model/grid_covering.h"
+#include "reach/pipeline.h"
 #include "reach/solve/backward_recursion.h"
 #include "reach/surveillance/plugin.h"
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Bindings: the C API (always) and the Python module (where Python, NumPy and pybind11 are found).
 add_subdirectory(c)
 option(REACH_BUILD_PYTHON "Build the Python module (needs python3-dev, pybind11-dev)" ON)

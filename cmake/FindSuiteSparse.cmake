@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # FindSuiteSparse: UMFPACK from SuiteSparse (Debian 12's libsuitesparse-dev 5.12 ships no CMake
 # config). Defines SuiteSparse_FOUND, SuiteSparse_VERSION and the imported target
 # SuiteSparse::UMFPACK (with AMD and SuiteSparse_config as its dependencies).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 find_package(OpenMP COMPONENTS CXX)
 find_package(Threads REQUIRED)
 find_package(muparser 2.3 REQUIRED)
@@ -71,7 +72,8 @@ add_library(reach
   src/builtin/models.cpp
   src/builtin/grid_model_spec.cpp
   src/builtin/imported_models.cpp
-  src/builtin/dynamics_noise.cpp
+  src/builtin/dynamics.cpp
+  src/builtin/noise.cpp
   src/builtin/sets.cpp
   src/builtin/solvers.cpp
   src/assemble/memory_estimate.cpp
@@ -80,7 +82,7 @@ add_library(reach
 )
 add_library(reach::reach ALIAS reach)
 # SONAME (docs/api.md): the C++ ABI is not stable before 1.0, so every 0.MINOR release has its
-# own (libreach.so.0.2); from 1.0 on, the major version alone.
+# own (libreach.so.0.3); from 1.0 on, the major version alone.
 if(PROJECT_VERSION_MAJOR EQUAL 0)
   set(REACH_SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 else()

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Builds the benchmarks (Release) and prints the table of docs/performance.md: for every row the
 # median time, throughput, peak memory of its process and the ratio to its reference measured
 # in the same run. Never part of the tests. Takes 5 to 10 minutes on the project machine.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Cross-checks libreach against PRISM or Storm, where one of them is on PATH: every example and
 # every imported fixture is exported (reach export), the tool computes the exported property, and
 # its value at the initial state must equal libreach's V_0 within 1e-9. With neither tool

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Builds the libFuzzer targets with clang under ASan + UBSan and runs the spec target for
 # SECONDS (default 60), then the model-file target (tests/fuzz/fuzz_explicit.cpp) for a third
 # as long. The spec target starts from a seed corpus of every example and every malformed spec in

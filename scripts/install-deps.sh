@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Installs libreach's build dependencies from Debian 12's packages (run as root).
 set -euo pipefail
 packages=(build-essential cmake libeigen3-dev nlohmann-json3-dev catch2 libcli11-dev libmuparser-dev
-          libboost-dev libssl-dev libbenchmark-dev clang libclang-rt-14-dev libomp-14-dev
+          libboost-dev libssl-dev libbenchmark-dev clang clang-format libclang-rt-14-dev libomp-14-dev
           python3 python3-jsonschema python3-numpy python3-matplotlib
           python3-dev pybind11-dev python3-scipy python3-pytest pkgconf libsuitesparse-dev
           libcurl4-openssl-dev libxml2-dev libcpp-httplib-dev)

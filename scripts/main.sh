@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The main job: install dependencies, build, and run the paper's four surveillance tasks
 # (Kariotoglou et al., Sec. V): prints the comparison table and the sensor sweep, writes results
 # and pictures to out/surveillance/.

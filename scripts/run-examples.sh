@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Solves every shipped example with `reach` and prints V_0 at its report states and the time of
 # each stage (kernel, covering functions, dynamic programming). Needs a build (scripts/main.sh).
 # Results go to out/examples/NAME/.

@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
-# Install dependencies, build with warnings as errors, and run the whole test suite; then the
-# same tests under AddressSanitizer + UndefinedBehaviorSanitizer (built with clang); then build a
+# SPDX-License-Identifier: Apache-2.0
+# Install dependencies, check the formatting (clang-format), build with warnings as errors, and run
+# the whole test suite; then the core-only configuration (no surveillance plugin, no devices, no
+# UMFPACK) built and tested; then the same tests under AddressSanitizer +
+# UndefinedBehaviorSanitizer (built with clang); then build a
 # consumer project against the installed package, and the example plugin built out of tree
 # against it and run by the installed reach; then fuzzing (libFuzzer, ASan + UBSan, the targets
 # from the sanitizer build; scripts/fuzz.sh): the spec path for 60 s, the model-file readers for
@@ -40,12 +43,28 @@ run_ctest() {
 
 bash scripts/install-deps.sh
 
+stage "clang-format (.clang-format): every C and C++ source formatted"
+git ls-files '*.cpp' '*.h' '*.c' | xargs clang-format --dry-run --Werror
+
 stage "release build, -Werror"
 # Debian's python3 (the one python3-numpy, -scipy and pybind11-dev are for), whatever is on PATH.
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DREACH_WERROR=ON -DPython3_EXECUTABLE=/usr/bin/python3
 cmake --build build -j"$jobs"
 stage "release tests"
 run_ctest --test-dir build -j"$jobs" --output-on-failure
+
+stage "core-only configuration: no surveillance plugin, no devices, no UMFPACK"
+# libreach alone, with no GPL dependency (policy iteration on Eigen's SparseLU): built with
+# -Werror and tested (the tests that need the plugin are skipped there, and only there).
+cmake -S . -B build-core -DCMAKE_BUILD_TYPE=Release -DREACH_WERROR=ON -DREACH_BUILD_SURVEILLANCE=OFF \
+      -DREACH_WITH_DEVICES=OFF -DREACH_WITH_UMFPACK=OFF -DREACH_BUILD_BENCH=OFF \
+      -DPython3_EXECUTABLE=/usr/bin/python3
+cmake --build build-core -j"$jobs"
+if ldd build-core/libreach/libreach.so | grep -q umfpack; then
+  echo "the core-only build links UMFPACK" >&2
+  exit 1
+fi
+run_ctest --test-dir build-core -j"$jobs" --output-on-failure -LE heavy
 
 stage "cross-check with PRISM or Storm, where installed (scripts/crosscheck-prism.sh)"
 bash scripts/crosscheck-prism.sh build

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The surveillance plugin, built once as objects and linked two ways:
 #   reach_surveillance          a shared library for programs that link it (reach-surveillance,
 #                               the tests, the benchmarks) and call register_plugin() directly;

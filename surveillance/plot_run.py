@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Plots a controller run (the JSON-lines log of reach-surveillance run, docs/hardware.md).
 
     python3 surveillance/plot_run.py LOG.jsonl [LOG2.jsonl ...] -o run.png

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Pictures of the surveillance tasks from `reach-surveillance table` output.
 
 For each task directory OUT/TASK (summary.json, values.npy, scene.json, marginals_*.npy,

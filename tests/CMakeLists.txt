@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 include(Catch)
 find_package(Boost 1.74 REQUIRED)
 # One test binary per component: reach_tests (libreach; it loads the plugins a spec names from
@@ -268,7 +269,14 @@ endif()
 # Debian's python3 carries python3-jsonschema (scripts/install-deps.sh installs it).
 find_program(REACH_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(REACH_SYSTEM_PYTHON)
-  add_test(NAME layering.no_cycles COMMAND ${REACH_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.py)
+  # The code's shape against docs/architecture.md (folder graph, file and function sizes), the
+  # SPDX line of every source, and the plugin ABI's fingerprint against kPluginAbiVersion.
+  add_test(NAME layering.folders_and_sizes
+           COMMAND ${REACH_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.py)
+  add_test(NAME conventions.spdx
+           COMMAND ${REACH_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_spdx.py)
+  add_test(NAME plugin.abi_version
+           COMMAND ${REACH_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plugin/check_abi.py)
   add_test(NAME schema.validate COMMAND ${REACH_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/schema/validate.py)
 endif()
 

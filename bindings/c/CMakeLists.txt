@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The C API: libreach_c.so, header reach.h, C99. Its SONAME follows the C ABI alone
 # (REACH_C_API_VERSION in reach.h), not libreach's version: libreach_c.so.1 (docs/api.md).
 file(STRINGS include/reach.h api_line REGEX "^#define REACH_C_API_VERSION ")

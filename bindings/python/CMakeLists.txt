@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The Python module: package reach/ (pure Python) around the extension reach/_reach (pybind11).
 # In the build tree it is assembled in <build>/python (PYTHONPATH for the tests); installed into
 # REACH_PYTHON_INSTALL_DIR under the prefix.

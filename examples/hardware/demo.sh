@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The camera demo (docs/hardware.md): the paper's task "track evaders 1 and 2" run by the
 # controller on a simulated camera with simulated evaders, once open loop (the paper's
 # experiment) and once receding horizon, on the same seeded episode; then a PNG of both runs.

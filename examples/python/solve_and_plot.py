@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Solve a generic example and a surveillance task with libreach's Python module, and save
 pictures: the thermostat's value function, the camera's value function over (pan, tilt), and the
 surveillance scene (the arena, the evader's marginals, and the footprints the optimal policy

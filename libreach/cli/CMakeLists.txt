@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 add_executable(reach_cli main.cpp)
 set_target_properties(reach_cli PROPERTIES OUTPUT_NAME reach)
 target_link_libraries(reach_cli PRIVATE reach::reach CLI11::CLI11 reach_build_flags)

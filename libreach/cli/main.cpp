@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The `reach` command: read, build, solve and write a problem spec; simulate; print the JSON
 // Schema and the type docs from the registry. Plugins are loaded at run time (plugin/host.h):
 // the spec's "plugin" names, or --plugin FILE. Thin by design: all work is in libreach; this
@@ -13,16 +14,16 @@
 #include <CLI/CLI.hpp>
 
 #include "reach/builtin/builtin_types.h"
-#include "reach/pipeline.h"
 #include "reach/core/error.h"
 #include "reach/interchange/matrix_market.h"
 #include "reach/interchange/prism_export.h"
 #include "reach/interchange/property.h"
-#include "reach/spec/schema.h"
 #include "reach/model/factored_kernel.h"
+#include "reach/pipeline.h"
 #include "reach/plugin/host.h"
 #include "reach/sim/continuous_simulation.h"
 #include "reach/sim/monte_carlo.h"
+#include "reach/spec/schema.h"
 
 namespace {
 
@@ -131,9 +132,8 @@ void print_values(const reach::LoadedProblem& p, const reach::SolveResult& resul
         "%s: %lld iterations, precision %.3g (%s); graph analysis: %lld states 0, %lld "
         "states 1, %lld left",
         u.method.c_str(), static_cast<long long>(u.iterations), u.precision,
-        std::string(u.precision_meaning(false)).c_str(),
-        static_cast<long long>(u.states_zero), static_cast<long long>(u.states_one),
-        static_cast<long long>(u.states_maybe));
+        std::string(u.precision_meaning(false)).c_str(), static_cast<long long>(u.states_zero),
+        static_cast<long long>(u.states_one), static_cast<long long>(u.states_maybe));
     if (u.end_components > 0)
       std::printf(", %lld end components collapsed", static_cast<long long>(u.end_components));
     std::printf("\n");
@@ -332,8 +332,7 @@ int cmd_export(Host& host, const std::string& file, const ImportRequest& import,
   std::printf("%s encoding: %lld states, %lld choices, %lld transitions (the problem: %lld, %lld",
               std::string(reach::to_string(e.encoding)).c_str(),
               static_cast<long long>(k.num_states()), static_cast<long long>(k.num_rows()),
-              static_cast<long long>(k.num_nonzeros()),
-              static_cast<long long>(kernel.num_states()),
+              static_cast<long long>(k.num_nonzeros()), static_cast<long long>(kernel.num_states()),
               static_cast<long long>(groups.num_rows()));
   if (const reach::TransitionKernel* pk = b.problem->explicit_kernel())
     std::printf(", %lld", static_cast<long long>(pk->num_nonzeros()));
@@ -447,9 +446,10 @@ CLI::App* add_solve(CLI::App& app, Options& o) {
   std::vector<std::string> values;
   for (const auto& [name, v] : reach::kStoredValuesNames)
     values.emplace_back(name);
-  solve->add_option("--values", o.store.values,
-                    "which value functions to keep: all_stages (V_0..V_N) or first_stage (V_0 "
-                    "only); overrides output.values")
+  solve
+      ->add_option("--values", o.store.values,
+                   "which value functions to keep: all_stages (V_0..V_N) or first_stage (V_0 "
+                   "only); overrides output.values")
       ->check(CLI::IsMember(values));
   solve->add_flag("--no-policy", o.store.no_policy, "keep no policy; overrides output.policy");
   return solve;
@@ -501,8 +501,7 @@ Commands add_commands(CLI::App& app, Options& o) {
   c.schema = app.add_subcommand(
       "schema", "Print the JSON Schema of specs, generated from the registered types");
   c.schema->add_flag("--all-plugins", o.all_plugins, "load every plugin on the search path first");
-  c.describe =
-      app.add_subcommand("describe", "Document the spec types: kinds, types, parameters");
+  c.describe = app.add_subcommand("describe", "Document the spec types: kinds, types, parameters");
   c.describe->add_option("kind", o.kind, "model, dynamics, noise, set, solver or section");
   c.describe->add_option("name", o.type_name, "a type of that kind");
   c.describe->add_flag("--all-plugins", o.all_plugins,

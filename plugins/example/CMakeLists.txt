@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # An out-of-tree libreach plugin, built against the installed package:
 #   cmake -S plugins/example -B build-example -DCMAKE_PREFIX_PATH=<prefix>
 #   cmake --build build-example

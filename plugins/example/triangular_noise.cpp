@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // An example libreach plugin: the noise type "triangular", w_i ~ symmetric triangular on
 // [-a_i, a_i] independently per axis (density (a - |w|) / a^2). It shows the whole plugin
 // contract (plugins/README.md): a type of a kind other than "set", its parameter schema, a

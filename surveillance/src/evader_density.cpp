@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/surveillance/evader_density.h"
 
 #include <algorithm>
@@ -149,8 +150,8 @@ namespace {
 // cell / subcells) times heading bins, propagated step by step: move, gather, turn.
 class DensityPropagator {
  public:
-  DensityPropagator(const UnicycleModel& model, const EvaderState& start,
-                    const GroundGrid& ground, const DensityOptions& opts)
+  DensityPropagator(const UnicycleModel& model, const EvaderState& start, const GroundGrid& ground,
+                    const DensityOptions& opts)
       : m(model),
         grid(ground),
         options(opts),
@@ -220,7 +221,6 @@ class DensityPropagator {
           now.add_entry(cell_of(start.x, grid.x_lo), cell_of(start.y, grid.y_lo), 0, 1);
       set(off, 1.0, start.x, start.y);
     }
-
   }
 
   // One step of the evader (k counts steps, for messages).

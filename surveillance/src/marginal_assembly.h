@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // How evader_marginals() and evader_density_marginals() assemble their output the same way:
 // cells appended in increasing order, and positions that are known exactly put back.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The surveillance plugin's registry entries: the "surveillance" section and the "visible" set,
 // with the parameters `reach schema` and `reach describe` document (docs/types.md).
 #include "reach/builtin/builtin_types.h"
@@ -40,134 +41,137 @@ Parameter axis_calibration(const std::string& axis) {
 }
 
 Parameter camera_parameter() {
-  return Parameter{.name = "camera",
-   .type = ParamType::Object,
-   .doc = "geometry (paper Table I)",
-   .fields = {number("height", "mount height H", "m", true),
-              number("pan_arm", "pan arm D", "m"),
-              numbers("offset", 3, "sensor offset [x, y, z] in the tilt frame", "m"),
-              number("focal_length", "focal length lambda_1 at zoom 1", "m", true),
-              numbers("sensor", 2, "image [width, height]", "m"),
-              numbers("position", 2, "the pan axis' ground point [x, y]", "m"),
-              number("max_range", "rays beyond this are clipped", "m", true)}};
+  return Parameter{
+      .name = "camera",
+      .type = ParamType::Object,
+      .doc = "geometry (paper Table I)",
+      .fields = {number("height", "mount height H", "m", true), number("pan_arm", "pan arm D", "m"),
+                 numbers("offset", 3, "sensor offset [x, y, z] in the tilt frame", "m"),
+                 number("focal_length", "focal length lambda_1 at zoom 1", "m", true),
+                 numbers("sensor", 2, "image [width, height]", "m"),
+                 numbers("position", 2, "the pan axis' ground point [x, y]", "m"),
+                 number("max_range", "rays beyond this are clipped", "m", true)}};
 }
 
 Parameter axes_parameter() {
   return Parameter{.name = "axes",
-   .type = ParamType::Object,
-   .doc = "which grid axes are pan, tilt, zoom (default: axes of those names)",
-   .fields = {axis_name("pan", "the pan axis (rad)"),
-              axis_name("tilt", "the tilt axis (rad, positive looks down)"),
-              axis_name("zoom", "the zoom axis (optional)")}};
+                   .type = ParamType::Object,
+                   .doc = "which grid axes are pan, tilt, zoom (default: axes of those names)",
+                   .fields = {axis_name("pan", "the pan axis (rad)"),
+                              axis_name("tilt", "the tilt axis (rad, positive looks down)"),
+                              axis_name("zoom", "the zoom axis (optional)")}};
 }
 
 Parameter arena_parameter() {
   return Parameter{.name = "arena",
-   .type = ParamType::Object,
-   .doc = "the ground region and its histogram grid",
-   .fields = {numbers("x", 2, "[lo, hi]", "m"), numbers("y", 2, "[lo, hi]", "m"),
-              number("cell", "histogram cell size", "m", true)}};
+                   .type = ParamType::Object,
+                   .doc = "the ground region and its histogram grid",
+                   .fields = {numbers("x", 2, "[lo, hi]", "m"), numbers("y", 2, "[lo, hi]", "m"),
+                              number("cell", "histogram cell size", "m", true)}};
 }
 
 Parameter evader_model_parameter() {
-  return Parameter{.name = "evader_model",
-   .type = ParamType::Object,
-   .doc = "unicycle evaders with random turn rates (paper eq. (10))",
-   .fields = {number("speed", "forward speed", "m/s"),
-              number("dt", "sampling time", "s", true),
-              number("turn_rate_variance", "variance of the turn rate", "rad^2/s^2"),
-              number("turn_rate_bound", "turn rates are truncated to |Omega| <= this",
-                     "rad/s", true),
-              number("radius", "the evader's radius", "m")}};
+  return Parameter{
+      .name = "evader_model",
+      .type = ParamType::Object,
+      .doc = "unicycle evaders with random turn rates (paper eq. (10))",
+      .fields = {
+          number("speed", "forward speed", "m/s"), number("dt", "sampling time", "s", true),
+          number("turn_rate_variance", "variance of the turn rate", "rad^2/s^2"),
+          number("turn_rate_bound", "turn rates are truncated to |Omega| <= this", "rad/s", true),
+          number("radius", "the evader's radius", "m")}};
 }
 
 Parameter marginals_parameter() {
-  return Parameter{.name = "marginals",
-   .type = ParamType::Object,
-   .doc = "how the per-step evader marginals are computed",
-   .fields = {{.name = "method",
-               .type = ParamType::String,
-               .doc = "sampled trajectories (the paper's), or the density propagated "
-                      "on (cell, heading) deterministically (docs/surveillance.md)",
-               .default_value = "sampling",
-               .choices = {"sampling", "density"}},
-              {.name = "samples",
-               .type = ParamType::Integer,
-               .doc = "trajectories (method sampling)",
-               .default_value = 100000,
-               .minimum = 1,
-               .maximum = 100'000'000},
-              {.name = "seed",
-               .type = ParamType::Integer,
-               .doc = "seed (method sampling)",
-               .default_value = 1,
-               .minimum = 0},
-              {.name = "sequence",
-               .type = ParamType::String,
-               .doc = "the trajectories' draws: pseudo-random (the paper's Monte Carlo) "
-                      "or a randomised Sobol sequence (quasi-Monte Carlo, smaller "
-                      "error for the same samples; method sampling)",
-               .default_value = "pseudo",
-               .choices = {"pseudo", "sobol"}},
-              {.name = "heading_bins",
-               .type = ParamType::Integer,
-               .doc = "heading bins per full turn (method density)",
-               .default_value = 256,
-               .minimum = 8,
-               .maximum = 1 << 16},
-              {.name = "subcells",
-               .type = ParamType::Integer,
-               .doc = "point masses merge in squares of cell / subcells (method "
-                      "density)",
-               .default_value = 1,
-               .minimum = 1,
-               .maximum = 16},
-              numbers("start_sd", 2,
-                      "uncertainty of the evaders' starts: [position sd, heading sd] "
-                      "(default exact)"),
-              {.name = "positions",
-               .type = ParamType::String,
-               .doc = "where a histogram cell's mass sits: its center (the paper's) "
-                      "or the mean of its samples",
-               .default_value = "cell_centers",
-               .choices = {"cell_centers", "sample_means"}}}};
+  return Parameter{
+      .name = "marginals",
+      .type = ParamType::Object,
+      .doc = "how the per-step evader marginals are computed",
+      .fields = {{.name = "method",
+                  .type = ParamType::String,
+                  .doc = "sampled trajectories (the paper's), or the density propagated "
+                         "on (cell, heading) deterministically (docs/surveillance.md)",
+                  .default_value = "sampling",
+                  .choices = {"sampling", "density"}},
+                 {.name = "samples",
+                  .type = ParamType::Integer,
+                  .doc = "trajectories (method sampling)",
+                  .default_value = 100000,
+                  .minimum = 1,
+                  .maximum = 100'000'000},
+                 {.name = "seed",
+                  .type = ParamType::Integer,
+                  .doc = "seed (method sampling)",
+                  .default_value = 1,
+                  .minimum = 0},
+                 {.name = "sequence",
+                  .type = ParamType::String,
+                  .doc = "the trajectories' draws: pseudo-random (the paper's Monte Carlo) "
+                         "or a randomised Sobol sequence (quasi-Monte Carlo, smaller "
+                         "error for the same samples; method sampling)",
+                  .default_value = "pseudo",
+                  .choices = {"pseudo", "sobol"}},
+                 {.name = "heading_bins",
+                  .type = ParamType::Integer,
+                  .doc = "heading bins per full turn (method density)",
+                  .default_value = 256,
+                  .minimum = 8,
+                  .maximum = 1 << 16},
+                 {.name = "subcells",
+                  .type = ParamType::Integer,
+                  .doc = "point masses merge in squares of cell / subcells (method "
+                         "density)",
+                  .default_value = 1,
+                  .minimum = 1,
+                  .maximum = 16},
+                 numbers("start_sd", 2,
+                         "uncertainty of the evaders' starts: [position sd, heading sd] "
+                         "(default exact)"),
+                 {.name = "positions",
+                  .type = ParamType::String,
+                  .doc = "where a histogram cell's mass sits: its center (the paper's) "
+                         "or the mean of its samples",
+                  .default_value = "cell_centers",
+                  .choices = {"cell_centers", "sample_means"}}}};
 }
 
 Parameter evaders_parameter() {
   return Parameter{.name = "evaders",
-   .type = ParamType::Object,
-   .required = true,
-   .doc = "{name: [x, y, heading]} at k = 0 (m, m, rad)",
-   .json_schema = {{"type", "object"},
-                   {"minProperties", 1},
-                   {"additionalProperties",
-                    {{"type", "array"},
-                     {"items", {{"type", "number"}}},
-                     {"minItems", 3},
-                     {"maxItems", 3}}}}};
+                   .type = ParamType::Object,
+                   .required = true,
+                   .doc = "{name: [x, y, heading]} at k = 0 (m, m, rad)",
+                   .json_schema = {{"type", "object"},
+                                   {"minProperties", 1},
+                                   {"additionalProperties",
+                                    {{"type", "array"},
+                                     {"items", {{"type", "number"}}},
+                                     {"minItems", 3},
+                                     {"maxItems", 3}}}}};
 }
 
 Parameter device_parameter() {
-  return Parameter{.name = "device",
-   .type = ParamType::Object,
-   .doc = "how reach-surveillance run drives a camera (docs/hardware.md)",
-   .fields = {{.name = "calibration",
-               .type = ParamType::Object,
-               .doc = "per axis {zero, sign, scale}: device = zero + sign * scale * "
-                      "model (default: the device type's)",
-               .fields = {axis_calibration("pan"), axis_calibration("tilt"),
-                          axis_calibration("zoom")}},
-              numbers("max_speed", 3, "[pan, tilt, zoom] speed limits", "rad/s"),
-              number("min_command_interval", "least time between commands", "s")}};
+  return Parameter{
+      .name = "device",
+      .type = ParamType::Object,
+      .doc = "how reach-surveillance run drives a camera (docs/hardware.md)",
+      .fields = {
+          {.name = "calibration",
+           .type = ParamType::Object,
+           .doc = "per axis {zero, sign, scale}: device = zero + sign * scale * "
+                  "model (default: the device type's)",
+           .fields = {axis_calibration("pan"), axis_calibration("tilt"), axis_calibration("zoom")}},
+          numbers("max_speed", 3, "[pan, tilt, zoom] speed limits", "rad/s"),
+          number("min_command_interval", "least time between commands", "s")}};
 }
 
 Parameter simulation_parameter() {
   return Parameter{.name = "simulation",
-   .type = ParamType::String,
-   .doc = "how `reach simulate` moves evaders: the true system, or independent draws "
-          "from the marginals (the DP's model)",
-   .default_value = "trajectories",
-   .choices = {"trajectories", "marginals"}};
+                   .type = ParamType::String,
+                   .doc =
+                       "how `reach simulate` moves evaders: the true system, or independent draws "
+                       "from the marginals (the DP's model)",
+                   .default_value = "trajectories",
+                   .choices = {"trajectories", "marginals"}};
 }
 
 }  // namespace
@@ -176,16 +180,21 @@ void register_plugin(Registry& registry) {
   registry.add_plugin({"surveillance",
                        "PTZ camera surveillance: visibility of unicycle evaders (Kariotoglou et "
                        "al.)",
-                       "0.2.0", ""});
+                       "0.3.0", ""});
   registry.add(
       {.kind = TypeKind::Section,
        .name = "surveillance",
        .summary = "the camera, the evaders and how their marginals are sampled "
                   "(docs/surveillance.md)",
        .parameters = {{.name = "description", .type = ParamType::String, .doc = "free text"},
-                      camera_parameter(), axes_parameter(), arena_parameter(),
-                      evader_model_parameter(), marginals_parameter(), evaders_parameter(),
-                      device_parameter(), simulation_parameter()},
+                      camera_parameter(),
+                      axes_parameter(),
+                      arena_parameter(),
+                      evader_model_parameter(),
+                      marginals_parameter(),
+                      evaders_parameter(),
+                      device_parameter(),
+                      simulation_parameter()},
        .factory = SectionFactory(
            [](const JsonNode& node, BuildContext& ctx) -> std::shared_ptr<SectionInstance> {
              const GridModel* grid = ctx.model().grid_model();

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // reach-ptz: PTZ camera tools for tests, demos and field use (docs/hardware.md).
 //
 //   reach-ptz pelco-d encode [--address A] COMMAND [ARG]   print a frame as hex bytes
@@ -15,12 +16,12 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "reach/surveillance/devices/device_error.h"
 #include "reach/surveillance/devices/device_registry.h"
 #include "reach/surveillance/devices/onvif_auth.h"
 #include "reach/surveillance/devices/onvif_simulator.h"
 #include "reach/surveillance/devices/pelco_d.h"
 #include "reach/surveillance/devices/pelco_d_device.h"
-#include "reach/surveillance/devices/device_error.h"
 
 using namespace reach;
 using namespace reach::surveillance;

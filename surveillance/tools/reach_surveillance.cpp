@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // reach-surveillance: the paper's four surveillance tasks end to end (the README's main job).
 //
 //   reach-surveillance table [--examples DIR] [--episodes M] [--seed S] [--out DIR] [--no-sweep]
@@ -22,10 +23,10 @@
 #include <CLI/CLI.hpp>
 
 #include "reach/builtin/builtin_types.h"
-#include "reach/pipeline.h"
 #include "reach/core/error.h"
 #include "reach/output/npy.h"
 #include "reach/output/result_writer.h"
+#include "reach/pipeline.h"
 #include "reach/sim/continuous_simulation.h"
 #include "reach/solve/backward_recursion.h"
 #include "reach/surveillance/plugin.h"
@@ -450,8 +451,7 @@ int main(int argc, char** argv) {
   } catch (const Error& e) {
     // libreach's table of error codes (core/error.h): exit code and label.
     const std::string_view label = e.label();
-    std::cerr << "reach-surveillance: " << label << (label.empty() ? "" : ": ") << e.what()
-              << "\n";
+    std::cerr << "reach-surveillance: " << label << (label.empty() ? "" : ": ") << e.what() << "\n";
     return error_code_info(e.code()).exit_code;
   } catch (const std::invalid_argument& e) {
     std::cerr << "reach-surveillance: " << e.what() << "\n";

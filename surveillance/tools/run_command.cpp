@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "run_command.h"
 
 #include <algorithm>
@@ -13,9 +14,9 @@
 #include "reach/builtin/builtin_types.h"
 #include "reach/core/error.h"
 #include "reach/surveillance/devices/controller.h"
+#include "reach/surveillance/devices/device_error.h"
 #include "reach/surveillance/devices/device_registry.h"
 #include "reach/surveillance/plugin.h"
-#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance::tools {
 

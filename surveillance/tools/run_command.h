@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // reach-surveillance run / evaluate: the controller on a camera (docs/hardware.md).
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The memory estimate against the kernels actually built: never below the actual number of
 // nonzeros, and within 2x above it, for several kinds of model.
 #include <catch2/catch.hpp>
@@ -45,7 +46,8 @@ void check_estimate(const nlohmann::json& spec, const std::string& name) {
   BuildOptions o;
   o.memory_limit_bytes = 1e12;
   auto loaded = test::load_json(spec, name, o);
-  const double actual = static_cast<double>(loaded.built.problem->explicit_kernel()->num_nonzeros());
+  const double actual =
+      static_cast<double>(loaded.built.problem->explicit_kernel()->num_nonzeros());
   const double estimate = loaded.built.memory.nonzeros.nonzeros;
   INFO(name << ": estimate " << estimate << ", actual " << actual << " nonzeros (ratio "
             << estimate / actual << ")");

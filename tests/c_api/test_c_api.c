@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 /* A plain C99 program against the C API, as a verification tool would use it. Built in the tree
  * (ctest c_api) and, by scripts/test.sh, against the installed package through pkg-config:
  *   gcc -std=c99 -Wall -Wextra -Werror test_c_api.c $(pkg-config --cflags --libs reach)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Runs `REACH solve SPEC [-o OUT]` and checks the exit code, stderr text, and that OUT was not
 # created. Used by tests/CMakeLists.txt.
 if(SPEC MATCHES "^--")

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Runs `REACH solve SPEC -o OUT [ARGS]` and checks the result directory: summary.json and
 # values.npy exist, policy.npy exists unless EXPECT_POLICY is OFF, and summary.json names the npy
 # shapes: EXPECT_ROWS stored value functions (default 21) over 200 states (the thermostat).

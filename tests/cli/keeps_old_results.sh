@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # `reach solve -o DIR` into a DIR holding earlier results: a failed run leaves them intact, and
 # a run killed at any moment leaves either the old or the new complete results, never neither.
 #   keeps_old_results.sh REACH SOURCE_DIR WORK_DIR

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The reach executable must not link the surveillance plugin (it loads it at run time).
 execute_process(COMMAND readelf -d ${REACH} RESULT_VARIABLE code OUTPUT_VARIABLE out)
 if(NOT code EQUAL 0)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Runs a command and checks its exit code and output, so a test fails on either.
 #   -DCOMMAND="a;b;c"      the command (a CMake list)
 #   -DENV="K=V;..."        environment variables (optional; "K=" unsets K)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Builds a two-state reach problem with the installed headers and checks the hand value:
 // from state 0, reach state 1 with probability 1/2 per step: 1 - (1/2)^3 = 0.875 in N = 3 steps.
 #include <cmath>

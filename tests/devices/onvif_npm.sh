@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The ONVIF simulator driven first by an independent client, npm onvif@0.8.3 (installed here,
 # pinned), then by the C++ client through reach-ptz; loopback only.
 #   bash tests/devices/onvif_npm.sh REACH_PTZ NPM_DIR

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // An independent ONVIF client, npm onvif@0.8.3 (agsh/onvif), against the project's ONVIF PTZ
 // simulator (reach-ptz serve onvif): connect, GetNodes, GetStatus, AbsoluteMove, GetStatus at
 // the new position, Stop, and a wrong password refused. Run by tests/devices/onvif_npm.sh.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # reach-ptz as a person uses it: every documented encode form against the published vectors
 # (the Pelco-D vectors of test_pelco_d.cpp and their sources), decode's JSON and exit codes, usage errors, and
 # the Pelco-D simulator on a pseudo-terminal driven through status/move/stop.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # reach-surveillance run as a user runs it: the simulated camera in virtual time (both modes),
 # the log it writes played back by the replay device, SIGINT in real time (exit 130, the camera
 # told to stop), and the exit codes of a bad device string and a bad spec.

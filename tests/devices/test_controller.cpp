@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The surveillance controller with each device type (simulated in virtual time, replay, Pelco-D
 // over a pty, ONVIF on loopback), a camera that disconnects mid-run, an interruption, and both
 // modes over the same seeded episodes.

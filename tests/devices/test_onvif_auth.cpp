@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ONVIF authentication: the WS-Security PasswordDigest vectors (ONVIF Application Programmer's
 // Guide; a capture of npm onvif@0.8.3) and the HTTP Digest vectors of RFC 2617 section 3.5
 // (MD5) and RFC 7616 section 3.9.1 (SHA-256). The WS-Security vectors are reused by SharpOnvif,
@@ -10,8 +11,8 @@
 #include <fstream>
 
 #include "reach/core/error.h"
-#include "reach/surveillance/devices/onvif_auth.h"
 #include "reach/surveillance/devices/device_error.h"
+#include "reach/surveillance/devices/onvif_auth.h"
 
 using namespace reach::surveillance::onvif;
 
@@ -83,7 +84,8 @@ TEST_CASE("Password files must be private to their owner", "[devices][onvif]") {
   ::chmod(f.c_str(), 0600);
   CHECK(read_password_file(f.string()) == "s3cret");  // one trailing newline dropped
   CHECK_THROWS_AS(read_password_file((dir / "missing").string()), reach::surveillance::DeviceError);
-  CHECK_THROWS_AS(read_password_file(dir.string()), reach::surveillance::DeviceError);  // a directory
+  CHECK_THROWS_AS(read_password_file(dir.string()),
+                  reach::surveillance::DeviceError);  // a directory
   const auto c = load_credentials("admin", f.string());
   CHECK(c.user == "admin");
   CHECK(c.password == "s3cret");

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The ONVIF PTZ simulator driven by the C++ client on loopback: connect, GetNodes, GetStatus,
 // AbsoluteMove, GetStatus at the new position, Stop; a wrong password, a skewed clock and a
 // missing token are refused and never move the head; HTTP Digest where required. (The same
@@ -6,9 +7,9 @@
 #include <thread>
 
 #include "reach/core/error.h"
+#include "reach/surveillance/devices/device_error.h"
 #include "reach/surveillance/devices/onvif_client.h"
 #include "reach/surveillance/devices/onvif_simulator.h"
-#include "reach/surveillance/devices/device_error.h"
 
 using namespace reach::surveillance;
 using namespace reach::surveillance::onvif;

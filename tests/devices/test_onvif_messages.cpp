@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ONVIF replies of real devices: the canned captures of npm onvif@0.8.1's test/serverMockup/
 // (MIT licence, tests/devices/onvif_captures/LICENSE.onvif), parsed as a client must, with their
 // quirks (a [0, 1] absolute range, a misspelled element, a reply that is not well-formed XML).
@@ -7,9 +8,9 @@
 #include <sstream>
 
 #include "reach/core/error.h"
+#include "reach/surveillance/devices/device_error.h"
 #include "reach/surveillance/devices/onvif_auth.h"
 #include "reach/surveillance/devices/onvif_messages.h"
-#include "reach/surveillance/devices/device_error.h"
 
 using namespace reach::surveillance::onvif;
 

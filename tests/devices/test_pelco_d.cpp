@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The Pelco-D codec against the frames published with Pelco-D code and tutorials (commfront,
 // MissionPlanner's Pelco.cs comments, RogerHardiman/node-ptz-decoder, fparat/pelcodrs, vendor
 // manuals; each checksum recomputed by hand), the known-wrong vectors of public code, and the

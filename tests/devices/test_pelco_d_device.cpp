@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The Pelco-D device against the Pelco-D camera simulator over a pseudo-terminal: positions in
 // and out through the extended commands, with garbage bytes and split reads on the line, lost
 // replies (retries), and a hang-up.
@@ -5,8 +6,8 @@
 #include <thread>
 
 #include "reach/core/error.h"
-#include "reach/surveillance/devices/pelco_d_device.h"
 #include "reach/surveillance/devices/device_error.h"
+#include "reach/surveillance/devices/pelco_d_device.h"
 
 using namespace reach::surveillance;
 using namespace std::chrono_literals;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Every example under examples/ gives the V_0 it gave before the read/build/solve/write refactor,
 // to 1e-12: at its initial states, and over all states through three sums (plain, weighted by
 // position, of squares), which move with any change of one value. The pins are regression

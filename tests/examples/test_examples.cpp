@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The shipped examples load and give the values computed by hand in their descriptions.
 #include <catch2/catch.hpp>
 

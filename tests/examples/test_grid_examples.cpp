@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The grid examples, each against independent computations:
 //  * Monte Carlo on the finite model under the computed policy must match V_0 within 4 standard
 //    errors (the DP is exact on its abstraction);

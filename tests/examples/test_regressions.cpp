@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Regressions of the hardening issue, one test each, named after the defect it fixed.
 #include <catch2/catch.hpp>
 
@@ -107,8 +108,9 @@ TEST_CASE("Means beyond the integer range leave the grid, without undefined beha
                         {"f", {{"x", "1e300 * (x + 1)"}}},
                         {"noise", {{"type", "gaussian"}, {"sigma", {0.1}}}}};
   auto absorbing = test::load_json(line_spec(dyn, safety_everything(1)), "far.json");
-  CHECK(absorbing.built.problem->explicit_kernel()->num_nonzeros() == 0);  // all mass leaves the grid
-  CHECK(solve(absorbing).value(0, 0) == 0.0);                    // by hand: safety fails at step 1
+  CHECK(absorbing.built.problem->explicit_kernel()->num_nonzeros() ==
+        0);                                    // all mass leaves the grid
+  CHECK(solve(absorbing).value(0, 0) == 0.0);  // by hand: safety fails at step 1
   // A periodic axis wraps the mean into the grid: every row keeps its mass.
   auto periodic = test::load_json(line_spec(dyn, safety_everything(1), "periodic"), "wrap.json");
   CHECK(solve(periodic).value(0, 0) == Approx(1.0).margin(1e-12));

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # libFuzzer targets (clang only): configure with -DREACH_FUZZ=ON and CXX=clang++; see
 # scripts/fuzz.sh, which builds and runs them under ASan + UBSan.
 add_executable(fuzz_spec fuzz_spec.cpp)

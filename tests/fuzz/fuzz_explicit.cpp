@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target for the model-file readers: the input is up to three files separated by a
 // line "---" (.tra, .lab, .sta), read as PRISM/Storm explicit files with tiny chunks on two
 // threads, and as Matrix Market (kernel, row groups); its first line is also read as a

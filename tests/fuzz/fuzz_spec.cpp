@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target for the spec path: JSON text -> read -> build, with the built-in types and the
 // surveillance plugin registered. Every bad input must end in one of libreach's own errors (the
 // ones the CLI maps to exit codes 3-8); anything else (another exception type, a crash, a
@@ -14,8 +15,8 @@
 #include <typeinfo>
 
 #include "reach/builtin/builtin_types.h"
-#include "reach/pipeline.h"
 #include "reach/core/error.h"
+#include "reach/pipeline.h"
 #include "reach/spec/spec.h"
 #include "reach/surveillance/plugin.h"
 

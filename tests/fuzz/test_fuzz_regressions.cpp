@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Replays the fuzzer's findings (tests/fuzz/regressions/, see docs/reliability.md): each input
 // must end as the spec path's own error (a reach::Error, which the CLI maps to an exit code) or
 // load, never as another exception. When NAME.expected exists, the error must contain its line.
@@ -19,8 +20,8 @@ TEST_CASE("Fuzzer findings stay fixed", "[io][fuzz][errors]") {
     ++inputs;
     const std::string text = test::read_text(entry.path());
     if (const std::string missing = test::missing_plugin(text); !missing.empty()) {
-      WARN(entry.path().filename().string() << ": skipped, plugin '" << missing
-                                            << "' was not built");
+      WARN(entry.path().filename().string()
+           << ": skipped, plugin '" << missing << "' was not built");
       ++skipped;
       continue;
     }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Export to PRISM's explicit format and back: every example (up to a size), in every encoding
 // that can express it, gives the same V_0 to 1e-12 when the exported files are imported and
 // the exported property is solved, and the labels encoding gives back the very kernel.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Matrix Market kernels: written and read back bit for bit, entries in any order, the errors.
 #include <catch2/catch.hpp>
 

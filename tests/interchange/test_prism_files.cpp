@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // PRISM and Storm explicit files: the hand-checked tiny model, both dialects, the chunked
 // reader against itself on one chunk and on many, every malformed file refused with its line
 // and column (tests/interchange/bad/NAME.expected), and writing them back.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The property reader: the forms the issue lists, the state-formula connectives, and errors
 // with their column.
 #include <catch2/catch.hpp>

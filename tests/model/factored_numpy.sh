@@ -1,4 +1,5 @@
 #!/bin/bash
+# SPDX-License-Identifier: Apache-2.0
 # The factored kernel's example against an independent solve: bench/numpy_cube3d.py computes the
 # same DP with NumPy/SciPy (erf differences, einsum), exactly; V_0 must agree at every state to
 # 1e-12. Usage: factored_numpy.sh REACH_BINARY SOURCE_DIR

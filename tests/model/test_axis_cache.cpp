@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The per-axis distribution cache of the sparse builder (src/model/axis_distribution.h): it must
 // return exactly axis_distribution's lists, keep them valid, and give up on axes whose means do
 // not repeat.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The sparse builder's per-axis list tables (src/model/axis_list_table.h): a kernel built through
 // them must be the one the row-by-row path builds, to the last bit. The reference is the same
 // model with dynamics that hide which axes they read (Dynamics::depends_on left at its default,

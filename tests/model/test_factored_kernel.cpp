@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The factored kernel against the explicit matrix that build_grid_kernel builds for the same
 // model with truncation 0 (the independent reference: products of the per-axis factors stored
 // entry by entry, summed row by row). Both must agree to 1e-12 for every state and action, and
@@ -224,7 +225,8 @@ TEST_CASE("a factored kernel's rows are the explicit matrix's rows", "[model][fa
     REQUIRE(groups.num_rows() == sparse->num_rows());
     for (Index r = 0; r < groups.num_rows(); ++r) {
       const RowView row = factored.row(r, buffer);
-      REQUIRE(row.values.size() == static_cast<std::size_t>(sparse->row_end(r) - sparse->row_begin(r)));
+      REQUIRE(row.values.size() ==
+              static_cast<std::size_t>(sparse->row_end(r) - sparse->row_begin(r)));
       for (std::size_t e = 0; e < row.values.size(); ++e) {
         const auto se = static_cast<std::size_t>(sparse->row_begin(r)) + e;
         CHECK(row.columns[e] == sparse->columns()[se]);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The grid abstraction: each row against hand-computed normal CDF differences and mass balance.
 #include <catch2/catch.hpp>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // One interface, one conformance suite: every KernelOperator (the CSR kernel, the factored kernel)
 // passes the same checks against references that share no code with the operator: each row's
 // entries summed by hand (long double), the optimum found by enumerating the rows, and the
@@ -36,7 +37,7 @@ std::shared_ptr<const KernelOperator> irregular_csr() {
     b.add(s, 0, s, 0.5);
     b.add(s, 0, (s + 1) % n, 0.5);
     if (s % 2 == 0) b.add(s, 1, (s + 3) % n, 0.9);  // loses 0.1
-    b.add(s, 2, (s + 1) % n, 0.5);                   // ties with action 0 where v(s) = v(s+1)
+    b.add(s, 2, (s + 1) % n, 0.5);                  // ties with action 0 where v(s) = v(s+1)
     b.add(s, 2, s, 0.5);
   }
   return std::make_shared<const TransitionKernel>(b.build());
@@ -151,14 +152,17 @@ void check_operator(const KernelOperator& k) {
       member[static_cast<std::size_t>(s)] = s % 3 != 0;
     std::vector<Real> upper(a_values);
     for (Index s = 0; s < n; ++s)
-      upper[static_cast<std::size_t>(s)] = std::min<Real>(1, a_values[static_cast<std::size_t>(s)] + 0.3);
+      upper[static_cast<std::size_t>(s)] =
+          std::min<Real>(1, a_values[static_cast<std::size_t>(s)] + 0.3);
     const CoveringFunction dense_a = CoveringFunction::dense(a_values);
     const CoveringFunction dense_upper = CoveringFunction::dense(upper);
     const CoveringFunction empty = CoveringFunction::empty(n);
     const CoveringFunction indicator = CoveringFunction::indicator(member);
     const CoveringFunction everything = CoveringFunction::everything(n);
     const std::pair<const CoveringFunction*, const CoveringFunction*> pairs[] = {
-        {&dense_a, &dense_upper}, {&empty, &indicator}, {&empty, &everything},
+        {&dense_a, &dense_upper},
+        {&empty, &indicator},
+        {&empty, &everything},
         {&dense_a, &everything}};
     for (const auto& [lo, hi] : pairs)
       for (Direction d : {Direction::Sup, Direction::Inf}) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Parallel kernel building and validation: the same arrays, report and first error for every
 // thread count (the reference is the one-thread build, which is the sequential loop).
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Plugins that must be refused, one MODULE each (tests/CMakeLists.txt picks the case with a
 // compile definition): the loader's refusals are tested against real shared libraries.
 #include <stdexcept>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The plugin loader against real modules: the example plugin is loaded and solved, and every
 // refusal of plugin/host.h is a PluginError with its message, leaving the registry unchanged.
 #include <catch2/catch.hpp>
@@ -6,8 +7,8 @@
 #include <filesystem>
 
 #include "reach/builtin/builtin_types.h"
-#include "reach/pipeline.h"
 #include "reach/core/error.h"
+#include "reach/pipeline.h"
 #include "reach/plugin/host.h"
 
 namespace fs = std::filesystem;

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Checks docs/schema/reach-spec.schema.json: every shipped example validates, and the malformed
 specs whose fault is structural (a wrong type, an unknown or missing field, a value out of range)
 are rejected by the schema as they are by `reach`. Exit code 0 on success."""

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The fused, kind-specialised sweep of BackwardRecursion against its reference loop
 // (SolverSettings::reference_sweep): the same values and policy bit for bit, for every
 // combination of covering-function kinds, objective and direction, on 1 and 2 threads; on rows of

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Small models whose values are computed by hand (the calculations are in the comments).
 #include <catch2/catch.hpp>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Properties that must hold on every model, checked on seeded random models.
 #include <catch2/catch.hpp>
 

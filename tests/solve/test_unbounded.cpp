@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Unbounded horizons: closed forms (gambler's ruin), models that need the graph analysis (end
 // components, Prob0/Prob1), policy iteration against interval iteration on random models, and
 // finite horizons converging to the unbounded value.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The generated JSON Schema covers every registered type, and the reader checks nodes against
 // the same parameters (the schema's validation of the examples is tests/schema/validate.py).
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Every way a spec can be wrong, one file each in tests/spec_errors/: NAME.json must be rejected
 // with a SpecError whose message contains the text in NAME.expected (file, pointer, expectation).
 #include <catch2/catch.hpp>
@@ -17,11 +18,11 @@ TEST_CASE("Each malformed spec is rejected with its expected message", "[io][spe
   test::load_built_plugins();  // the same messages whatever the order of the files
   for (const auto& entry : fs::directory_iterator(dir)) {
     if (entry.path().extension() != ".json") continue;
-    if (const std::string missing = test::missing_plugin(test::read_text(entry.path()),
-                                                         entry.path().filename().string());
+    if (const std::string missing =
+            test::missing_plugin(test::read_text(entry.path()), entry.path().filename().string());
         !missing.empty()) {
-      WARN(entry.path().filename().string() << ": skipped, plugin '" << missing
-                                            << "' was not built");
+      WARN(entry.path().filename().string()
+           << ": skipped, plugin '" << missing << "' was not built");
       continue;
     }
     fs::path expected_file = entry.path();
@@ -45,7 +46,8 @@ TEST_CASE("Each malformed spec is rejected with its expected message", "[io][spe
 
 TEST_CASE("spec_version 1 is this format, and a missing key means 1", "[io][spec]") {
   // The same spec as spec_errors/spec_version_newer.json, at version 1 and without the key.
-  std::ifstream in(fs::path(REACH_SOURCE_DIR) / "tests" / "spec_errors" / "spec_version_newer.json");
+  std::ifstream in(fs::path(REACH_SOURCE_DIR) / "tests" / "spec_errors" /
+                   "spec_version_newer.json");
   nlohmann::json spec = nlohmann::json::parse(in);
   spec["spec_version"] = 1;
   const auto with = test::load_json(spec, "v1.json");

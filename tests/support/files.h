@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Scratch files for the tests: one directory per test name and process, and whole-file writes.
 #pragma once
 

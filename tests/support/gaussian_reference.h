@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Independent references for Gaussian box probabilities: long-double adaptive Gauss-Kronrod
 // quadrature of one-dimensional integrals (a different formula and precision from the library's).
 #pragma once

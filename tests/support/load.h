@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Loading specs in the core tests as the reach command does: the built-in types, and the plugins
 // a spec names loaded at run time from the build tree (REACH_TEST_BUILD_PLUGIN_DIR). The core test
 // binary links no plugin. A core-only build (REACH_BUILD_SURVEILLANCE=OFF) has no surveillance

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Random finite models for property tests. Seeded: the same seed gives the same model.
 #pragma once
 

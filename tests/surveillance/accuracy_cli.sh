@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # reach-surveillance accuracy, as a user runs it: the rows it prints, and a row that compares the
 # reference with itself (the same samples and seed) must show differences of exactly 0.
 set -euo pipefail

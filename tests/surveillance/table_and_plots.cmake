@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Runs `reach-surveillance table` with few episodes and plots its output; checks the table rows
 # and that one PNG per task was written.
 file(REMOVE_RECURSE ${OUT})

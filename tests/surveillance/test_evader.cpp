@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Evader model (eq. (10)) and its sampled marginals.
 #include <catch2/catch.hpp>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Evader marginals by density propagation (evader_density.h): the mechanics against hand
 // calculations and closed forms, the histograms against sampling, and the spec's fields of both
 // methods.

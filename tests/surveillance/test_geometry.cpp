@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // PTZ footprint geometry against hand calculations.
 #include <catch2/catch.hpp>
 

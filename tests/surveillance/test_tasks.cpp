@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // One of the paper's tasks end to end, through the spec, the plugin and the solver.
 #include <catch2/catch.hpp>
 

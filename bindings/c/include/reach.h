@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 /* libreach C API (C99): stochastic reachability of discrete-time stochastic hybrid systems.
  *
  * For verification tools written in C or linking through C (docs/api.md). Everything the C++

@@ -1,19 +1,20 @@
+// SPDX-License-Identifier: Apache-2.0
 // The C API (reach.h) over the C++ pipeline. Each entry point is a `guarded` call: exceptions
 // become status codes and the thread-local last error; nothing escapes to C.
 #include "reach.h"
 
 #include <algorithm>
 #include <atomic>
-#include <iterator>
-#include <optional>
-#include <utility>
 #include <cstring>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <mutex>
 #include <new>
+#include <optional>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "reach/builtin/builtin_types.h"
@@ -281,8 +282,7 @@ reach_status reach_problem_from_arrays(const reach_csr_kernel* kernel, const rea
         tk, obj,
         reach::has_target(obj) ? std::optional(covering(target, n, horizon, "target"))
                                : std::nullopt,
-        reach::has_safe_set(obj) ? std::optional(covering(safe, n, horizon, "safe"))
-                                 : std::nullopt,
+        reach::has_safe_set(obj) ? std::optional(covering(safe, n, horizon, "safe")) : std::nullopt,
         horizon, dir));
     auto handle = std::make_unique<reach_problem>();
     handle->problem = std::move(problem);

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """libreach: stochastic reachability of discrete-time stochastic hybrid systems.
 
 Load a JSON spec and solve it::

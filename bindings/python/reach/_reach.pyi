@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Type stubs of the extension module reach._reach (bindings/python/src/module.cpp)."""
 
 from os import PathLike

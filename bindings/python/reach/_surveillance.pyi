@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Type stubs of the extension module reach._surveillance (bindings/python/src/surveillance_module.cpp)."""
 
 from typing import Any, Sequence

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """reach.surveillance: helpers of the PTZ surveillance plugin (Kariotoglou et al.).
 
 footprints(problem), footprint(pan, tilt), marginals(problem, evader) and scene(problem) draw a

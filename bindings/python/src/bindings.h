@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shared declarations of the Python modules' sources (module.cpp: the module; errors.cpp,
 // problem_class.cpp, result_class.cpp: its classes; problem.cpp: loading, solving, arrays;
 // surveillance_module.cpp: the extension reach._surveillance, which uses the same Problem type).
@@ -17,8 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "reach/pipeline.h"
 #include "reach/model/grid_model.h"
+#include "reach/pipeline.h"
 
 namespace reach::python {
 

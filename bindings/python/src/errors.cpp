@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // reach.Error and its subclasses: one per error code of libreach (core/error.h), with the
 // messages of the reach command.
 #include "bindings.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The Python module reach._reach (pybind11); reach/__init__.py re-exports it with the helpers
 // written in Python (scipy kernels). Docs: docs/python.md. Stubs: reach/_reach.pyi. The
 // surveillance helpers are the extension reach._surveillance (surveillance_module.cpp), built
@@ -71,7 +72,6 @@ void def_functions(py::module_& m) {
         py::arg("row_group_start"), py::arg("row_action"), py::arg("row_start"), py::arg("column"),
         py::arg("value"), py::arg("target"), py::arg("safe"), py::arg("horizon"),
         py::arg("objective"), py::arg("direction"));
-
 }
 
 }  // namespace

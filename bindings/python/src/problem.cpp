@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Loading, solving and problems from arrays for the Python module.
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
@@ -69,11 +70,11 @@ Result solve(const Problem& p, std::optional<int> threads, std::optional<std::st
       throw py::value_error("store='" + *store +
                             "': expected 'all_stages' (V_0..V_N) or 'first_stage' (V_0)");
     if (deprecated)
-      PyErr_WarnEx(PyExc_DeprecationWarning,
-                   ("store='" + *store + "' is deprecated: use store='" +
-                    std::string(to_string(*v)) + "'")
-                       .c_str(),
-                   1);
+      PyErr_WarnEx(
+          PyExc_DeprecationWarning,
+          ("store='" + *store + "' is deprecated: use store='" + std::string(to_string(*v)) + "'")
+              .c_str(),
+          1);
     s.stored_values = *v;
   }
   if (policy) s.store_policy = *policy;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The Problem class of the Python module.
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
@@ -32,9 +33,8 @@ py::object kernel_arrays(py::object self, bool materialize) {
   py::object base = self;
   if (!p.problem->explicit_kernel()) {
     auto* holder = new std::shared_ptr<const TransitionKernel>(k);
-    base = py::capsule(holder, [](void* h) {
-      delete static_cast<std::shared_ptr<const TransitionKernel>*>(h);
-    });
+    base = py::capsule(
+        holder, [](void* h) { delete static_cast<std::shared_ptr<const TransitionKernel>*>(h); });
   }
   auto view = [&](auto span) {
     return readonly_view(span.data(), {static_cast<py::ssize_t>(span.size())}, base);
@@ -44,9 +44,8 @@ py::object kernel_arrays(py::object self, bool materialize) {
 }
 
 void def_problem_properties(py::class_<Problem>& cls) {
-  cls
-      .def_property_readonly(
-          "num_states", [](const Problem& p) { return p.problem ? p.problem->num_states() : 0; })
+  cls.def_property_readonly(
+         "num_states", [](const Problem& p) { return p.problem ? p.problem->num_states() : 0; })
       .def_property_readonly(
           "num_actions",
           [](const Problem& p) {
@@ -100,21 +99,21 @@ void def_problem_properties(py::class_<Problem>& cls) {
 
 void def_problem_methods(py::class_<Problem>& cls) {
   cls.def_property_readonly(
-          "initial_states",
-          [](const Problem& p) {
-            py::list out;
-            if (!p.loaded) return out;
-            for (const auto& s : p.loaded->built.description.initial_states) {
-              py::dict d;
-              d["state"] = s.state;
-              d["label"] = s.label;
-              d["point"] = s.point;
-              d["mode"] = s.mode;
-              out.append(d);
-            }
-            return out;
-          },
-          "The spec's /report/initial_states: state (flat index), label, point, mode.")
+         "initial_states",
+         [](const Problem& p) {
+           py::list out;
+           if (!p.loaded) return out;
+           for (const auto& s : p.loaded->built.description.initial_states) {
+             py::dict d;
+             d["state"] = s.state;
+             d["label"] = s.label;
+             d["point"] = s.point;
+             d["mode"] = s.mode;
+             out.append(d);
+           }
+           return out;
+         },
+         "The spec's /report/initial_states: state (flat index), label, point, mode.")
       .def("kernel", &kernel_arrays, py::arg("materialize") = false,
            "The kernel's CSR arrays (row_group_start, row_action, row_start, column, value) as "
            "read-only views (docs/data-layout.md); Problem.from_arrays accepts the tuple. A "
@@ -178,7 +177,6 @@ void def_problem_methods(py::class_<Problem>& cls) {
         return "<reach.Problem '" + (p.loaded ? p.loaded->spec.name : std::string("arrays")) +
                "': " + std::to_string(p.problem ? p.problem->num_states() : 0) + " states>";
       });
-
 }
 
 }  // namespace

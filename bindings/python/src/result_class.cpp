@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The Result class of the Python module.
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
@@ -12,16 +13,15 @@ namespace reach::python {
 namespace {
 
 void def_result_arrays(py::class_<Result>& cls) {
-  cls
-      .def_property_readonly(
-          "values",
-          [](py::object self) {
-            const auto& r = self.cast<const Result&>();
-            const auto& v = r.result->value;
-            return readonly_view(v.data().data(), {v.num_stored_stages(), v.num_states()}, self);
-          },
-          "V as a read-only float64 array of shape (N+1, n) (or (1, n) with store='initial'): row "
-          "k is V_k. A view, no copy: it keeps the Result alive.")
+  cls.def_property_readonly(
+         "values",
+         [](py::object self) {
+           const auto& r = self.cast<const Result&>();
+           const auto& v = r.result->value;
+           return readonly_view(v.data().data(), {v.num_stored_stages(), v.num_states()}, self);
+         },
+         "V as a read-only float64 array of shape (N+1, n) (or (1, n) with store='initial'): row "
+         "k is V_k. A view, no copy: it keeps the Result alive.")
       .def_property_readonly(
           "policy",
           [](py::object self) -> py::object {
@@ -60,18 +60,17 @@ void def_result_arrays(py::class_<Result>& cls) {
 }
 
 void def_result_methods(py::class_<Result>& cls) {
-  cls
-      .def(
-          "summary",
-          [](const Result& r) {
-            const auto& loaded = r.problem.spec_problem("summary()");
-            Host& h = host();
-            std::lock_guard lock(h.mutex);
-            return json_to_python(reach::make_summary(*loaded.built.problem,
-                                                      loaded.built.description, *r.result,
-                                                      reach::provenance(loaded, h.registry)));
-          },
-          "The summary.json document of `reach solve` (spec problems).")
+  cls.def(
+         "summary",
+         [](const Result& r) {
+           const auto& loaded = r.problem.spec_problem("summary()");
+           Host& h = host();
+           std::lock_guard lock(h.mutex);
+           return json_to_python(reach::make_summary(*loaded.built.problem,
+                                                     loaded.built.description, *r.result,
+                                                     reach::provenance(loaded, h.registry)));
+         },
+         "The summary.json document of `reach solve` (spec problems).")
       .def(
           "write",
           [](const Result& r, const std::filesystem::path& directory) {
@@ -123,7 +122,6 @@ void def_result_methods(py::class_<Result>& cls) {
           py::arg("point"), py::arg("mode") = 0, py::arg("episodes") = 10000, py::arg("seed") = 1,
           "Monte Carlo on the continuous system behind a grid model, from a point (as "
           "`reach simulate` does), applying the grid policy of the cell the state is in.");
-
 }
 
 }  // namespace

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The extension reach._surveillance (reach/surveillance.py re-exports it): footprints, marginals
 // and the scene of a surveillance problem, and the camera's DeviceError. Built with the
 // surveillance plugin (REACH_BUILD_SURVEILLANCE); the core module reach._reach does not link it.
@@ -6,8 +7,8 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
-#include "reach/surveillance/devices/device_error.h"
 #include "reach/surveillance/camera_geometry.h"
+#include "reach/surveillance/devices/device_error.h"
 #include "reach/surveillance/plugin.h"
 
 namespace reach::python {

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Shared fixtures of the Python suite. Run by ctest (python.pytest), which sets PYTHONPATH to the
 build tree's package, REACH_CLI to the reach command built beside it, REACH_SOURCE_DIR and
 REACH_PLUGIN_PATH (the example plugin)."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Problems from arrays, and the arrays a result hands out (views, no copies)."""
 
 import gc

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """docs/python.md's tutorial and examples/python/ run as written."""
 
 import os

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Errors carry the reach command's messages; solves can be cancelled and interrupted."""
 
 import os

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Every shipped example solved through Python gives exactly what `reach solve` writes."""
 
 import json

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The surveillance helpers: the same footprints, marginals and values the plugin's DP uses."""
 
 import math

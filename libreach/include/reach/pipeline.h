@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The four stages in one place, for programs that run them in order (the reach command, the
 // tests, the bindings):
 //   read   read_spec()       (io/spec.h)              JSON -> typed Spec
@@ -10,8 +11,8 @@
 
 #include "reach/assemble/problem_builder.h"
 #include "reach/output/result_writer.h"
-#include "reach/spec/spec.h"
 #include "reach/solve/solver.h"
+#include "reach/spec/spec.h"
 
 namespace reach {
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/assemble/memory_estimate.h"
 
 namespace reach {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Reading a "grid" model node: axes, inputs, modes, dynamics and noise per mode, switching.
 #include "grid_model_spec.h"
 
@@ -43,7 +44,6 @@ void check_name(const JsonNode& node, const std::string& name, std::set<std::str
 }
 
 Axis parse_axis(const JsonNode& node, std::set<std::string>& names, Boundary& boundary) {
-  node.require_fields({"name", "lo", "hi"}, {"cells", "step", "boundary"});
   JsonNode name_node = node.at("name");
   std::string name = name_node.as_string();
   check_name(name_node, name, names, "axis");
@@ -70,7 +70,6 @@ Axis parse_axis(const JsonNode& node, std::set<std::string>& names, Boundary& bo
 
 ActionSpace parse_inputs(const JsonNode* node, std::set<std::string>& names) {
   if (node == nullptr) return ActionSpace::from_labels({"none"});
-  node->require_fields({}, {"axes", "names", "list"});
   if (node->contains("axes")) {
     if (node->contains("names") || node->contains("list"))
       node->fail("give either \"axes\" (a grid of inputs) or \"names\" with \"list\", not both");
@@ -79,7 +78,6 @@ ActionSpace parse_inputs(const JsonNode* node, std::set<std::string>& names) {
     std::vector<InputAxis> list;
     for (std::size_t i = 0; i < axes.array_size(); ++i) {
       JsonNode a = axes.at(i);
-      a.require_fields({"name", "lo", "hi", "points"});
       InputAxis ia;
       ia.name = a.at("name").as_string();
       check_name(a.at("name"), ia.name, names, "input");
@@ -93,7 +91,8 @@ ActionSpace parse_inputs(const JsonNode* node, std::set<std::string>& names) {
     }
     return ActionSpace::grid(list);
   }
-  node->require_fields({"names", "list"});
+  if (!node->contains("list"))
+    node->fail("missing required field 'list' (the actions, with \"names\")");
   JsonNode names_node = node->at("names");
   std::vector<std::string> input_names;
   for (std::size_t i = 0; i < names_node.array_size(); ++i) {
@@ -108,7 +107,6 @@ ActionSpace parse_inputs(const JsonNode* node, std::set<std::string>& names) {
                          static_cast<Eigen::Index>(input_names.size()));
   for (std::size_t i = 0; i < list.array_size(); ++i) {
     JsonNode a = list.at(i);
-    a.require_fields({"label", "value"});
     labels.push_back(a.at("label").as_string());
     if (!seen.insert(labels.back()).second)
       a.at("label").fail("action label '" + labels.back() + "' is used twice");
@@ -201,8 +199,8 @@ ModeSwitch parse_switch(const JsonNode& p_node, Index from, Index to,
 }
 
 std::vector<ModeSwitch> parse_switches(const JsonNode& node,
-                                       const std::vector<std::string>& mode_names,
-                                       const Grid& grid, const ActionSpace& actions) {
+                                       const std::vector<std::string>& mode_names, const Grid& grid,
+                                       const ActionSpace& actions) {
   std::vector<ModeSwitch> switches;
   auto sw = node.find("switching");
   if (!sw) return switches;
@@ -224,7 +222,8 @@ std::vector<ModeSwitch> parse_switches(const JsonNode& node,
       if (ti == mode_names.end()) p_node.fail("unknown mode '" + to + "'");
       if (ti == fi)
         p_node.fail("the probability of staying is what the switches leave; list other modes only");
-      switches.push_back(parse_switch(p_node, fi - mode_names.begin(), ti - mode_names.begin(), vars));
+      switches.push_back(
+          parse_switch(p_node, fi - mode_names.begin(), ti - mode_names.begin(), vars));
     }
   }
   return switches;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internal to the built-in model types: reading a "grid" model node into a GridModel (the
 // reader has checked its keys against the type's parameters; this checks what a table cannot:
 // names, clashes, modes, the noise of periodic axes, switching probabilities).

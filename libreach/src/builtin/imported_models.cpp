@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The model types of imported files: "prism" (PRISM's or Storm's explicit .tra/.lab/.sta) and
 // "matrix_market" (a kernel and its row groups). Both become a LabelledModel, whose labels the
 // "label" set type reads. File names are relative to the spec's directory.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What explicit and imported models share: state s is the point x = (s) for set types, and the
 // kernel is already built (its size is exact). Internal to libreach.
 #pragma once

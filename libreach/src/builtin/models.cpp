@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The built-in model types: "explicit" (states, actions and transitions listed) and "grid"
 // (x' = f_q(x, u) + w_q abstracted on a grid, model/grid_model.h).
 #include <algorithm>
@@ -17,8 +18,8 @@
 #include "reach/core/memory.h"
 #include "reach/json/read_helpers.h"
 #include "reach/model/factored_kernel.h"
-#include "reach/model/kernel_builder.h"
 #include "reach/model/grid_covering.h"
+#include "reach/model/kernel_builder.h"
 
 namespace reach::detail {
 
@@ -224,7 +225,6 @@ ExplicitModel parse_explicit_model(const JsonNode& model) {
   std::vector<bool> has_row(static_cast<std::size_t>(states.size()), false);
   for (std::size_t t = 0; t < transitions.array_size(); ++t) {
     JsonNode entry = transitions.at(t);
-    entry.require_fields({"from", "action", "to"});
     Index from = states.lookup(entry.at("from"));
     JsonNode action_node = entry.at("action");
     auto it = by_label.find(action_node.as_string());
@@ -282,6 +282,85 @@ class ExplicitModelDefinition final : public IndexedModelDefinition {
   ExplicitModel m_;
 };
 
+// The parameter tables of a grid model's axes and inputs and of an explicit model's
+// transitions: the reader checks each entry against them, and the schema shows them.
+std::vector<Parameter> axis_fields() {
+  return {{.name = "name",
+           .type = ParamType::String,
+           .required = true,
+           .doc = "the axis' name (used in expressions and sets)",
+           .identifier = true},
+          {.name = "lo", .type = ParamType::Number, .required = true, .doc = "lower bound"},
+          {.name = "hi", .type = ParamType::Number, .required = true, .doc = "upper bound"},
+          {.name = "cells",
+           .type = ParamType::Integer,
+           .doc = "number of cells (or give step)",
+           .minimum = 1,
+           .maximum = 100'000'000},
+          {.name = "step",
+           .type = ParamType::Number,
+           .doc = "cell width (or give cells)",
+           .minimum = 0,
+           .exclusive_minimum = true},
+          {.name = "boundary",
+           .type = ParamType::String,
+           .doc = "what happens beyond lo and hi",
+           .default_value = "absorb",
+           .choices = {"absorb", "saturate", "periodic"}}};
+}
+
+std::vector<Parameter> input_fields() {
+  return {{.name = "axes",
+           .type = ParamType::ObjectArray,
+           .doc = "a grid of inputs: one entry per input axis",
+           .min_items = 1,
+           .fields = {{.name = "name",
+                       .type = ParamType::String,
+                       .required = true,
+                       .doc = "the input's name",
+                       .identifier = true},
+                      {.name = "lo", .type = ParamType::Number, .required = true, .doc = "lowest"},
+                      {.name = "hi", .type = ParamType::Number, .required = true, .doc = "highest"},
+                      {.name = "points",
+                       .type = ParamType::Integer,
+                       .required = true,
+                       .doc = "equally spaced values from lo to hi",
+                       .minimum = 1,
+                       .maximum = 100'000}}},
+          {.name = "names",
+           .type = ParamType::StringArray,
+           .doc = "the inputs' names (with list)",
+           .identifier = true},
+          {.name = "list",
+           .type = ParamType::ObjectArray,
+           .doc = "the actions (with names): a label and a value per input",
+           .min_items = 1,
+           .fields = {{.name = "label",
+                       .type = ParamType::String,
+                       .required = true,
+                       .doc = "the action's name"},
+                      {.name = "value",
+                       .type = ParamType::NumberArray,
+                       .required = true,
+                       .doc = "one value per input name"}}}};
+}
+
+std::vector<Parameter> transition_fields() {
+  return {{.name = "from",
+           .type = ParamType::Any,
+           .required = true,
+           .doc = "a state name or index",
+           .json_schema = {{"type", {"string", "integer"}}}},
+          {.name = "action", .type = ParamType::String, .required = true, .doc = "an action label"},
+          {.name = "to",
+           .type = ParamType::Object,
+           .required = true,
+           .doc = "{state: probability}",
+           .json_schema = {
+               {"type", "object"},
+               {"additionalProperties", {{"type", "number"}, {"minimum", 0}, {"maximum", 1}}}}}};
+}
+
 }  // namespace
 
 void register_builtin_models(Registry& r) {
@@ -302,11 +381,10 @@ void register_builtin_models(Registry& r) {
              .required = true,
              .doc = "action labels"},
             {.name = "transitions",
-             .type = ParamType::Array,
+             .type = ParamType::ObjectArray,
              .required = true,
              .doc = "[{from, action, to: {state: probability}}]; every state needs one",
-             .json_schema = nlohmann::json::parse(
-                 R"json({"type": "array", "items": {"type": "object", "properties": {"from": {"type": ["string", "integer"]}, "action": {"type": "string"}, "to": {"type": "object", "additionalProperties": {"type": "number", "minimum": 0, "maximum": 1}}}, "additionalProperties": false, "required": ["from", "action", "to"]}})json")}},
+             .fields = transition_fields()}},
        .factory = ModelFactory(
            [](const JsonNode& node, BuildContext&) -> std::shared_ptr<const ModelDefinition> {
              return std::make_shared<ExplicitModelDefinition>(parse_explicit_model(node));
@@ -319,19 +397,20 @@ void register_builtin_models(Registry& r) {
        .parameters =
            {{.name = "description", .type = ParamType::String, .doc = "free text"},
             {.name = "state",
-             .type = ParamType::Array,
+             .type = ParamType::ObjectArray,
              .required = true,
              .doc = "the state axes: {name, lo, hi, cells | step, boundary}",
-             .json_schema =
-                 {{"type", "array"},
-                  {"minItems", 1},
-                  {"items",
-                   nlohmann::json::parse(
-                       R"json({"type": "object", "properties": {"name": {"type": "string", "pattern": "^[A-Za-z_][A-Za-z0-9_]*$"}, "lo": {"type": "number"}, "hi": {"type": "number"}, "cells": {"type": "integer", "minimum": 1}, "step": {"type": "number", "exclusiveMinimum": 0}, "boundary": {"enum": ["absorb", "saturate", "periodic"]}}, "additionalProperties": false, "required": ["name", "lo", "hi"], "oneOf": [{"required": ["cells"]}, {"required": ["step"]}]})json")}}},
+             .min_items = 1,
+             .fields = axis_fields(),
+             .exactly_one_of = {{"cells", "step"}}},
             {.name = "modes",
              .type = ParamType::StringArray,
              .doc = "discrete mode names (default: one mode)"},
-            {.name = "inputs", .type = ParamType::Object, .doc = "{axes: [{name, lo, hi, points}]} or {names, list: [{label, value}]}", .json_schema = nlohmann::json::parse(R"json({"oneOf": [{"type": "object", "properties": {"axes": {"type": "array", "minItems": 1, "items": {"type": "object", "properties": {"name": {"type": "string", "pattern": "^[A-Za-z_][A-Za-z0-9_]*$"}, "lo": {"type": "number"}, "hi": {"type": "number"}, "points": {"type": "integer", "minimum": 1}}, "additionalProperties": false, "required": ["name", "lo", "hi", "points"]}}}, "additionalProperties": false, "required": ["axes"]}, {"type": "object", "properties": {"names": {"type": "array", "items": {"type": "string", "pattern": "^[A-Za-z_][A-Za-z0-9_]*$"}}, "list": {"type": "array", "minItems": 1, "items": {"type": "object", "properties": {"label": {"type": "string"}, "value": {"type": "array", "items": {"type": "number"}}}, "additionalProperties": false, "required": ["label", "value"]}}}, "additionalProperties": false, "required": ["names", "list"]}]})json")},
+            {.name = "inputs",
+             .type = ParamType::Object,
+             .doc = "{axes: [{name, lo, hi, points}]} or {names, list: [{label, value}]}",
+             .fields = input_fields(),
+             .exactly_one_of = {{"axes", "names"}}},
             {.name = "dynamics",
              .type = ParamType::DynamicsPerMode,
              .required = true,

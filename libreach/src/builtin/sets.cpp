@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The built-in set types. Each factory receives a node the reader has checked against the
 // parameters declared here, and builds a StateSet (sets/state_set.h).
 #include <iomanip>
@@ -142,7 +143,6 @@ Parameter set_list(std::string name, std::string doc) {
           .required = true,
           .doc = std::move(doc)};
 }
-
 
 void register_set_states(Registry& r) {
   r.add({.kind = TypeKind::Set,

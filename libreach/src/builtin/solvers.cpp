@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/builtin/builtin_types.h"
 #include "reach/solve/backward_recursion.h"
 #include "reach/solve/unbounded.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Wall time for the timings that results report (internal to the library).
 #pragma once
 

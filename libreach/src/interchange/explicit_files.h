@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internals shared by the explicit-file readers: a file read in ranges, and the .tra reader.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Matrix Market kernels (io/matrix_market.h). Serial: Matrix Market is the format of tools
 // that write matrices, not the bulk path (PRISM's explicit files are; io/prism_explicit.h).
 #include "reach/interchange/matrix_market.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The .tra's header and its cutting into chunks at choice boundaries (prism_chunks.h).
 #include "prism_chunks.h"
 

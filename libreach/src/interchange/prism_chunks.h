@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internals of the .tra reader: how the file is cut into chunks (prism_chunks.cpp) and what
 // each chunk records in the two passes (prism_transitions.cpp).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // PRISM's and Storm's explicit model files (io/prism_explicit.h): the labelled model, the .lab
 // and .sta readers, and the whole import. The .tra reader is prism_transitions.cpp, the writer
 // prism_writer.cpp.
@@ -186,9 +187,9 @@ class LabelReader {
     const std::string_view name = tok.take_word();
     auto it = by_name_.find(name);
     if (it == by_name_.end())
-      throw FileFormatError(file_, line_.number, lc,
-                            "label \"" + std::string(name) +
-                                "\" was never declared (between #DECLARATION and #END)");
+      throw FileFormatError(
+          file_, line_.number, lc,
+          "label \"" + std::string(name) + "\" was never declared (between #DECLARATION and #END)");
     return it->second;
   }
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The exact encodings of reach-avoid and safety problems as PRISM MDPs (io/prism_export.h).
 #include "reach/interchange/prism_export.h"
 
@@ -261,9 +262,9 @@ PrismEncoded encode_for_prism(const ReachAvoidProblem& p,
                               const std::vector<Index>& initial_states, PrismEncoding encoding) {
   encoding = choose_encoding(p, encoding);
   const Index m = p.num_actions();
-  REACH_THROW_UNLESS(static_cast<Index>(action_labels.size()) >= m, ModelError,
-                     "export: " << action_labels.size() << " action labels for " << m
-                                << " actions");
+  REACH_THROW_UNLESS(
+      static_cast<Index>(action_labels.size()) >= m, ModelError,
+      "export: " << action_labels.size() << " action labels for " << m << " actions");
   std::vector<std::string> names;
   for (const auto& l : action_labels)
     names.push_back(identifier(l));

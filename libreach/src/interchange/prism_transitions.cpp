@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Reading PRISM's and Storm's .tra files (io/prism_explicit.h), built for 10^6-10^8 states.
 //
 // Two parallel passes over chunks cut at choice boundaries:
@@ -126,9 +127,8 @@ struct Entry {
 // lines checked, each row sorted, its sum checked (and normalised if asked).
 class ChunkParser {
  public:
-  ChunkParser(const InputFile& input, const TraLayout& layout,
-              const ExplicitImportOptions& options, Key previous_key, Chunk& chunk,
-              KernelArrays& arrays)
+  ChunkParser(const InputFile& input, const TraLayout& layout, const ExplicitImportOptions& options,
+              Key previous_key, Chunk& chunk, KernelArrays& arrays)
       : file(input),
         opt(options),
         c(chunk),
@@ -210,109 +210,108 @@ class ChunkParser {
 
   void start_row(const Line& line, const Key& key, std::optional<std::string_view> name,
                  Index name_col) {
-  ++r;
-  if (key.choice == 0) k.row_group_start[static_cast<std::size_t>(key.state)] = r;
-  k.row_start[static_cast<std::size_t>(r)] = e;
-  k.row_action[static_cast<std::size_t>(r)] = static_cast<ActionId>(key.choice);
-  c.max_choice = std::max(c.max_choice, key.choice);
-  key_now = key;
-  row_line = line.number;
-  row_name = name;
-  row_name_col = name_col;
-  std::uint32_t id = static_cast<std::uint32_t>(-1);
-  if (name && !storm) {
-    auto [it, inserted] =
-        name_ids.try_emplace(std::string(*name), static_cast<std::uint32_t>(c.names.size()));
-    if (inserted) c.names.emplace_back(*name);
-    id = it->second;
-    if (!c.any_name) c.first_named_line = line;
-    c.any_name = true;
-  } else if (!storm) {
-    if (!c.any_unnamed) c.first_unnamed_line = line;
-    c.any_unnamed = true;
-  }
-  c.row_name.push_back(id);
+    ++r;
+    if (key.choice == 0) k.row_group_start[static_cast<std::size_t>(key.state)] = r;
+    k.row_start[static_cast<std::size_t>(r)] = e;
+    k.row_action[static_cast<std::size_t>(r)] = static_cast<ActionId>(key.choice);
+    c.max_choice = std::max(c.max_choice, key.choice);
+    key_now = key;
+    row_line = line.number;
+    row_name = name;
+    row_name_col = name_col;
+    std::uint32_t id = static_cast<std::uint32_t>(-1);
+    if (name && !storm) {
+      auto [it, inserted] =
+          name_ids.try_emplace(std::string(*name), static_cast<std::uint32_t>(c.names.size()));
+      if (inserted) c.names.emplace_back(*name);
+      id = it->second;
+      if (!c.any_name) c.first_named_line = line;
+      c.any_name = true;
+    } else if (!storm) {
+      if (!c.any_unnamed) c.first_unnamed_line = line;
+      c.any_unnamed = true;
+    }
+    c.row_name.push_back(id);
   }
 
   // The current row is complete: sorted, checked, stored.
   void finish_row() {
-  if (row.empty()) return;
-  // Rows are short (a handful of successors): insertion sort, std::sort for long ones.
-  if (row.size() <= 32) {
-    for (std::size_t i = 1; i < row.size(); ++i)
-      for (std::size_t j = i; j > 0 && row[j].column < row[j - 1].column; --j)
-        std::swap(row[j], row[j - 1]);
-  } else {
-    std::sort(row.begin(), row.end(),
-              [](const Entry& a, const Entry& b) { return a.column < b.column; });
-  }
-  Real sum = 0;
-  for (std::size_t i = 0; i < row.size(); ++i) {
-    if (i > 0 && row[i].column == row[i - 1].column) {
-      const auto& [first, second] = std::minmax(row[i - 1].line, row[i].line);
-      throw FileFormatError(file.path(), second, 0,
-                            "duplicate transition: state " + std::to_string(key_now.state) +
-                                (mdp ? ", choice " + std::to_string(key_now.choice) : "") +
-                                " to state " + std::to_string(row[i].column) +
-                                " is given twice (also at line " + std::to_string(first) + ")");
+    if (row.empty()) return;
+    // Rows are short (a handful of successors): insertion sort, std::sort for long ones.
+    if (row.size() <= 32) {
+      for (std::size_t i = 1; i < row.size(); ++i)
+        for (std::size_t j = i; j > 0 && row[j].column < row[j - 1].column; --j)
+          std::swap(row[j], row[j - 1]);
+    } else {
+      std::sort(row.begin(), row.end(),
+                [](const Entry& a, const Entry& b) { return a.column < b.column; });
     }
-    sum += row[i].value;
-  }
-  const Real deviation = std::abs(sum - 1);
-  if (!(deviation <= opt.sum_tolerance)) {
-    std::ostringstream msg;
-    msg << "the probabilities of state " << key_now.state;
-    if (mdp) msg << ", choice " << key_now.choice;
-    msg << " (lines " << row_line << "-" << row_line + static_cast<Index>(row.size()) - 1
-        << ") sum to " << round_trip(sum) << ", expected 1 (within "
-        << round_trip(opt.sum_tolerance) << "; set sum_tolerance or normalize)";
-    throw FileFormatError(file.path(), row_line, 0, msg.str());
-  }
-  if (!(sum <= 1 + kRowSumTolerance) && !opt.normalize) {
-    std::ostringstream msg;
-    msg << "the probabilities of state " << key_now.state;
-    if (mdp) msg << ", choice " << key_now.choice;
-    msg << " sum to " << round_trip(sum) << ", more than 1 + " << round_trip(kRowSumTolerance)
-        << " (within the tolerance, but a probability cannot exceed 1: use normalize)";
-    throw FileFormatError(file.path(), row_line, 0, msg.str());
-  }
-  c.largest_deviation = std::max(c.largest_deviation, deviation);
-  const Real scale = opt.normalize ? 1 / sum : 1;
-  for (const auto& x : row) {
-    k.column[static_cast<std::size_t>(e)] = x.column;
-    k.value[static_cast<std::size_t>(e)] = x.value * scale;
-    ++e;
-  }
-  row.clear();
+    Real sum = 0;
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i > 0 && row[i].column == row[i - 1].column) {
+        const auto& [first, second] = std::minmax(row[i - 1].line, row[i].line);
+        throw FileFormatError(file.path(), second, 0,
+                              "duplicate transition: state " + std::to_string(key_now.state) +
+                                  (mdp ? ", choice " + std::to_string(key_now.choice) : "") +
+                                  " to state " + std::to_string(row[i].column) +
+                                  " is given twice (also at line " + std::to_string(first) + ")");
+      }
+      sum += row[i].value;
+    }
+    const Real deviation = std::abs(sum - 1);
+    if (!(deviation <= opt.sum_tolerance)) {
+      std::ostringstream msg;
+      msg << "the probabilities of state " << key_now.state;
+      if (mdp) msg << ", choice " << key_now.choice;
+      msg << " (lines " << row_line << "-" << row_line + static_cast<Index>(row.size()) - 1
+          << ") sum to " << round_trip(sum) << ", expected 1 (within "
+          << round_trip(opt.sum_tolerance) << "; set sum_tolerance or normalize)";
+      throw FileFormatError(file.path(), row_line, 0, msg.str());
+    }
+    if (!(sum <= 1 + kRowSumTolerance) && !opt.normalize) {
+      std::ostringstream msg;
+      msg << "the probabilities of state " << key_now.state;
+      if (mdp) msg << ", choice " << key_now.choice;
+      msg << " sum to " << round_trip(sum) << ", more than 1 + " << round_trip(kRowSumTolerance)
+          << " (within the tolerance, but a probability cannot exceed 1: use normalize)";
+      throw FileFormatError(file.path(), row_line, 0, msg.str());
+    }
+    c.largest_deviation = std::max(c.largest_deviation, deviation);
+    const Real scale = opt.normalize ? 1 / sum : 1;
+    for (const auto& x : row) {
+      k.column[static_cast<std::size_t>(e)] = x.column;
+      k.value[static_cast<std::size_t>(e)] = x.value * scale;
+      ++e;
+    }
+    row.clear();
   }
 
   [[noreturn]] void out_of_order(const Line& line, const Key& key, Index state_col,
                                  Index choice_col) const {
-  std::string expected =
-      key_now.state < 0
-          ? std::string("the first line to be state 0") + (mdp ? ", choice 0" : "")
-          : (mdp ? "state " + std::to_string(key_now.state) + ", choice " +
-                       std::to_string(key_now.choice) + " or " +
-                       std::to_string(key_now.choice + 1) + ", or state " +
-                       std::to_string(key_now.state + 1) + ", choice 0"
-                 : "state " + std::to_string(key_now.state) + " or " +
-                       std::to_string(key_now.state + 1));
-  std::string why;
-  if (key.state > key_now.state + 1 || (key_now.state < 0 && key.state > 0))
-    why = "; state " + std::to_string(key_now.state + 1) +
-          " has no transitions (every state needs a choice: give absorbing states a "
-          "self-loop)";
-  else if (key.state < key_now.state ||
-           (key.state == key_now.state && key.choice <= key_now.choice))
-    why = "; lines must be sorted by state, then choice, and each choice given once";
-  else if (mdp && key.state == key_now.state + 1 && key.choice != 0)
-    why = "; choices of a state count from 0";
-  else if (mdp)
-    why = "; choice " + std::to_string(key_now.choice + 1) + " is missing";
-  throw FileFormatError(file.path(), line.number,
-                        mdp && key.state == key_now.state ? choice_col : state_col,
-                        "expected " + expected + ", got state " + std::to_string(key.state) +
-                            (mdp ? ", choice " + std::to_string(key.choice) : "") + why);
+    std::string expected =
+        key_now.state < 0 ? std::string("the first line to be state 0") + (mdp ? ", choice 0" : "")
+                          : (mdp ? "state " + std::to_string(key_now.state) + ", choice " +
+                                       std::to_string(key_now.choice) + " or " +
+                                       std::to_string(key_now.choice + 1) + ", or state " +
+                                       std::to_string(key_now.state + 1) + ", choice 0"
+                                 : "state " + std::to_string(key_now.state) + " or " +
+                                       std::to_string(key_now.state + 1));
+    std::string why;
+    if (key.state > key_now.state + 1 || (key_now.state < 0 && key.state > 0))
+      why = "; state " + std::to_string(key_now.state + 1) +
+            " has no transitions (every state needs a choice: give absorbing states a "
+            "self-loop)";
+    else if (key.state < key_now.state ||
+             (key.state == key_now.state && key.choice <= key_now.choice))
+      why = "; lines must be sorted by state, then choice, and each choice given once";
+    else if (mdp && key.state == key_now.state + 1 && key.choice != 0)
+      why = "; choices of a state count from 0";
+    else if (mdp)
+      why = "; choice " + std::to_string(key_now.choice + 1) + " is missing";
+    throw FileFormatError(file.path(), line.number,
+                          mdp && key.state == key_now.state ? choice_col : state_col,
+                          "expected " + expected + ", got state " + std::to_string(key.state) +
+                              (mdp ? ", choice " + std::to_string(key.choice) : "") + why);
   }
 
   [[noreturn]] void action_mismatch(const Line& line, const Key& key,
@@ -320,8 +319,7 @@ class ChunkParser {
     throw FileFormatError(file.path(), line.number, name ? name_col : 0,
                           "the action of state " + std::to_string(key.state) + ", choice " +
                               std::to_string(key.choice) + " is " +
-                              (name ? "'" + std::string(*name) + "'" : "not named") +
-                              " here but " +
+                              (name ? "'" + std::string(*name) + "'" : "not named") + " here but " +
                               (row_name ? "'" + std::string(*row_name) + "'" : "not named") +
                               " at line " + std::to_string(row_line) +
                               (row_name ? ", column " + std::to_string(row_name_col) : "") +
@@ -334,11 +332,11 @@ class ChunkParser {
   KernelArrays& k;
   const bool mdp, storm;
   const Index n;
-  Index e;                  // next entry
-  Index r;                  // current row
-  Key key_now;              // key of the current row
-  Index row_line = 0;       // first line of the current row
-  std::vector<Entry> row;   // entries of the current row (sorted at its end)
+  Index e;                 // next entry
+  Index r;                 // current row
+  Key key_now;             // key of the current row
+  Index row_line = 0;      // first line of the current row
+  std::vector<Entry> row;  // entries of the current row (sorted at its end)
   std::map<std::string, std::uint32_t, std::less<>> name_ids;
   std::optional<std::string_view> row_name;  // name of the current row's first line
   Index row_name_col = 0;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Writing PRISM's and Storm's explicit model files (io/prism_explicit.h).
 #include <charconv>
 #include <cstring>
@@ -191,7 +192,8 @@ void write_states(OutputFile& f, const LabelledModel& m) {
 
 std::vector<std::filesystem::path> write_explicit_model(const LabelledModel& m,
                                                         const std::filesystem::path& prefix,
-                                                        ExplicitFormat format, bool write_states_file) {
+                                                        ExplicitFormat format,
+                                                        bool write_states_file) {
   const bool storm = format == ExplicitFormat::Storm;
   const TransitionKernel& k = *m.kernel;
   const bool dtmc = m.kind == LabelledModelKind::Dtmc;

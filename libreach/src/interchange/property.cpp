@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The property reader (io/property.h): a recursive-descent parser over one line.
 #include "reach/interchange/property.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Line and token reading for the text model formats (PRISM/Storm explicit, Matrix Market),
 // with 1-based line and column numbers for every error. Internal to libreach.
 #pragma once

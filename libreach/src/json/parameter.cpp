@@ -1,5 +1,7 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/json/parameter.h"
 
+#include <cctype>
 #include <cmath>
 #include <iomanip>
 #include <set>
@@ -27,6 +29,8 @@ std::string describe(ParamType type) {
       return "a matrix (an array of rows of numbers)";
     case ParamType::Object:
       return "an object";
+    case ParamType::ObjectArray:
+      return "an array of objects";
     case ParamType::Array:
       return "an array";
     case ParamType::Set:
@@ -72,12 +76,27 @@ void check_range(const Parameter& p, const JsonNode& v, const std::string& base)
   if (!ok) v.fail_expected(range_phrase(p, base));
 }
 
+bool is_identifier(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  return true;
+}
+
+void check_identifier(const Parameter& p, const JsonNode& v) {
+  if (p.identifier && !is_identifier(v.as_string()))
+    v.fail_expected("an identifier (letters, digits and _, not starting with a digit)");
+}
+
 void check_value(const Parameter& p, const JsonNode& v,
                  const std::function<void(ParamType, const JsonNode&)>& nested) {
   const auto& j = v.raw();
   if (p.length && j.is_array() && j.size() != *p.length)
     v.fail("expected " + std::to_string(*p.length) + " entries (" + describe(p.type) + "), got " +
            std::to_string(j.size()));
+  if (p.min_items && j.is_array() && j.size() < *p.min_items)
+    v.fail("expected at least " + std::to_string(*p.min_items) + " entries (" + describe(p.type) +
+           "), got " + std::to_string(j.size()));
   switch (p.type) {
     case ParamType::Boolean:
       v.as_bool();
@@ -100,6 +119,7 @@ void check_value(const Parameter& p, const JsonNode& v,
       return;
     case ParamType::String: {
       const std::string s = v.as_string();
+      check_identifier(p, v);
       if (!p.choices.empty()) {
         for (const auto& c : p.choices)
           if (c == s) return;
@@ -119,8 +139,10 @@ void check_value(const Parameter& p, const JsonNode& v,
       return;
     case ParamType::StringArray:
       if (!j.is_array()) v.fail_expected("an array of strings");
-      for (std::size_t i = 0; i < j.size(); ++i)
+      for (std::size_t i = 0; i < j.size(); ++i) {
         v.at(i).as_string();
+        check_identifier(p, v.at(i));
+      }
       return;
     case ParamType::Matrix:
       if (!j.is_array()) v.fail_expected("a matrix (an array of rows of numbers)");
@@ -133,7 +155,14 @@ void check_value(const Parameter& p, const JsonNode& v,
       return;
     case ParamType::Object:
       if (!j.is_object()) v.fail_expected("an object");
-      if (!p.fields.empty()) check_parameters(v, p.fields, {}, "'" + p.name + "'", false, nested);
+      if (!p.fields.empty())
+        check_parameters(v, p.fields, p.exactly_one_of, "'" + p.name + "'", false, nested);
+      return;
+    case ParamType::ObjectArray:
+      if (!j.is_array()) v.fail_expected("an array of objects");
+      for (std::size_t i = 0; i < j.size(); ++i)
+        check_parameters(v.at(i), p.fields, p.exactly_one_of, "an entry of '" + p.name + "'", false,
+                         nested);
       return;
     case ParamType::Array:
       if (!j.is_array()) v.fail_expected("an array");
@@ -167,6 +196,16 @@ void check_parameters(const JsonNode& node, const std::vector<Parameter>& parame
   for (const auto& p : parameters)
     if (p.required && !node.contains(p.name))
       node.fail("missing required field '" + p.name + "' of " + what);
+  // Which of the alternatives is given, before what each says (the structure first).
+  for (const auto& group : exactly_one_of) {
+    int given = 0;
+    std::string names;
+    for (const auto& k : group) {
+      given += node.contains(k);
+      names += (names.empty() ? "\"" : "\", \"") + k;
+    }
+    if (given != 1) node.fail("give exactly one of " + names + "\" (" + what + ")");
+  }
   for (const auto& [key, value] : node.raw().items()) {
     if (typed && key == "type") continue;
     const Parameter* p = nullptr;
@@ -178,16 +217,35 @@ void check_parameters(const JsonNode& node, const std::vector<Parameter>& parame
                         allowed + ")");
     check_value(*p, node.at(key), nested);
   }
-  for (const auto& group : exactly_one_of) {
-    int given = 0;
-    std::string names;
-    for (const auto& k : group) {
-      given += node.contains(k);
-      names += (names.empty() ? "\"" : "\", \"") + k;
-    }
-    if (given != 1) node.fail("give exactly one of " + names + "\" (" + what + ")");
-  }
 }
+
+namespace {
+
+constexpr const char* kIdentifierPattern = "^[A-Za-z_][A-Za-z0-9_]*$";
+
+// The schema of an object whose keys are p.fields.
+nlohmann::json object_schema(const Parameter& p) {
+  using nlohmann::json;
+  json s = {{"type", "object"}};
+  if (p.fields.empty()) return s;
+  json props = json::object(), required = json::array();
+  for (const auto& f : p.fields) {
+    props[f.name] = parameter_schema(f);
+    if (f.required) required.push_back(f.name);
+  }
+  s["properties"] = props;
+  s["additionalProperties"] = false;
+  if (!required.empty()) s["required"] = required;
+  for (const auto& group : p.exactly_one_of) {
+    json one_of = json::array();
+    for (const auto& name : group)
+      one_of.push_back({{"required", {name}}});
+    s["oneOf"] = one_of;
+  }
+  return s;
+}
+
+}  // namespace
 
 nlohmann::json parameter_schema(const Parameter& p) {
   using nlohmann::json;
@@ -222,17 +280,10 @@ nlohmann::json parameter_schema(const Parameter& p) {
         s = {{"type", "array"}, {"items", {{"type", "array"}, {"items", {{"type", "number"}}}}}};
         break;
       case ParamType::Object:
-        s = {{"type", "object"}};
-        if (!p.fields.empty()) {
-          json props = json::object(), required = json::array();
-          for (const auto& f : p.fields) {
-            props[f.name] = parameter_schema(f);
-            if (f.required) required.push_back(f.name);
-          }
-          s["properties"] = props;
-          s["additionalProperties"] = false;
-          if (!required.empty()) s["required"] = required;
-        }
+        s = object_schema(p);
+        break;
+      case ParamType::ObjectArray:
+        s = {{"type", "array"}, {"items", object_schema(p)}};
         break;
       case ParamType::Array:
         s = {{"type", "array"}};
@@ -267,6 +318,10 @@ nlohmann::json parameter_schema(const Parameter& p) {
     if (p.type == ParamType::Integer || p.type == ParamType::Number) bounded(s);
     if (p.type == ParamType::NumberArray) bounded(s["items"]);
     if (p.length) s["minItems"] = s["maxItems"] = *p.length;
+    if (p.min_items) s["minItems"] = *p.min_items;
+    if (p.identifier && p.type == ParamType::String) s["pattern"] = kIdentifierPattern;
+    if (p.identifier && p.type == ParamType::StringArray)
+      s["items"]["pattern"] = kIdentifierPattern;
   }
   std::string d = p.doc;
   if (!p.unit.empty()) d += " [" + p.unit + "]";

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The probabilities of one grid axis's cells for a mean and a separable noise, with the axis's
 // boundary (absorb, saturate, periodic): the factor P_i(y_i | m_i) that the sparse builder
 // multiplies across axes and the factored kernel contracts axis by axis. One function for both,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Every per-axis list a grid kernel's rows need, computed up front when each axis's mean depends
 // on few state axes (Dynamics::depends_on): the camera model's pan mean depends on the pan cell
 // and the action only, so its 21 060 rows need 61 x 9 pan lists. A row then finds its lists by

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Kernel rows of a grid model with correlated Gaussian noise (internal to grid_model.cpp).
 //
 // The mean is first snapped to 2^-40 of a cell on each axis, so that rows whose means differ by

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/model/factored_kernel.h"
 
 #include <algorithm>
@@ -16,7 +17,6 @@
 #include "reach/core/threads.h"
 
 namespace reach {
-
 
 namespace {
 
@@ -75,7 +75,6 @@ bool has_switches_from(const GridModel& model, Index q) {
 }
 
 }  // namespace
-
 
 std::string FactoredKernel::explain_unsupported(const GridModel& model) {
   if (model.grid.dimension() > 16) return "a factored kernel supports at most 16 axes";
@@ -201,8 +200,8 @@ void FactoredKernel::build_level(ModeTables& t, const ModeModel& mm, Index i) {
     if (e) std::rethrow_exception(e);
 }
 
-Real FactoredKernel::factor_mean(const ModeModel& mm, const detail::LevelShape& L, Index i,
-                                 Index r, ActionId a, const Dynamics& f, const Eigen::VectorXd& u,
+Real FactoredKernel::factor_mean(const ModeModel& mm, const detail::LevelShape& L, Index i, Index r,
+                                 ActionId a, const Dynamics& f, const Eigen::VectorXd& u,
                                  std::vector<Real>& x, std::vector<Real>& mean) const {
   // The point: deps coordinates from r (C order over deps), the others any cell (f_i does not
   // vary with them).
@@ -224,9 +223,8 @@ Real FactoredKernel::factor_mean(const ModeModel& mm, const detail::LevelShape& 
       at << (k ? ", " : "") << grid.axis(L.deps[k]).name() << " = " << std::setprecision(6)
          << x[static_cast<std::size_t>(L.deps[k])];
     at << ")";
-    throw ModelError("dynamics of mode '" + mm.name + "' give a non-finite " +
-                     grid.axis(i).name() + "' at " + at.str() + " under action '" +
-                     model_.actions.label(a) + "'");
+    throw ModelError("dynamics of mode '" + mm.name + "' give a non-finite " + grid.axis(i).name() +
+                     "' at " + at.str() + " under action '" + model_.actions.label(a) + "'");
   }
   return mi;
 }
@@ -325,7 +323,6 @@ double FactoredKernel::multiply_adds_per_sweep() const {
   }
   return total;
 }
-
 
 std::unique_ptr<OperatorWorkspace> FactoredKernel::make_workspace() const {
   Index largest = 0;

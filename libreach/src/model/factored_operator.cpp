@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // FactoredKernel's KernelOperator calls that are not the contraction itself: the optimum over
 // the actions, policy evaluation and one row multiplied out.
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internal to the factored kernel (factored_kernel.cpp, factored_operator.cpp): the per-axis
 // factor tables of each mode and the workspace of one expectation.
 #pragma once
@@ -45,7 +46,6 @@ struct FactoredKernel::ModeTables {
   std::vector<Index> final_stride;         // per axis: stride into the last src flat (broadcast)
   std::vector<std::vector<Real>> weights;  // per action: cell-major P_{q->q'}; empty if none
 };
-
 
 class FactoredKernel::Workspace final : public OperatorWorkspace {
  public:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Box probabilities of correlated Gaussian noise (see noise.h for the methods and their errors).
 #include <algorithm>
 #include <array>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // TransitionKernel as a KernelOperator: the reference loops (optimise, evaluate) and the fused
 // stage of the recursion, bit for bit the same values (model/kernel_operator.h).
 #include <algorithm>

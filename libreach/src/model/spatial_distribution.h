@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // One row of a grid kernel: the distribution over grid cells of y = m + w for a mean m and the
 // mode's noise (sorted by cell, merged, truncated), as build_grid_kernel and estimate_nonzeros
 // compute it. Separable noise multiplies per-axis lists (axis_distribution.h), correlated

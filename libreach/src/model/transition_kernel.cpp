@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/model/transition_kernel.h"
 
 #include <algorithm>
@@ -89,7 +90,6 @@ void check_shapes(const KernelArrays& k) {
   REACH_THROW_UNLESS(row_start.front() == 0 && row_start.back() == static_cast<Index>(value.size()),
                      ModelError,
                      "kernel: rows must start at 0 and end at #nonzeros = " << value.size());
-
 }
 
 // State s's rows: actions, entries, values, the row sum; the deficit into d.
@@ -111,9 +111,9 @@ void check_state(const KernelArrays& k, Index s, KernelDeficit& d) {
                                       << "), outside [0, #rows = " << num_rows << ")");
   for (Index r = g0; r < g1; ++r) {
     ActionId a = row_action[static_cast<std::size_t>(r)];
-    REACH_THROW_UNLESS(static_cast<Index>(a) < num_actions, ModelError,
-                       "kernel: state " << s << ": action id " << a << " out of range [0, "
-                                        << num_actions << ")");
+    REACH_THROW_UNLESS(
+        static_cast<Index>(a) < num_actions, ModelError,
+        "kernel: state " << s << ": action id " << a << " out of range [0, " << num_actions << ")");
     REACH_THROW_UNLESS(
         r == g0 || a > row_action[static_cast<std::size_t>(r) - 1], ModelError,
         "kernel: state " << s << ": action " << a << " repeated or out of increasing order");
@@ -220,10 +220,13 @@ Index uniform_length(const KernelArrays& k) {
 }  // namespace
 
 void TransitionKernel::validate(TransitionKernel& kernel) {
-  const KernelArrays k{kernel.num_states_,         kernel.num_actions_,
+  const KernelArrays k{kernel.num_states_,
+                       kernel.num_actions_,
                        static_cast<Index>(kernel.row_action_.size()),
-                       kernel.row_group_start_.span(), kernel.row_action_.span(),
-                       kernel.row_start_.span(),       kernel.column_.span(),
+                       kernel.row_group_start_.span(),
+                       kernel.row_action_.span(),
+                       kernel.row_start_.span(),
+                       kernel.column_.span(),
                        kernel.value_.span()};
   check_shapes(k);
   // The states are checked in fixed blocks in parallel; each block keeps its own deficit

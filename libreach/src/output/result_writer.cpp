@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/output/result_writer.h"
 
 #include <sys/resource.h>
@@ -6,9 +7,9 @@
 #include <fstream>
 
 #include "reach/core/error.h"
+#include "reach/model/factored_kernel.h"
 #include "reach/output/atomic_directory.h"
 #include "reach/output/npy.h"
-#include "reach/model/factored_kernel.h"
 #include "reach/solve/solver_settings.h"
 
 namespace reach {

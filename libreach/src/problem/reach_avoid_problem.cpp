@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/problem/reach_avoid_problem.h"
 
 #include <set>
@@ -18,18 +19,18 @@ bool ProblemError::about_target() const {
   }
 }
 
-#define REACH_PROBLEM_UNLESS(cond, fault, stream_expr)      \
-  do {                                                      \
-    if (!(cond)) {                                          \
-      std::ostringstream reach_problem_message_;            \
-      reach_problem_message_ << stream_expr;                \
+#define REACH_PROBLEM_UNLESS(cond, fault, stream_expr)         \
+  do {                                                         \
+    if (!(cond)) {                                             \
+      std::ostringstream reach_problem_message_;               \
+      reach_problem_message_ << stream_expr;                   \
       throw ProblemError(fault, reach_problem_message_.str()); \
-    }                                                       \
+    }                                                          \
   } while (false)
 
 ReachAvoidProblem::ReachAvoidProblem(std::shared_ptr<const KernelOperator> kernel,
-                                     CoveringSequence target, CoveringSequence safe,
-                                     Index horizon, Direction direction, Objective objective)
+                                     CoveringSequence target, CoveringSequence safe, Index horizon,
+                                     Direction direction, Objective objective)
     : kernel_(std::move(kernel)),
       target_(std::move(target)),
       safe_(std::move(safe)),
@@ -40,23 +41,23 @@ ReachAvoidProblem::ReachAvoidProblem(std::shared_ptr<const KernelOperator> kerne
 }
 
 ReachAvoidProblem::ReachAvoidProblem(std::shared_ptr<const KernelOperator> kernel,
-                                     CoveringSequence target, CoveringSequence safe,
-                                     Index horizon, Direction direction)
+                                     CoveringSequence target, CoveringSequence safe, Index horizon,
+                                     Direction direction)
     : ReachAvoidProblem(std::move(kernel), std::move(target), std::move(safe), horizon, direction,
                         Objective::ReachAvoid) {}
 
 ReachAvoidProblem ReachAvoidProblem::reach(std::shared_ptr<const KernelOperator> kernel,
                                            CoveringSequence target, Index horizon,
                                            Direction direction) {
-  return make_problem(std::move(kernel), Objective::Reach, std::move(target), std::nullopt,
-                      horizon, direction);
+  return make_problem(std::move(kernel), Objective::Reach, std::move(target), std::nullopt, horizon,
+                      direction);
 }
 
 ReachAvoidProblem ReachAvoidProblem::safety(std::shared_ptr<const KernelOperator> kernel,
                                             CoveringSequence safe, Index horizon,
                                             Direction direction) {
-  return make_problem(std::move(kernel), Objective::Safety, std::nullopt, std::move(safe),
-                      horizon, direction);
+  return make_problem(std::move(kernel), Objective::Safety, std::nullopt, std::move(safe), horizon,
+                      direction);
 }
 
 ReachAvoidProblem make_problem(std::shared_ptr<const KernelOperator> kernel, Objective objective,
@@ -65,16 +66,16 @@ ReachAvoidProblem make_problem(std::shared_ptr<const KernelOperator> kernel, Obj
                                Direction direction) {
   REACH_PROBLEM_UNLESS(kernel != nullptr, ProblemFault::Kernel, "problem: no transition kernel");
   const std::string_view name = to_string(objective);
-  REACH_PROBLEM_UNLESS(has_target(objective) == target.has_value(), ProblemFault::TargetMissing,
-                       "problem: " << name
-                                   << (target ? " has no target set" : " needs a target set"));
+  REACH_PROBLEM_UNLESS(
+      has_target(objective) == target.has_value(), ProblemFault::TargetMissing,
+      "problem: " << name << (target ? " has no target set" : " needs a target set"));
   REACH_PROBLEM_UNLESS(has_safe_set(objective) == safe.has_value(), ProblemFault::SafeMissing,
                        "problem: " << name << (safe ? " has no safe set" : " needs a safe set"));
   const Index n = kernel->num_states();
   if (!target) target = CoveringSequence::constant(CoveringFunction::empty(n));
   if (!safe) safe = CoveringSequence::constant(CoveringFunction::everything(n));
-  ReachAvoidProblem p(std::move(kernel), std::move(*target), std::move(*safe),
-                      horizon.value_or(0), direction, objective);
+  ReachAvoidProblem p(std::move(kernel), std::move(*target), std::move(*safe), horizon.value_or(0),
+                      direction, objective);
   return horizon ? p : p.as_unbounded();
 }
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/result/value_function.h"
 
 #include "reach/core/error.h"

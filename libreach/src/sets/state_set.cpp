@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/sets/state_set.h"
 
 #include <algorithm>

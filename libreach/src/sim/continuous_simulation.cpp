@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/sim/continuous_simulation.h"
 
 #include <cmath>
@@ -43,8 +44,10 @@ SimulationResult simulate_continuous(const ContinuousSimulationInput& in, std::s
     for (Index k = 0;; ++k) {
       in.target.sample(k, rng, draw);
       in.safe.sample(k, rng, draw);
-      const auto verdict = detail::judge(in.objective, in.target.contains(x.data(), q, k, draw),
-                                         in.safe.contains(x.data(), q, k, draw), k, in.horizon);
+      const auto verdict = detail::judge(
+          membership(in.target.contains(x.data(), q, k, draw),
+                     in.safe.contains(x.data(), q, k, draw), terminal_set(in.objective)),
+          k, in.horizon);
       if (verdict != detail::Verdict::Continue) {
         success = verdict == detail::Verdict::Success;
         break;
@@ -102,8 +105,10 @@ SimulationResult simulate_abstraction(const ContinuousSimulationInput& in,
       in.safe.sample(k, rng, draw);
       const Index q = model.mode_of(s);
       model.grid.center(model.cell_of_state(s), x);
-      const auto verdict = detail::judge(in.objective, in.target.contains(x.data(), q, k, draw),
-                                         in.safe.contains(x.data(), q, k, draw), k, in.horizon);
+      const auto verdict = detail::judge(
+          membership(in.target.contains(x.data(), q, k, draw),
+                     in.safe.contains(x.data(), q, k, draw), terminal_set(in.objective)),
+          k, in.horizon);
       if (verdict != detail::Verdict::Continue) {
         success = verdict == detail::Verdict::Success;
         break;

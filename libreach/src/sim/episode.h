@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internal to the simulators: what all Monte Carlo episodes share.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/sim/monte_carlo.h"
 
 #include <cmath>
@@ -16,8 +17,9 @@ bool run_episode(const ReachAvoidProblem& problem, const RowGroups& groups, cons
   for (Index k = 0;; ++k) {
     // One uniform per step decides membership of both sets, so K_k stays inside K'_k.
     const Real u = detail::uniform01(g);
-    switch (detail::judge(problem.objective(), u < problem.target().at(k)[x],
-                          u < problem.safe().at(k)[x], k, problem.horizon())) {
+    const auto in = membership(u < problem.target().at(k)[x], u < problem.safe().at(k)[x],
+                               terminal_set(problem.objective()));
+    switch (detail::judge(in, k, problem.horizon())) {
       case detail::Verdict::Success:
         return true;
       case detail::Verdict::Failure:

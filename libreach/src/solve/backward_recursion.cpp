@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/solve/backward_recursion.h"
 
 #include <algorithm>
@@ -86,8 +87,8 @@ SolveResult BackwardRecursion::solve(const ReachAvoidProblem& problem,
       stage_by_optimise(kernel, c, problem.direction(), stage_ptr(k + 1), stage_ptr(k), pol,
                         work.get(), threads, best, arg, clamps);
     else
-      kernel.stage(c, problem.direction(), stage_ptr(k + 1), stage_ptr(k), pol, work.get(),
-                   threads, best, arg, clamps);
+      kernel.stage(c, problem.direction(), stage_ptr(k + 1), stage_ptr(k), pol, work.get(), threads,
+                   best, arg, clamps);
     if (all_stages) stage_seconds[static_cast<std::size_t>(k)] = seconds_since(t_stage);
     if (observer && !observer(StageProgress{k, N})) {
       result.status = k == 0 ? SolveStatus::Solved : SolveStatus::Cancelled;
@@ -120,9 +121,8 @@ ValueFunction evaluate_policy(const ReachAvoidProblem& problem, const Policy& po
   for (Index k = 0; k < N; ++k)
     for (Index s = 0; s < n; ++s)
       REACH_THROW_UNLESS(groups.find(s, policy(k, s)) >= 0, ModelError,
-                         "policy evaluation: mu_" << k << "(" << s << ") = action "
-                                                  << policy(k, s) << " is not enabled in state "
-                                                  << s);
+                         "policy evaluation: mu_" << k << "(" << s << ") = action " << policy(k, s)
+                                                  << " is not enabled in state " << s);
   ValueFunction value(n, N, true);
   write_terminal(problem, value.stage(N).data());
   const std::unique_ptr<OperatorWorkspace> work = kernel.make_workspace();

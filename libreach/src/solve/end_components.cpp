@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Maximal end components (Baier and Katoen, Algorithm 47; de Alfaro 1997): repeatedly split
 // the Maybe states into strongly connected components over the rows that stay inside them,
 // dropping rows that leave their component and states left with none.

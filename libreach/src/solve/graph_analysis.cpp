@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The graph analysis of unbounded reach-avoid (solve/unbounded.h): the states of value 0 and 1,
 // found without numbers (Baier and Katoen, Principles of Model Checking, Sec. 10.6; PRISM's
 // prob0E/prob0A/prob1E/prob1A). Every step is a backward search over the reverse graph.

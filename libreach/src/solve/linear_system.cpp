@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "linear_system.h"
 
 #include <sstream>
@@ -75,13 +76,13 @@ std::vector<Real> solve_sparse_rows(const SparseRows& a, const std::vector<Real>
       umfpack_dl_free_symbolic(&symbolic);
       refuse_size(a.size, bytes, flops);
     }
-    status = umfpack_dl_numeric(ap.data(), ai.data(), a.value.data(), symbolic, &numeric, control,
-                                info);
+    status =
+        umfpack_dl_numeric(ap.data(), ai.data(), a.value.data(), symbolic, &numeric, control, info);
   }
   std::vector<Real> x(static_cast<std::size_t>(a.size), 0);
   if (status == UMFPACK_OK)
-    status = umfpack_dl_solve(UMFPACK_At, ap.data(), ai.data(), a.value.data(), x.data(),
-                              b.data(), numeric, control, info);
+    status = umfpack_dl_solve(UMFPACK_At, ap.data(), ai.data(), a.value.data(), x.data(), b.data(),
+                              numeric, control, info);
   umfpack_dl_free_symbolic(&symbolic);
   umfpack_dl_free_numeric(&numeric);
   REACH_THROW_UNLESS(status == UMFPACK_OK, ModelError,
@@ -104,8 +105,8 @@ std::vector<Real> solve_sparse_rows(const SparseRows& a, const std::vector<Real>
   if (n > 2e5 && nnz * n > kMaxFactorFlops) refuse_size(a.size, nnz * n * 8, nnz * n);
   using RowMajor = Eigen::SparseMatrix<Real, Eigen::RowMajor, std::int64_t>;
   const auto m = static_cast<Eigen::Index>(a.size);
-  Eigen::Map<const RowMajor> rows(m, m, static_cast<Eigen::Index>(a.value.size()),
-                                  a.start.data(), a.column.data(), a.value.data());
+  Eigen::Map<const RowMajor> rows(m, m, static_cast<Eigen::Index>(a.value.size()), a.start.data(),
+                                  a.column.data(), a.value.data());
   Eigen::SparseMatrix<Real, Eigen::ColMajor, int> cols = rows;
   Eigen::SparseLU<Eigen::SparseMatrix<Real, Eigen::ColMajor, int>, Eigen::COLAMDOrdering<int>> lu;
   lu.compute(cols);

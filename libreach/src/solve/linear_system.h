@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internal to policy iteration: a square sparse system A x = b given by rows (CSR), solved by a
 // direct sparse LU. SuiteSparse's UMFPACK where libreach is built with it (REACH_WITH_UMFPACK,
 // the default), else Eigen's SparseLU with COLAMD ordering (no GPL dependency: docs/api.md,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internals of the unbounded solvers: the kernel seen backwards, and the graph analysis.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/solve/solver_settings.h"
 
 #include <algorithm>
@@ -42,8 +43,7 @@ nlohmann::json to_json_value(const T& value) {
 // A setting's value from JSON: the same rules as the parameter table (types and ranges), for
 // the nlohmann path (from_json), where no spec node checked it first.
 template <class T>
-void from_json_value(const nlohmann::json& j, const char* name, const SettingRange* range,
-                     T& out) {
+void from_json_value(const nlohmann::json& j, const char* name, const SettingRange* range, T& out) {
   auto fail = [&](const std::string& expected) {
     throw nlohmann::json::other_error::create(
         501, std::string("solver setting '") + name + "': expected " + expected, &j);
@@ -73,7 +73,8 @@ void from_json_value(const nlohmann::json& j, const char* name, const SettingRan
 
 }  // namespace
 
-std::vector<Parameter> settings_parameters(SettingPlace place, std::vector<std::string_view> names) {
+std::vector<Parameter> settings_parameters(SettingPlace place,
+                                           std::vector<std::string_view> names) {
   std::vector<Parameter> out;
   SolverSettings defaults;
   defaults.visit([&](SettingPlace at, const char* name, auto& member, const char* doc,
@@ -101,22 +102,22 @@ std::vector<Parameter> settings_parameters(SettingPlace place, std::vector<std::
 }
 
 void read_settings(const JsonNode& node, SettingPlace place, SolverSettings& s) {
-  s.visit([&](SettingPlace at, const char* name, auto& member, const char*,
-              const SettingRange* range) {
-    if (at != place) return;
-    const auto v = node.find(name);
-    if (!v) return;
-    using T = std::decay_t<decltype(member)>;
-    if constexpr (std::is_same_v<T, StoredValues>)
-      member = v->as_enum(kStoredValuesNames);
-    else if constexpr (std::is_same_v<T, bool>)
-      member = v->as_bool();
-    else if constexpr (std::is_integral_v<T>)
-      member = static_cast<T>(v->as_integer(static_cast<Index>(range->minimum),
-                                            static_cast<Index>(range->maximum)));
-    else
-      member = v->as_real();
-  });
+  s.visit(
+      [&](SettingPlace at, const char* name, auto& member, const char*, const SettingRange* range) {
+        if (at != place) return;
+        const auto v = node.find(name);
+        if (!v) return;
+        using T = std::decay_t<decltype(member)>;
+        if constexpr (std::is_same_v<T, StoredValues>)
+          member = v->as_enum(kStoredValuesNames);
+        else if constexpr (std::is_same_v<T, bool>)
+          member = v->as_bool();
+        else if constexpr (std::is_integral_v<T>)
+          member = static_cast<T>(v->as_integer(static_cast<Index>(range->minimum),
+                                                static_cast<Index>(range->maximum)));
+        else
+          member = v->as_real();
+      });
 }
 
 void to_json(nlohmann::json& j, const SolverSettings& s) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Unbounded-horizon reach-avoid and safety (solve/unbounded.h).
 //
 // Notation: b = target, a = region (may continue), T = the kernel's rows. The deficit of a row
@@ -16,8 +17,8 @@
 #include <string>
 
 #include "../core/stopwatch.h"
-#include "reach/core/error.h"
 #include "linear_system.h"
+#include "reach/core/error.h"
 #include "reverse_graph.h"
 
 namespace reach {
@@ -263,7 +264,8 @@ std::string check_unbounded(const ReachAvoidProblem& p) {
            "\"horizon\": \"unbounded\")";
   if (p.explicit_kernel() == nullptr)
     return "the unbounded solvers need the kernel's explicit rows (graph analysis, linear "
-           "solves), and this problem's kernel is " + p.kernel().storage() +
+           "solves), and this problem's kernel is " +
+           p.kernel().storage() +
            " (a grid model builds explicit rows with \"kernel\": \"sparse\")";
   return {};
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include <algorithm>
 #include <fstream>
 #include <sstream>
@@ -6,8 +7,8 @@
 
 #include "reach/core/error.h"
 #include "reach/core/version.h"
-#include "reach/spec/spec.h"
 #include "reach/plugin/host.h"
+#include "reach/spec/spec.h"
 
 namespace reach {
 
@@ -168,17 +169,13 @@ const DocumentSchema& document_schema() {
          .doc = "what to keep and where to write it",
          .json_schema = {{"$ref", "#/$defs/output"}}},
     };
-    s.objectives = {
-        {Objective::Reach,
-         {optimize_parameter(), horizon_parameter(),
-          set_parameter("target", "the target set K_k")}},
-        {Objective::ReachAvoid,
-         {optimize_parameter(), horizon_parameter(), set_parameter("target", "the target set K_k"),
-          set_parameter("safe", "the safe set K'_k (contains K_k)")}},
-        {Objective::Safety,
-         {optimize_parameter(), horizon_parameter(),
-          set_parameter("safe", "the set S_k to stay in at every step")}},
-    };
+    // One parameter table per objective, from the table of the objectives.
+    for (const ObjectiveTraits& o : kObjectives) {
+      std::vector<Parameter> p{optimize_parameter(), horizon_parameter()};
+      if (!o.target_doc.empty()) p.push_back(set_parameter("target", std::string(o.target_doc)));
+      if (!o.safe_doc.empty()) p.push_back(set_parameter("safe", std::string(o.safe_doc)));
+      s.objectives.emplace_back(o.objective, std::move(p));
+    }
     s.report = {{.name = "initial_states",
                  .type = ParamType::Array,
                  .doc = "states to report V_0 at: names or indices (explicit), points [x...] or "
@@ -215,8 +212,7 @@ void read_plugins(const JsonNode& root, Registry& registry, PluginLoader* loader
       std::string known;
       for (const auto* p : registry.plugins())
         known += (known.empty() ? "" : ", ") + p->name;
-      n.fail("unknown plugin '" + name + "' (available: " + (known.empty() ? "none" : known) +
-             ")");
+      n.fail("unknown plugin '" + name + "' (available: " + (known.empty() ? "none" : known) + ")");
     }
     spec.plugins.push_back(name);
   };
@@ -341,6 +337,5 @@ Spec read_spec(const JsonDocument& document, Registry& registry, PluginLoader* l
   read_solver(root, registry, spec);
   return spec;
 }
-
 
 }  // namespace reach

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/surveillance/devices/controller.h"
 
 #include <algorithm>
@@ -5,12 +6,12 @@
 #include <cmath>
 #include <thread>
 
-#include "reach/pipeline.h"
 #include "reach/core/error.h"
+#include "reach/pipeline.h"
 #include "reach/sim/verdict.h"
+#include "reach/surveillance/devices/device_error.h"
 #include "reach/surveillance/plugin.h"
 #include "reach/surveillance/visibility.h"
-#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance {
 
@@ -138,8 +139,8 @@ PtzState SurveillanceController::initial_camera_state() const {
 // One run of the controller on a device, step by step (SurveillanceController::run).
 class Episode {
  public:
-  Episode(SurveillanceController& controller, SurveillanceController::Impl& impl,
-          PtzDevice& camera, ObservationSource& source)
+  Episode(SurveillanceController& controller, SurveillanceController::Impl& impl, PtzDevice& camera,
+          ObservationSource& source)
       : im(impl),
         opt(impl.options),
         ext(impl.ext()),
@@ -280,7 +281,7 @@ class Episode {
   void judge_step(nlohmann::json& line, const std::vector<Real>& x, Index k) {
     const bool in_target = im.base.built.target_set->contains(x.data(), 0, k, draw);
     const bool in_safe = im.base.built.safe_set->contains(x.data(), 0, k, draw);
-    const Verdict v = judge(objective, in_target, in_safe, k, N);
+    const Verdict v = judge(membership(in_target, in_safe, terminal_set(objective)), k, N);
     if (v == Verdict::Continue) return;
     decided = true;
     report.verdict = v == Verdict::Success ? "success" : "failure";

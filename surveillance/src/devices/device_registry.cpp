@@ -1,9 +1,10 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/surveillance/devices/device_registry.h"
 
+#include "reach/surveillance/devices/device_error.h"
 #include "reach/surveillance/devices/onvif_client.h"
 #include "reach/surveillance/devices/pelco_d_device.h"
 #include "reach/surveillance/devices/replay_device.h"
-#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance {
 

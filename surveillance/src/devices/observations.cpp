@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/surveillance/devices/observations.h"
 
 #include <netinet/in.h>

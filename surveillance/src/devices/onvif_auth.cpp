@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/surveillance/devices/onvif_auth.h"
 
 #include <openssl/evp.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/surveillance/devices/onvif_simulator.h"
 
 #include <httplib.h>
@@ -5,9 +6,9 @@
 #include <cmath>
 #include <cstdio>
 
+#include "reach/surveillance/devices/device_error.h"
 #include "reach/surveillance/devices/onvif_auth.h"
 #include "reach/surveillance/devices/onvif_messages.h"
-#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance::onvif {
 
@@ -239,9 +240,8 @@ void reply_profiles(XmlElement& reply) {
   vsc.add(text("SourceToken", "vs0"));
   vsc.add({.name = "Bounds",
            .attributes = {{"x", "0"}, {"y", "0"}, {"width", "640"}, {"height", "480"}}});
-  XmlElement& vec = p.add({.name = "VideoEncoderConfiguration",
-                           .ns = kSchemaNs,
-                           .attributes = {{"token", "vec0"}}});
+  XmlElement& vec = p.add(
+      {.name = "VideoEncoderConfiguration", .ns = kSchemaNs, .attributes = {{"token", "vec0"}}});
   vec.add(text("Name", "vec0"));
   vec.add(text("UseCount", "1"));
   vec.add(text("Encoding", "H264"));
@@ -263,9 +263,8 @@ void reply_video_sources(XmlElement& reply) {
 }
 
 void reply_nodes(XmlElement& reply, const std::string& op) {
-  XmlElement& n =
-      reply.add({.name = op == "GetNodes" ? "PTZNode" : "PTZNode",
-                 .attributes = {{"token", "node0"}, {"FixedHomePosition", "false"}}});
+  XmlElement& n = reply.add({.name = op == "GetNodes" ? "PTZNode" : "PTZNode",
+                             .attributes = {{"token", "node0"}, {"FixedHomePosition", "false"}}});
   n.add({.name = "Name", .ns = kSchemaNs, .text = "reach simulated head"});
   n.add(spaces("SupportedPTZSpaces"));
   n.add({.name = "MaximumNumberOfPresets", .ns = kSchemaNs, .text = "0"});
@@ -346,8 +345,7 @@ void Simulator::check_ws_security(const XmlDocument& doc, double now) {
                     " s from the device's clock (tolerance " + num(options_.skew_tolerance_s) +
                     " s): call GetSystemDateAndTime"};
   for (auto it = seen_nonces_.begin(); it != seen_nonces_.end();)
-    it = now - it->second > 2 * options_.skew_tolerance_s ? seen_nonces_.erase(it)
-                                                          : std::next(it);
+    it = now - it->second > 2 * options_.skew_tolerance_s ? seen_nonces_.erase(it) : std::next(it);
   if (!seen_nonces_.emplace(nonce, now).second)
     throw Fault{400, "Sender", "ter:NotAuthorized", "a replayed nonce"};
 }

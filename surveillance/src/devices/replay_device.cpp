@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reach/surveillance/devices/replay_device.h"
 #include "reach/surveillance/devices/device_error.h"
 

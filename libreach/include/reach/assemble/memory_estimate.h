@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // How much memory a solve will need, before anything large is allocated: the kernel (from the
 // model's nonzero estimate, 12 bytes a nonzero plus the row arrays), the value functions kept,
 // the policy, and the covering functions (dense, per step when they depend on k).

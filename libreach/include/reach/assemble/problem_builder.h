@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The build stage: a typed Spec -> the model, its kernel, the covering sequences of the target
 // and safe sets, and the ReachAvoidProblem, each typed node built by its registry entry.
 //
@@ -12,11 +13,11 @@
 #include <string>
 
 #include "reach/assemble/memory_estimate.h"
-#include "reach/spec/spec.h"
 #include "reach/plugin/model_definition.h"
 #include "reach/plugin/registry.h"
 #include "reach/problem/reach_avoid_problem.h"
 #include "reach/result/problem_description.h"
+#include "reach/spec/spec.h"
 
 namespace reach {
 

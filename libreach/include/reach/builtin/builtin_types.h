@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libreach's own spec types, registered exactly as a plugin registers its types: through
 // Registry::add(). `reach describe` lists them with their parameters.
 //   model     explicit, grid, prism, matrix_market

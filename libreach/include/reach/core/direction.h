@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Whether the solver maximises (Sup, paper eq. (7)) or minimises (Inf) over Markov policies.
 #pragma once
 

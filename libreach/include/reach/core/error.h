@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Error hierarchy of libreach. Every error message names the offending value(s), and every
 // error carries its code: one table (kErrorCodes) maps codes to the `reach` command's exit codes,
 // the C API's statuses and the label printed before the message, so the three front ends agree.

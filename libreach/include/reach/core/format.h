@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Numbers in messages: the shortest decimal that reads back as the same double (0.1, not
 // 0.10000000000000001; 0.09999999999999998 where that is the value), so two values that print
 // alike are equal.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Standard normal probabilities computed without cancellation in the tails.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Checks that numbers are probabilities, and clamping with accounting.
 //
 // Inputs are validated strictly (a probability must lie in [0, 1], finite). Computed values

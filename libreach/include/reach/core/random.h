@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Portable random variates: the same numbers from the same seed with every standard library.
 // (std::normal_distribution and std::uniform_real_distribution are implementation-defined, so
 // seeded results would differ between libstdc++, libc++ and MSVC; std::mt19937_64 itself is

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // How many threads a parallel loop uses: the one rule of the sweeps and the kernel builders.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Basic scalar and index types shared by every part of libreach.
 //
 // `Real` is the type of probabilities and values. `Index` counts states, rows and nonzeros

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A compiled arithmetic or logical expression over named real variables, evaluated by muparser
 // (https://beltoforion.de/en/muparser/): + - * / ^, sin cos tan exp log sqrt abs min max ...,
 // comparisons, && ||, and the ternary `c ? a : b`. Used for nonlinear dynamics f(x, u), mode

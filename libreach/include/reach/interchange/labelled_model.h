@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A finite model as probabilistic model checkers exchange it: a kernel whose rows are the
 // choices of each state, atomic propositions (labels) on the states, the initial states, and
 // optionally the variable values of each state.

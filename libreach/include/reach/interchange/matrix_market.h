@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Kernels as Matrix Market files, for tools that write sparse matrices (scipy.io.mmwrite,
 // Eigen's saveMarket, MATLAB's mmwrite): docs/interchange.md.
 //

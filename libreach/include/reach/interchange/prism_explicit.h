@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // PRISM's and Storm's explicit model files (.tra, .lab, .sta): reading and writing
 // (docs/interchange.md gives the formats).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Exporting a reach-avoid or safety problem to PRISM's explicit MDP format, so that PRISM or
 // Storm computes the same V_0 with one property (docs/interchange.md, "Export").
 //

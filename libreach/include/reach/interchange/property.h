@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A small reader of PRISM/Storm probability properties (docs/interchange.md):
 //
 //   P{max,min}=? [ a U<=k b ]   [ F<=k b ]   [ G<=k a ]   and the unbounded  [ a U b ] [ F b ] [ G
@@ -14,8 +15,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "reach/core/types.h"
 #include "reach/core/direction.h"
+#include "reach/core/types.h"
 
 namespace reach {
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Reading problem specifications with errors a user can act on.
 //
 // JsonNode wraps a value of a parsed document together with the file name and its JSON pointer

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The parameter schema of a registered type: what keys its JSON object takes, of which JSON
 // type, with which default, unit, range and one line of documentation.
 //
@@ -28,7 +29,8 @@ enum class ParamType {
   NumberArray,
   StringArray,
   Matrix,             ///< an array of rows of numbers
-  Object,             ///< an object checked by the type's factory (see Parameter::json_schema)
+  Object,             ///< an object: its keys are `fields` (or any, checked by the factory)
+  ObjectArray,        ///< an array of objects, each of whose keys are `fields`
   Array,              ///< an array checked by the type's factory
   Set,                ///< a set node (registry kind "set")
   SetArray,           ///< a non-empty array of set nodes
@@ -51,9 +53,14 @@ struct Parameter {
   bool exclusive_maximum = false;          ///< maximum is a strict bound
   std::vector<std::string> choices;        ///< strings: the allowed values
   std::optional<std::size_t> length;       ///< arrays: the exact number of elements
+  std::optional<std::size_t> min_items;    ///< arrays: the least number of elements
+  bool identifier =
+      false;  ///< strings (and string arrays' items): letters, digits, _; not 0-9 first
   /// Object parameters: the keys of the nested object (checked like a type's parameters, and
   /// described in the schema). Empty: any object, checked by the factory.
   std::vector<Parameter> fields;
+  /// Object and ObjectArray parameters: groups of `fields` of which exactly one is given.
+  std::vector<std::vector<std::string>> exactly_one_of;
   /// A JSON Schema fragment for the value, for structured Object/Array parameters; when set it
   /// replaces the one derived from `type` in the generated schema. The factory checks the value.
   nlohmann::json json_schema = nullptr;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Reading numbers, vectors and matrices from spec nodes, with errors that name the JSON pointer
 // and what was expected. For the built-in types and for plugin authors alike.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A finite set of labelled actions, each with an input vector u in R^m.
 //
 // Built from an explicit list or as a grid over a box of inputs (per input axis: n points from

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The deterministic part f(x, u) of x' = f(x, u) + w, one map per discrete mode.
 //
 //   AffineDynamics       f(x, u) = A x + B u + c     (A: d x d, B: d x m, c: d)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The kernel of a grid model whose noise is independent across axes, applied without storing
 // the matrix (docs/performance.md, "Factored kernels").
 //
@@ -80,9 +81,7 @@ class FactoredKernel final : public KernelOperator {
 
   // KernelOperator
   std::string storage() const override { return "factored"; }
-  RowGroups row_groups() const override {
-    return RowGroups::uniform(num_states(), num_actions());
-  }
+  RowGroups row_groups() const override { return RowGroups::uniform(num_states(), num_actions()); }
   double stored_bytes() const override { return table_bytes(); }
   std::string summary() const override;
   std::unique_ptr<OperatorWorkspace> make_workspace() const override;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Covering functions of a StateSet on a grid model's states, for steps k = 0..N.
 //
 // Each state (mode q, cell c) is represented by its cell center, as the kernel is. A set that does

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A continuous-state stochastic hybrid system x' = f_q(x, u) + w_q on a grid, and its
 // abstraction to a finite TransitionKernel.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The operator seam: what every solver sees of a controlled kernel Q(y | x, a), whatever stores
 // it (docs/architecture.md, "The operator seam"). An explicit row-grouped CSR matrix
 // (TransitionKernel), a factored grid kernel applied axis by axis (FactoredKernel), and the
@@ -27,8 +28,8 @@
 #include <string>
 #include <vector>
 
-#include "reach/core/types.h"
 #include "reach/core/direction.h"
+#include "reach/core/types.h"
 #include "reach/sets/covering_function.h"
 
 namespace reach {
@@ -63,7 +64,9 @@ class RowGroups {
   Index num_rows() const {
     return uniform_ ? num_states_ * uniform_ : static_cast<Index>(action_.size());
   }
-  Index begin(Index s) const { return uniform_ ? s * uniform_ : start_[static_cast<std::size_t>(s)]; }
+  Index begin(Index s) const {
+    return uniform_ ? s * uniform_ : start_[static_cast<std::size_t>(s)];
+  }
   Index end(Index s) const { return begin(s + 1); }
   ActionId action(Index r) const {
     return uniform_ ? static_cast<ActionId>(r % uniform_) : action_[static_cast<std::size_t>(r)];
@@ -157,8 +160,8 @@ class KernelOperator {
   /// cannot change V_k(s): it is the state's first enabled action. `scratch_best` and
   /// `scratch_arg` have num_states() entries (the default two-pass implementation uses them).
   /// Operators may fuse the stage; the values must be those of stage_by_optimise.
-  virtual void stage(const StageCoefficients& c, Direction direction, const Real* next,
-                     Real* out, ActionId* policy, OperatorWorkspace* work, int threads,
+  virtual void stage(const StageCoefficients& c, Direction direction, const Real* next, Real* out,
+                     ActionId* policy, OperatorWorkspace* work, int threads,
                      std::span<Real> scratch_best, std::span<ActionId> scratch_arg,
                      ClampStats& clamps) const;
 
@@ -171,7 +174,8 @@ class KernelOperator {
   /// The explicit matrix, built on request: ModelError (with the estimate) if it would need more
   /// than `memory_limit_bytes` (0: 90% of the memory available). Operators that store one
   /// return it without copying.
-  virtual std::shared_ptr<const TransitionKernel> materialize(double memory_limit_bytes = 0) const = 0;
+  virtual std::shared_ptr<const TransitionKernel> materialize(
+      double memory_limit_bytes = 0) const = 0;
 };
 
 /// The reference form of KernelOperator::stage: `optimise` over all states, then the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Additive noise w in x' = f(x, u) + w, and the probability that x' lands in a grid cell.
 //
 //   GaussianNoise            independent N(0, sigma_i^2) per axis (sigma_i = 0: no noise on i)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A controlled transition kernel Q(y | x, a) on a finite state space, stored once in flat CSR
 // arrays with row groups (the layout of Storm's SparseMatrix and PRISM's explicit engine):
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // An output directory that appears complete or not at all.
 //
 // Files are written into a hidden staging directory beside the destination; commit() renames it

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Writing and reading NumPy .npy files (format version 1.0, little-endian, C order), so results
 // load with numpy.load(). Supported element types: double ('<f8'), uint32 ('<u4'), uint8 ('|u1').
 #pragma once

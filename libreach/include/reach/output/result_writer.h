@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The write stage: a solved problem -> a result directory, atomically (AtomicDirectory):
 //   summary.json   the problem's description, V_0 at the initial states, diagnostics, and the
 //                  provenance record (spec file and its SHA-256, version, settings, times)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Everything a plugin author includes: the registry and its factory types, the build context,
 // the model interface, spec-reading helpers with pointer errors, sets and noise, the errors.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What a factory may ask of the spec being built: nested nodes built through the registry,
 // named sets, the model's names, random sources, and plugin sections.
 //

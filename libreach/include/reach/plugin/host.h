@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // For programs that load plugins (the reach command, the bindings): find plugin libraries,
 // dlopen them, check their ABI version and merge their types into a registry.
 //

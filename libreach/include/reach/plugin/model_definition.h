@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A model as the build stage sees it, whatever its type: its states as sets see them, its
 // actions, a kernel to build, and the initial states a spec names.
 //

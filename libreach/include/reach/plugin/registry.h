@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The one registry of spec types: (kind, name) -> {factory, parameter schema, docs}.
 //
 // Every type a spec can name is an entry here: the models ("explicit", "grid"), dynamics
@@ -22,12 +23,12 @@
 #include <vector>
 
 #include "reach/json/json_node.h"
+#include "reach/json/parameter.h"
 #include "reach/model/action_space.h"
 #include "reach/model/dynamics.h"
 #include "reach/model/noise.h"
 #include "reach/plugin/build_context.h"
 #include "reach/plugin/model_definition.h"
-#include "reach/json/parameter.h"
 #include "reach/sets/state_set.h"
 #include "reach/solve/solver.h"
 #include "reach/space/grid.h"
@@ -36,7 +37,7 @@ namespace reach {
 
 /// Version of the registry and factory interfaces. A plugin built against another version is
 /// refused (its entry point returns its own version, and registers nothing).
-inline constexpr int kPluginAbiVersion = 3;
+inline constexpr int kPluginAbiVersion = 4;
 
 enum class TypeKind { Model, Dynamics, NoiseDistribution, Set, Solver, Section };
 inline constexpr std::pair<std::string_view, TypeKind> kTypeKindNames[] = {

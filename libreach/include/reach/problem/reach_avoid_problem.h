@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A stochastic reach-avoid problem with random sets (paper Sec. II-A): a kernel operator Q
 // (model/kernel_operator.h), target covering functions p_{K_k}, safe covering functions
 // p_{K'_k} (k = 0..N), horizon N >= 0 (or unbounded), and the direction (Sup or Inf over Markov
@@ -41,15 +42,15 @@ class TransitionKernel;
 
 /// Why a problem is refused, for front ends that blame a part of their input (a spec node).
 enum class ProblemFault {
-  Kernel,               ///< no kernel
-  Horizon,              ///< horizon < 0
-  TargetShape,          ///< the target's state count or steps do not match
-  SafeShape,            ///< the safe set's state count or steps do not match
-  TargetMissing,        ///< the objective needs a target and none was given (or one it has not)
-  SafeMissing,          ///< the objective needs a safe set and none was given (or one it has not)
-  TargetChangesWithK,   ///< unbounded horizon: the target is time-varying
-  SafeChangesWithK,     ///< unbounded horizon: the safe set is time-varying
-  TargetOutsideSafe,    ///< p_K > p_K' somewhere
+  Kernel,              ///< no kernel
+  Horizon,             ///< horizon < 0
+  TargetShape,         ///< the target's state count or steps do not match
+  SafeShape,           ///< the safe set's state count or steps do not match
+  TargetMissing,       ///< the objective needs a target and none was given (or one it has not)
+  SafeMissing,         ///< the objective needs a safe set and none was given (or one it has not)
+  TargetChangesWithK,  ///< unbounded horizon: the target is time-varying
+  SafeChangesWithK,    ///< unbounded horizon: the safe set is time-varying
+  TargetOutsideSafe,   ///< p_K > p_K' somewhere
 };
 
 /// A ModelError with its typed reason.
@@ -93,7 +94,7 @@ class ReachAvoidProblem {
   StageCoefficients coefficients(Index k) const { return {target_.at(k), safe_.at(k)}; }
   /// V_N: p_S[N] for safety, p_K[N] otherwise.
   const CoveringFunction& terminal() const {
-    return (objective_ == Objective::Safety ? safe_ : target_).at(horizon_);
+    return (terminal_set(objective_) == TerminalSet::Safe ? safe_ : target_).at(horizon_);
   }
   Real terminal_value(Index x) const { return terminal()[x]; }
   Index horizon() const { return horizon_; }
@@ -108,8 +109,7 @@ class ReachAvoidProblem {
 
  private:
   ReachAvoidProblem(std::shared_ptr<const KernelOperator> kernel, CoveringSequence target,
-                    CoveringSequence safe, Index horizon, Direction direction,
-                    Objective objective);
+                    CoveringSequence safe, Index horizon, Direction direction, Objective objective);
   void validate() const;
   friend ReachAvoidProblem make_problem(std::shared_ptr<const KernelOperator>, Objective,
                                         std::optional<CoveringSequence>,

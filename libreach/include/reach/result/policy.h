@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A deterministic Markov policy mu = (mu_0, ..., mu_{N-1}), mu_k(x) an action id enabled in x.
 //
 // Stored flat, stage-major: mu_k occupies [k*n, (k+1)*n) — shape (N, n), C order.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the result files say about the problem besides its numbers: the model's type, the
 // action labels, the initial states V_0 is reported at, and the model's own facts (grid axes,
 // truncation). The build stage fills it; the writer and the CLI read it.

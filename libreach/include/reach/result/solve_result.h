@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What a solver returns: status, values, policy, and the numbers a user needs to trust them.
 #pragma once
 
@@ -31,7 +32,7 @@ struct UnboundedReport {
     BellmanResidual,  ///< policy iteration: the linear solves are exact up to rounding
     HalfGap,          ///< interval iteration: V0 is within it of the true value
   };
-  std::string method;    ///< "policy_iteration" or "interval_iteration"
+  std::string method;  ///< "policy_iteration" or "interval_iteration"
   Precision precision_kind = Precision::HalfGap;
   Index iterations = 0;  ///< policy improvements, or value sweeps
   /// Interval iteration: half the largest gap between the upper and lower bound (the reported

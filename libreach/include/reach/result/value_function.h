@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Value functions V_k(x), k = 0..N, of a solved problem: V_k(x) is the optimal (or, for policy
 // evaluation, the policy's) probability of success from state x at step k.
 //

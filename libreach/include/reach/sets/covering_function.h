@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The covering function p_K(x) = P(x in K) of a (random) set K over a finite state space
 // (paper Sec. II: p_{gamma(xi_k)}(x) = E[1_{gamma(xi_k)}(x)]). For a deterministic set it is the
 // indicator of K.

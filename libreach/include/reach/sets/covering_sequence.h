@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The covering functions p_{K_k}, k = 0..N, of a time-indexed (random) set.
 //
 // A constant sequence stores one function for every step and fits any horizon; a time-indexed

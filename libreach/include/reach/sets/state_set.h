@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Sets over the states (x, q) of a grid model — deterministic shapes, random shapes, and their
 // combinations — with two views:
 //   covering(x, q, k)        p_{K_k}(x, q) = P((x, q) in K_k), exact (or by stated sampling)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Monte Carlo of a grid policy on the continuous model it was computed from: the true system,
 // not the abstraction. Each episode starts at the continuous point x_0 (mode q_0); at each step
 // k the random sets draw their parameters (shared by target and safe set), success/failure is
@@ -21,9 +22,9 @@ namespace reach {
 
 struct ContinuousSimulationInput {
   const GridModel& model;
-  const StateSet& target;  ///< unused for Objective::Safety
+  const StateSet& target;  ///< "nothing" for Objective::Safety
   const StateSet& safe;
-  Objective objective;
+  Objective objective;  ///< which of the two is the terminal set (problem/objective.h)
   Index horizon;
   const Policy& policy;
 };

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Monte Carlo rollouts of a Markov policy on the finite model, to check V_0 by sampling.
 //
 // One episode from x_0: for k = 0..N, draw whether x_k is in K_k and in K'_k from the covering

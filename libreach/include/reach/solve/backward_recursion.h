@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Dynamic programming for finite-horizon reach-avoid and safety with random sets.
 //
 // BackwardRecursion::solve computes, for k = N-1 down to 0 (paper Theorem 6, eqs. (7), (8)):

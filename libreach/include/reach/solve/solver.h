@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The solver interface: a solver can say why it cannot solve a problem before it is asked to.
 #pragma once
 

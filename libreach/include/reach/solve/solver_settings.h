@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Options of the solvers, and the one list of them (after Drake's Serialize).
 //
 // SolverSettings::visit hands each setting a spec can give to a visitor, with its name, where

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Unbounded-horizon reach-avoid and safety (N = infinity) over memoryless policies, the way
 // PRISM and Storm compute P{max,min}=? [ a U b ] and [ G a ] (docs/theory.md, "Unbounded
 // horizon"):

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // One axis of a uniform grid: n cells of equal width `step`, cell i centered at
 // first_center + i * step and covering [center - step/2, center + step/2).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A uniform lattice over a box: the product of Axis objects, flattened in C order
 // (last axis fastest, see ProductSpace). Maps linear index <-> multi-index <-> cell center, and
 // continuous points to cells (or "outside").

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A hybrid state space: finitely many named discrete modes q, each with its own continuous grid.
 //
 // Flattening: modes in order, each mode's grid contiguous:

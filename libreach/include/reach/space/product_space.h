@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Mixed-radix flattening of a product of finite sets of sizes n_0 x n_1 x ... x n_{d-1}.
 //
 // Order: row-major (C order), the LAST factor varies fastest:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The JSON Schema of specs and the type documentation, generated from the registry (every
 // built-in type and every loaded plugin's) and from the document tables of io/spec.h: the
 // rules are written once, in the parameter schemas, and these are views of them.

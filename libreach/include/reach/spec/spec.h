@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The read stage: a problem spec file -> a typed Spec (docs/spec.md).
 //
 // read_spec() parses the JSON, loads the plugins the spec names (through the loader, if one is
@@ -14,10 +15,10 @@
 #include <utility>
 #include <vector>
 
+#include "reach/core/direction.h"
 #include "reach/json/json_node.h"
 #include "reach/json/parameter.h"
 #include "reach/plugin/registry.h"
-#include "reach/core/direction.h"
 #include "reach/problem/objective.h"
 #include "reach/solve/solver_settings.h"
 

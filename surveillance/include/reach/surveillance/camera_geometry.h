@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // PTZ camera geometry (paper Sec. IV, Fig. 1): where the camera looks on the ground plane.
 //
 // A point p_oc in the optical-center frame (x_oc along the optical axis, y_oc and z_oc spanning

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Evaders: unicycle robots of radius r moving at constant speed with a random turn rate
 // (paper eq. (10)):
 //   x' = x + v sin(phi) dt,  y' = y + v cos(phi) dt,  phi' = phi + Omega dt,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Evader marginals without sampling: the density of eq. (10)'s state (x, y, phi) propagated on a
 // grid, deterministically (docs/surveillance.md, "Marginals by density propagation").
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The surveillance plugin: PTZ camera visibility sets for grid specs.
 //
 // A spec selects it with "plugin": "surveillance" and configures it in "surveillance": {...}

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Visibility covering functions (paper Sec. III): the probability that evader i's disc meets the
 // camera's field of view,
 //   p_{i,k}(x) = P(FOV(x) meets O_k^(i)) = sum over ground cells c of P(center_k in c) 1[dist(c,

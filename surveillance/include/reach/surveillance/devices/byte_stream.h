@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Byte streams for serial protocols: a serial port (termios, raw 8N1), a pseudo-terminal, or a
 // TCP serial server (a "serial device server" that bridges RS-485 to a socket).
 #pragma once

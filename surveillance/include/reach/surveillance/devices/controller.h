@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The surveillance controller: solves a spec and drives a camera with its policy, one step every
 // dt (the evader model's sampling time), in one of two modes:
 //   open loop          the paper's experiment: the policy of the initial solve, applied to the
@@ -26,10 +27,10 @@
 #include <vector>
 
 #include "reach/plugin/registry.h"
+#include "reach/surveillance/devices/device_error.h"
 #include "reach/surveillance/devices/observations.h"
 #include "reach/surveillance/devices/ptz_device.h"
 #include "reach/surveillance/plugin.h"
-#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance {
 

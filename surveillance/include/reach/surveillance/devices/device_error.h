@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Camera hardware failed: a lost connection, a timeout, a protocol violation, a device that
 // refuses a command. An ExternalError of libreach (exit code 8 of the tools, REACH_ERROR_EXTERNAL
 // in C), printed as "device error".

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Opening a camera from a device string, through a registry of device types by scheme:
 //
 //   sim                                       the simulated camera (simulated_device.h)
@@ -17,9 +18,9 @@
 #include <optional>
 #include <string>
 
+#include "reach/surveillance/devices/device_error.h"
 #include "reach/surveillance/devices/ptz_device.h"
 #include "reach/surveillance/devices/simulated_device.h"
-#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance {
 

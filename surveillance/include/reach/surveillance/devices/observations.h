@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Evader observations for the controller: where each evader is, as JSON lines
 //   {"t": 1.25, "evaders": {"e1": [x, y, heading], "e2": [x, y, heading]}}
 // (meters, meters, radians; heading from +y towards +x, as in paper eq. (10)), read from a

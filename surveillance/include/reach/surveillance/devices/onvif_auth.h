@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Authentication for ONVIF devices.
 //
 // WS-Security UsernameToken (OASIS UsernameToken Profile 1.0; ONVIF Core 5.9.5):

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // An ONVIF PTZ client (SOAP 1.2 over HTTP, libcurl), and the PtzDevice on top of it.
 //
 // Connecting follows what real clients do: GetSystemDateAndTime first (unauthenticated; the

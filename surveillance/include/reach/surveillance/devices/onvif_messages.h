@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ONVIF PTZ messages: SOAP 1.2 envelopes written with libxml2's xmlTextWriter, and replies read
 // with libxml2, by local element names (devices disagree on prefixes, and some misspell element
 // names: the parser is lenient where real devices are known to be, docs/hardware.md).

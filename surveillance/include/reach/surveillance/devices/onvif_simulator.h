@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // An ONVIF PTZ camera simulator on loopback (cpp-httplib server, libxml2 parsing), stateful:
 // AbsoluteMove, RelativeMove and ContinuousMove (with its Timeout) move a simulated head, and
 // GetStatus reports where it is. It answers the device, media and PTZ operations a client needs
@@ -25,10 +26,10 @@
 #include <string>
 #include <thread>
 
+#include "reach/surveillance/devices/device_error.h"
 #include "reach/surveillance/devices/onvif_messages.h"
 #include "reach/surveillance/devices/ptz_device.h"
 #include "reach/surveillance/devices/simulated_device.h"
-#include "reach/surveillance/devices/device_error.h"
 
 namespace reach::surveillance::onvif {
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The Pelco-D protocol (Pelco TF-0002, "Pelco D Protocol Manual", v2 rev. 1, 2003): 7-byte
 // frames over RS-485, 8N1.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A Pelco-D camera over a byte stream (serial port, pty, or TCP serial server), and a Pelco-D
 // camera simulator that answers on the other end of one.
 //

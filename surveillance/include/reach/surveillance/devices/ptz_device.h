@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A pan-tilt-zoom camera, as the controller sees it: in the model's units and conventions.
 //
 // Units: pan and tilt in radians (the surveillance model's convention: pan about the world z

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Plays a recorded controller log (JSON lines, one per step: {"t", "camera": {"pan", "tilt",
 // "zoom"}, "command", ...}, docs/hardware.md) back as a camera: each read_state() returns the
 // next recorded camera state, and commands are accepted and counted. When the log runs out,
@@ -7,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "reach/surveillance/devices/ptz_device.h"
 #include "reach/surveillance/devices/device_error.h"
+#include "reach/surveillance/devices/ptz_device.h"
 
 namespace reach::surveillance {
 

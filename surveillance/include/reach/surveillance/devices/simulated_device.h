@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A simulated PTZ camera: per-axis kinematics with speed limits, and the model's noise.
 //
 // Each axis is either moving towards a target at a bounded speed (move_to) or at a constant
@@ -12,8 +13,8 @@
 #include <mutex>
 #include <random>
 
-#include "reach/surveillance/devices/ptz_device.h"
 #include "reach/surveillance/devices/device_error.h"
+#include "reach/surveillance/devices/ptz_device.h"
 
 namespace reach::surveillance {
 
