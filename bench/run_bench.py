@@ -28,6 +28,8 @@ GROUPS = [
     ("cube3d sparse", "reach_kernel_bench", "BM_Cube3dSparse"),
     ("grid 200^3", "reach_kernel_bench", "BM_Grid200"),
     ("bas4d build", "reach_kernel_bench", "BM_Bas4dBuild"),
+    # Interval bounds beside the grid solve of the same problem (docs/bounds.md, 2 threads).
+    ("bounds", "reach_bounds_bench", "BM_Bounds"),
     ("surveillance", "reach_bench", "BM_(Marginals/[0-9]/100000|Covering|Kernel|DynamicProgramming|WholeSolve/[0-9]/(20000|100000))"),
     # Issue 9's aim is a whole task on one core: the sampler against the previous one (same
     # trajectories), and whole tasks with Sobol points (docs/surveillance.md, their errors).
@@ -90,11 +92,24 @@ def main():
         if group in args.skip:
             continue
         reps = 1 if group in ("cube3d sparse", "grid 200^3") or group.startswith("mdp") \
-            else args.repetitions
+            else (3 if group == "bounds" else args.repetitions)
         print(f"running {group} ...", file=sys.stderr, flush=True)
         rows, peak = run_group(args.build, binary, flt, reps, env[0] if env else None)
         collected[group] = {"rows": rows, "peak_bytes": peak}
         for name, b in rows.items():
+            if "bounds_ms" in b:
+                # Bounds (tables + both bounds) against the grid solve, with the gaps.
+                spec = ["double integrator 160^2", "BAS-4D 20^2 x 12^2", "3-D affine 100^3"][
+                    int(name.split("spec:")[1].split("/")[0])]
+                gaps = "; ".join(
+                    f"[{b[f'lower_{i}']:.4f}, {b[f'upper_{i}']:.4f}] (grid {b[f'v0_{i}']:.4f})"
+                    for i in range(4) if f"gap_{i}" in b)
+                table.append([group, f"{spec}: grid solve", b["grid_ms"], None, "", peak / 2**20,
+                              "", "the spec's solver, same process"])
+                table.append([group, f"{spec}: both bounds", b["tables_ms"] + b["bounds_ms"],
+                              None, "", peak / 2**20, f"{(b['tables_ms'] + b['bounds_ms']) / b['grid_ms']:.2f}x grid",
+                              f"tables {b['tables_ms']:.0f} ms; V_0 in {gaps}"])
+                continue
             if "fused_ms" in b:
                 # Side by side: one row per way, the ratio of medians to the plain loop.
                 n = b["nnz_per_s"] * b["fused_ms"] * 1e-3

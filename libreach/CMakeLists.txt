@@ -20,6 +20,7 @@ add_library(reach
   src/model/kernel_operator.cpp
   src/model/sparse_stage.cpp
   src/expr/expression.cpp
+  src/expr/expression_bounds.cpp
   src/space/axis.cpp
   src/space/product_space.cpp
   src/space/grid.cpp
@@ -34,6 +35,7 @@ add_library(reach
   src/model/axis_distribution.cpp
   src/model/axis_list_table.cpp
   src/model/grid_model.cpp
+  src/model/contraction_layout.cpp
   src/model/factored_kernel.cpp
   src/model/factored_operator.cpp
   src/sets/covering_function.cpp
@@ -49,6 +51,12 @@ add_library(reach
   src/solve/linear_system.cpp
   src/solve/graph_analysis.cpp
   src/solve/end_components.cpp
+  src/bounds/interval_factor.cpp
+  src/bounds/interval_abstraction.cpp
+  src/bounds/interval_contraction.cpp
+  src/bounds/plain_intervals.cpp
+  src/bounds/covering_bounds.cpp
+  src/bounds/interval_bounds.cpp
   src/sim/monte_carlo.cpp
   src/sim/continuous_simulation.cpp
   src/output/npy.cpp

@@ -11,6 +11,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DREACH_WERROR=ON -DPython3_EXECUTABLE=/usr/bin/python3 >/dev/null
-cmake --build build -j2 --target reach_cli reach_bench reach_kernel_bench >/dev/null
+cmake --build build -j2 --target reach_cli reach_bench reach_kernel_bench reach_bounds_bench >/dev/null
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(free -g | awk '/Mem:/ {print $2}') GiB"
 /usr/bin/python3 bench/run_bench.py build --json out/bench/bench.json "$@"

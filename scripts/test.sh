@@ -18,7 +18,7 @@ cd "$(dirname "$0")/.."
 jobs=2
 log=$(mktemp)
 passed=0
-# Each stage's wall time, printed as it ends and again at the end (CI must stay under 25 min).
+# Each stage's wall time, printed as it ends and again at the end (CI must stay under 45 min).
 timings=()
 stage_name=""
 stage_start=$SECONDS
@@ -121,7 +121,8 @@ pkg-config --cflags --libs reach
 c_dir=$(mktemp -d)
 gcc -std=c99 -Wall -Wextra -Werror tests/c_api/test_c_api.c -o "$c_dir/test_c_api" \
     $(pkg-config --cflags --libs reach) -lm
-"$c_dir/test_c_api" examples/explicit/corridor.json tests/spec_errors/bad_objective_type.json
+"$c_dir/test_c_api" examples/explicit/corridor.json tests/spec_errors/bad_objective_type.json \
+  examples/grid/thermostat.json
 # The program of docs/api.md, exactly as the page shows it.
 sed -n '/^```c$/,/^```$/p' docs/api.md | sed '1d;/^```$/,$d' > "$c_dir/demo.c"
 gcc -std=c99 -Wall -Werror "$c_dir/demo.c" $(pkg-config --cflags --libs reach) -o "$c_dir/demo"

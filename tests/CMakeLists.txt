@@ -36,6 +36,11 @@ add_executable(reach_tests
   interchange/test_export.cpp
   interchange/test_property.cpp
   interchange/test_matrix_market.cpp
+  expr/test_expression_bounds.cpp
+  bounds/test_interval_factor.cpp
+  sets/test_covering_range.cpp
+  bounds/test_interval_bounds.cpp
+  bounds/test_bounds_soundness.cpp
 )
 target_link_libraries(reach_tests PRIVATE reach::reach Catch2::Catch2 Boost::headers
                       reach_build_flags)
@@ -206,6 +211,11 @@ if(TARGET reach_cli)
       COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;--plugin;${surveillance_module};describe;--markdown"
               -DEXPECT_CODE=0 -DCOMPARE_FILE=${PROJECT_SOURCE_DIR}/docs/types.md -P ${run})
   endif()
+  # reach solve --bounds prints the bounds beside the grid value (docs/bounds.md).
+  add_test(NAME cli.solve_bounds
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;${PROJECT_SOURCE_DIR}/examples/grid/thermostat.json;--bounds"
+            -DEXPECT_CODE=0 "-DEXPECT_STDOUT=V_0\\(\\(T = 20\\) in mode off\\) = 0\\.4436594234   V_0 ∈ \\[0\\.[0-9]+, 0\\.[0-9]+\\].*policy certified for the lower bound"
+            -P ${run})
   add_test(NAME cli.describe_set_box
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;describe;set;box" -DEXPECT_CODE=0
             "-DEXPECT_STDOUT=set \"box\" \\(builtin\\).*bounds: an object, required" -P ${run})
@@ -301,4 +311,5 @@ if(REACH_FUZZ)
   set_target_properties(test_c_api PROPERTIES LINKER_LANGUAGE CXX)
 endif()
 add_test(NAME c_api COMMAND test_c_api ${PROJECT_SOURCE_DIR}/examples/explicit/corridor.json
-                                       ${CMAKE_CURRENT_SOURCE_DIR}/spec_errors/bad_objective_type.json)
+                                       ${CMAKE_CURRENT_SOURCE_DIR}/spec_errors/bad_objective_type.json
+                                       ${PROJECT_SOURCE_DIR}/examples/grid/thermostat.json)

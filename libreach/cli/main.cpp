@@ -122,6 +122,9 @@ void print_values(const reach::LoadedProblem& p, const reach::SolveResult& resul
   const auto& d = p.built.description;
   for (const auto& s : d.initial_states) {
     std::printf("V_0(%s) = %.10f", s.label.c_str(), v0[static_cast<std::size_t>(s.state)]);
+    if (const auto& b = result.bounds)
+      std::printf("   V_0 ∈ [%.10f, %.10f]", b->lower.stage(0)[static_cast<std::size_t>(s.state)],
+                  b->upper.stage(0)[static_cast<std::size_t>(s.state)]);
     if ((p.built.horizon > 0 || p.spec.objective.unbounded) && !result.policy.data().empty())
       std::printf(p.spec.objective.unbounded ? "   mu = %s" : "   mu_0 = %s",
                   d.action_labels[result.policy(0, s.state)].c_str());
@@ -138,6 +141,13 @@ void print_values(const reach::LoadedProblem& p, const reach::SolveResult& resul
       std::printf(", %lld end components collapsed", static_cast<long long>(u.end_components));
     std::printf("\n");
   }
+  if (const auto& b = result.bounds)
+    std::printf(
+        "bounds: %s interval abstraction (%.1f MiB of tables, built in %.3f s, both bounds in "
+        "%.3f s); V_0 is the grid value, [lower, upper] holds the continuous system's value; "
+        "policy certified for the %s bound\n",
+        b->abstraction.c_str(), b->bytes / 1048576.0, b->build_seconds, b->solve_seconds,
+        b->certified.c_str());
   std::printf("solved in %.3f ms; peak memory %.0f MiB\n", result.timings.total_seconds * 1e3,
               reach::peak_memory_mib());
 }
@@ -234,11 +244,14 @@ int cmd_check(Host& host, const std::string& file, const ImportRequest& import) 
 struct StoreRequest {
   std::string values;  // "", or a StoredValues name
   bool no_policy = false;
+  bool bounds = false;  // --bounds: the interval_bounds solver
 };
 
 int cmd_solve(Host& host, const std::string& file, const ImportRequest& import, std::string out_dir,
               bool quiet, const StoreRequest& store) {
-  auto p = load(host, file, import, build_options(quiet));
+  reach::BuildOptions options = build_options(quiet);
+  options.interval_bounds = store.bounds;
+  auto p = load(host, file, import, options);
   if (!quiet) {
     print_header(p);
     print_kernel(p);
@@ -452,6 +465,11 @@ CLI::App* add_solve(CLI::App& app, Options& o) {
                    "only); overrides output.values")
       ->check(CLI::IsMember(values));
   solve->add_flag("--no-policy", o.store.no_policy, "keep no policy; overrides output.policy");
+  solve->add_flag("--bounds", o.store.bounds,
+                  "grid models: also guaranteed lower and upper bounds on the continuous "
+                  "system's value (values_lower.npy, values_upper.npy; the policy is the one "
+                  "certified for the lower bound); the solver becomes interval_bounds "
+                  "(docs/bounds.md)");
   return solve;
 }
 

@@ -12,6 +12,7 @@ LoadedProblem load_problem(const JsonDocument& document, Registry& registry, Plu
   const auto t0 = std::chrono::steady_clock::now();
   LoadedProblem out{read_spec(document, registry, loader), {}, 0};
   out.read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (options.interval_bounds) out.spec.solver = registry.find(TypeKind::Solver, "interval_bounds");
   out.built = build_problem(out.spec, registry, options);
   return out;
 }

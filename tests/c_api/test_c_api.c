@@ -2,7 +2,7 @@
 /* A plain C99 program against the C API, as a verification tool would use it. Built in the tree
  * (ctest c_api) and, by scripts/test.sh, against the installed package through pkg-config:
  *   gcc -std=c99 -Wall -Wextra -Werror test_c_api.c $(pkg-config --cflags --libs reach)
- * Usage: test_c_api CORRIDOR_JSON BAD_SPEC_JSON
+ * Usage: test_c_api CORRIDOR_JSON BAD_SPEC_JSON GRID_SPEC_JSON
  * Exit 0 when every check passes; each failed check prints a line and makes the exit code 1. */
 #include <math.h>
 #include <stdio.h>
@@ -246,15 +246,57 @@ static void specs(const char* corridor, const char* bad_spec) {
   CHECK(reach_problem_load(NULL, NULL, &problem) == REACH_ERROR_INVALID_ARGUMENT);
 }
 
+/* Bounds on a grid model (examples/grid/thermostat.json): lower <= the grid value <= upper at
+ * every state (the grid's centre distributions lie in the interval sets, docs/bounds.md); an
+ * explicit model has none, and a result without them says so. */
+static void bounds(const char* grid_spec, const char* corridor) {
+  reach_problem* problem = NULL;
+  reach_result* result = NULL;
+  reach_result_sizes sizes;
+  int has = -1;
+  CHECK_OK(reach_problem_load_bounds(grid_spec, NULL, &problem));
+  CHECK_OK(reach_solve(problem, NULL, &result));
+  CHECK_OK(reach_result_has_bounds(result, &has));
+  CHECK(has == 1);
+  CHECK_OK(reach_result_get_sizes(result, &sizes));
+  {
+    static double v[4096], lo[4096], hi[4096];
+    int64_t x;
+    CHECK(sizes.num_states <= 4096);
+    CHECK_OK(reach_result_values(result, 0, v, sizes.num_states));
+    CHECK_OK(reach_result_bounds(result, 0, lo, hi, sizes.num_states));
+    for (x = 0; x < sizes.num_states; ++x)
+      CHECK(lo[x] <= v[x] + 1e-9 && v[x] <= hi[x] + 1e-12);
+    CHECK(reach_result_bounds(result, 0, lo, hi, sizes.num_states - 1) ==
+          REACH_ERROR_INVALID_ARGUMENT);
+  }
+  reach_result_destroy(result);
+  reach_problem_destroy(problem);
+  problem = NULL;
+  CHECK(reach_problem_load_bounds(corridor, NULL, &problem) == REACH_ERROR_SPEC);
+  CHECK(strstr(reach_last_error_message(), "interval bounds need a grid model") != NULL);
+  CHECK_OK(reach_problem_load(corridor, NULL, &problem));
+  CHECK_OK(reach_solve(problem, NULL, &result));
+  CHECK_OK(reach_result_has_bounds(result, &has));
+  CHECK(has == 0);
+  {
+    double lo[4], hi[4];
+    CHECK(reach_result_bounds(result, 0, lo, hi, 4) == REACH_ERROR_UNSUPPORTED);
+  }
+  reach_result_destroy(result);
+  reach_problem_destroy(problem);
+}
+
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    fprintf(stderr, "usage: %s CORRIDOR_JSON BAD_SPEC_JSON\n", argv[0]);
+  if (argc != 4) {
+    fprintf(stderr, "usage: %s CORRIDOR_JSON BAD_SPEC_JSON GRID_SPEC_JSON\n", argv[0]);
     return 2;
   }
   printf("libreach %s, C API %d\n", reach_version(), REACH_C_API_VERSION);
   hand_model();
   bad_arrays();
   specs(argv[1], argv[2]);
+  bounds(argv[3], argv[1]);
   /* Destroying NULL and handles of another kind is harmless. */
   reach_problem_destroy(NULL);
   reach_result_destroy(NULL);

@@ -76,6 +76,12 @@ reach_status reach_last_error_status(void);
  * `plugin_path` (directories separated by ':'; NULL or "" for none), then as the `reach`
  * command does (REACH_PLUGIN_PATH, the installed plugins). */
 reach_status reach_problem_load(const char* path, const char* plugin_path, reach_problem** out);
+/* As reach_problem_load, for a bounds solve (`reach solve --bounds`, docs/bounds.md): the
+ * problem is solved by the interval_bounds solver whatever the spec names, and its results hold
+ * guaranteed lower and upper bounds on the continuous system's value (reach_result_bounds).
+ * Grid models only: REACH_ERROR_SPEC otherwise, with the reason. */
+reach_status reach_problem_load_bounds(const char* path, const char* plugin_path,
+                                       reach_problem** out);
 /* Reads the spec and builds everything but the kernel (`reach check`): REACH_OK if valid. */
 reach_status reach_problem_check(const char* path, const char* plugin_path);
 
@@ -169,6 +175,15 @@ reach_status reach_result_values(const reach_result* result, int64_t stage, doub
 /* mu_k (action ids) into buffer[0..num_states), k < N. */
 reach_status reach_result_policy(const reach_result* result, int64_t stage, uint32_t* buffer,
                                  int64_t length);
+
+/* 1 in *out if the result holds bounds (a problem from reach_problem_load_bounds), else 0. */
+reach_status reach_result_has_bounds(const reach_result* result, int* out);
+/* The bounds at stage k: lower[x] <= the continuous system's optimal value from any point of
+ * state x's cell <= upper[x] (the values of reach_result_values are the grid's). Both buffers
+ * have `length` = num_states entries. REACH_ERROR_UNSUPPORTED if the result has no bounds. The
+ * result's policy is the certified one (it attains lower for max problems, upper for min). */
+reach_status reach_result_bounds(const reach_result* result, int64_t stage, double* lower,
+                                 double* upper, int64_t length);
 
 typedef struct reach_diagnostics {
   double max_row_deficit; /* largest 1 - row sum: mass leaving the domain, counted as failure */

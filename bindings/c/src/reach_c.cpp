@@ -173,27 +173,43 @@ reach_status reach_last_error_status(void) {
 
 namespace {
 
-reach::LoadedProblem load(const char* path, const char* plugin_path, bool build_kernel) {
+reach::LoadedProblem load(const char* path, const char* plugin_path, bool build_kernel,
+                          bool bounds = false) {
   if (path == nullptr) invalid("path is NULL");
   Host& h = host();
   std::lock_guard lock(h.mutex);
   reach::PluginLoader loader(h.registry, search_path(plugin_path));
   reach::BuildOptions options;
   options.build_kernel = build_kernel;
+  options.interval_bounds = bounds;
   return reach::load_problem(std::filesystem::path(path), h.registry, &loader, options);
 }
 
 }  // namespace
 
-reach_status reach_problem_load(const char* path, const char* plugin_path, reach_problem** out) {
+namespace {
+
+reach_status load_handle(const char* path, const char* plugin_path, bool bounds,
+                         reach_problem** out) {
   return guarded([&] {
     require_out(out, "out");
-    auto loaded = std::make_shared<reach::LoadedProblem>(load(path, plugin_path, true));
+    auto loaded = std::make_shared<reach::LoadedProblem>(load(path, plugin_path, true, bounds));
     auto handle = std::make_unique<reach_problem>();
     handle->problem = loaded->built.problem;
     handle->loaded = std::move(loaded);
     *out = handle.release();
   });
+}
+
+}  // namespace
+
+reach_status reach_problem_load(const char* path, const char* plugin_path, reach_problem** out) {
+  return load_handle(path, plugin_path, false, out);
+}
+
+reach_status reach_problem_load_bounds(const char* path, const char* plugin_path,
+                                       reach_problem** out) {
+  return load_handle(path, plugin_path, true, out);
 }
 
 reach_status reach_problem_check(const char* path, const char* plugin_path) {
@@ -478,6 +494,29 @@ reach_status reach_result_policy(const reach_result* result, int64_t stage, uint
     check_stage_buffer(r, stage, r.result.policy.horizon() - 1, buffer, length, "policy");
     auto mu = r.result.policy.stage(stage);
     std::memcpy(buffer, mu.data(), mu.size() * sizeof(uint32_t));
+  });
+}
+
+reach_status reach_result_has_bounds(const reach_result* result, int* out) {
+  return guarded([&] {
+    const auto& r = check_handle(result, kResultTag, "reach_result");
+    require_out(out, "out");
+    *out = r.result.bounds.has_value() ? 1 : 0;
+  });
+}
+
+reach_status reach_result_bounds(const reach_result* result, int64_t stage, double* lower,
+                                 double* upper, int64_t length) {
+  return guarded([&] {
+    const auto& r = check_handle(result, kResultTag, "reach_result");
+    if (!r.result.bounds)
+      throw ApiError{REACH_ERROR_UNSUPPORTED,
+                     "the result has no bounds (load the problem with reach_problem_load_bounds)"};
+    check_stage_buffer(r, stage, r.result.value.horizon(), lower, length, "lower");
+    check_stage_buffer(r, stage, r.result.value.horizon(), upper, length, "upper");
+    const auto lo = r.result.bounds->lower.stage(stage), hi = r.result.bounds->upper.stage(stage);
+    std::memcpy(lower, lo.data(), lo.size() * sizeof(double));
+    std::memcpy(upper, hi.data(), hi.size() * sizeof(double));
   });
 }
 

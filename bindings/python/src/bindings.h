@@ -82,7 +82,7 @@ py::array readonly_view(const T* data, std::vector<py::ssize_t> shape, py::handl
 }
 
 Problem load(const std::filesystem::path& path, const std::vector<std::string>& plugin_path,
-             bool build_kernel);
+             bool build_kernel, bool bounds);
 Result solve(const Problem& p, std::optional<int> threads, std::optional<std::string> store,
              std::optional<bool> policy, std::optional<py::function> progress,
              std::optional<CancelToken> cancel);

@@ -43,18 +43,20 @@ void def_tokens(py::module_& m) {
 void def_functions(py::module_& m) {
   m.def(
       "load",
-      [](const std::filesystem::path& path, std::vector<std::string> plugin_path) {
-        return load(path, plugin_path, true);
+      [](const std::filesystem::path& path, std::vector<std::string> plugin_path, bool bounds) {
+        return load(path, plugin_path, true, bounds);
       },
       py::arg("path"), py::arg("plugin_path") = std::vector<std::string>{},
+      py::arg("bounds") = false,
       "Reads and builds the JSON spec at path. Plugins the spec names are looked for in "
       "plugin_path first, then as the reach command does (REACH_PLUGIN_PATH, the installed "
-      "plugins). Raises reach.SpecError (with file and pointer), ModelError, PluginError, "
-      "IoError.");
+      "plugins). bounds=True solves with the interval_bounds solver (`reach solve --bounds`): "
+      "the Result then has values_lower and values_upper (docs/bounds.md). Raises "
+      "reach.SpecError (with file and pointer), ModelError, PluginError, IoError.");
   m.def(
       "check",
       [](const std::filesystem::path& path, std::vector<std::string> plugin_path) {
-        Problem p = load(path, plugin_path, false);
+        Problem p = load(path, plugin_path, false, false);
         const auto& mem = p.loaded->built.memory;
         py::dict d;
         d["states"] = p.loaded->built.model->num_states();

@@ -35,13 +35,14 @@ std::vector<std::filesystem::path> search_path(const std::vector<std::string>& e
 }  // namespace
 
 Problem load(const std::filesystem::path& path, const std::vector<std::string>& plugin_path,
-             bool build_kernel) {
+             bool build_kernel, bool bounds) {
   py::gil_scoped_release release;
   Host& h = host();
   std::lock_guard lock(h.mutex);
   reach::PluginLoader loader(h.registry, search_path(plugin_path));
   reach::BuildOptions options;
   options.build_kernel = build_kernel;
+  options.interval_bounds = bounds;
   auto loaded = std::make_shared<reach::LoadedProblem>(
       reach::load_problem(path, h.registry, &loader, options));
   Problem p;

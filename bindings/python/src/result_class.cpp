@@ -31,6 +31,46 @@ void def_result_arrays(py::class_<Result>& cls) {
             return readonly_view(mu.data().data(), {mu.horizon(), mu.num_states()}, self);
           },
           "mu as a read-only uint32 array of shape (N, n) (action ids), or None if not stored.")
+      .def_property_readonly(
+          "values_lower",
+          [](py::object self) -> py::object {
+            const auto& r = self.cast<const Result&>();
+            if (!r.result->bounds) return py::none();
+            const auto& v = r.result->bounds->lower;
+            return readonly_view(v.data().data(), {v.num_stored_stages(), v.num_states()}, self);
+          },
+          "Guaranteed lower bounds on the continuous system's value, shaped like values, or None "
+          "unless solved for bounds (reach.load(..., bounds=True); docs/bounds.md).")
+      .def_property_readonly(
+          "values_upper",
+          [](py::object self) -> py::object {
+            const auto& r = self.cast<const Result&>();
+            if (!r.result->bounds) return py::none();
+            const auto& v = r.result->bounds->upper;
+            return readonly_view(v.data().data(), {v.num_stored_stages(), v.num_states()}, self);
+          },
+          "Guaranteed upper bounds, as values_lower.")
+      .def_property_readonly(
+          "bounds",
+          [](const Result& r) -> py::object {
+            if (!r.result->bounds) return py::none();
+            const auto& b = *r.result->bounds;
+            py::dict out;
+            out["abstraction"] = b.abstraction;
+            out["certified"] = b.certified;
+            out["contraction_order"] = b.order;
+            out["factor_margin"] = b.factor_margin;
+            out["largest_row_margin"] = b.largest_row_margin;
+            out["largest_rest_mass"] = b.largest_rest;
+            out["truncation"] = b.truncation;
+            out["table_bytes"] = b.bytes;
+            out["build_seconds"] = b.build_seconds;
+            out["solve_seconds"] = b.solve_seconds;
+            out["iterations"] = b.iterations;
+            return out;
+          },
+          "How the bounds were computed (abstraction, which bound the policy is certified for, "
+          "margins, sizes, times), or None.")
       .def_property_readonly("horizon", [](const Result& r) { return r.result->value.horizon(); })
       .def_property_readonly("solver", [](const Result& r) { return r.result->solver; })
       .def_property_readonly("solve_seconds",

@@ -8,6 +8,8 @@
 #include <sstream>
 
 #include "../core/stopwatch.h"
+#include "reach/bounds/interval_abstraction.h"
+#include "reach/bounds/interval_bounds.h"
 #include "reach/core/error.h"
 
 namespace reach {
@@ -268,6 +270,54 @@ void describe_build(BuiltProblem& out) {
     if (auto s = section->summary(); !s.is_null()) b["sections"][name] = s;
 }
 
+// A bounds solve: the interval abstraction's bounding problems, attached to the problem. Each
+// refusal blames the node it concerns: the model (dynamics, noise), a set, or the solver.
+void attach_bounds(const Spec& spec, double memory_limit, BuiltProblem& out) {
+  const JsonNode& blame = spec.solver_node ? *spec.solver_node : spec.objective.node;
+  const GridModel* grid = out.model->grid_model();
+  if (grid == nullptr)
+    blame.fail(
+        "interval bounds need a grid model, whose cells are regions of a continuous "
+        "state; this model (\"" +
+        out.model->type() +
+        "\") has none. Its states are "
+        "nodes: the value computed on them is the value of that finite model itself "
+        "(docs/bounds.md, \"What is guaranteed\")");
+  if (auto why = IntervalAbstraction::explain_unsupported(*grid); !why.empty())
+    spec.model.fail("no interval bounds for this model: " + why);
+  const double bytes = IntervalAbstraction::estimate_bytes(*grid);
+  if (bytes > memory_limit)
+    blame.fail("the interval abstraction needs about " + std::to_string(bytes / (1 << 30)) +
+               " GiB, more than the memory available");
+  const Grid& g = grid->grid;
+  std::vector<Real> lo(static_cast<std::size_t>(g.dimension())), hi(lo);
+  for (Index j = 0; j < g.dimension(); ++j) {
+    lo[static_cast<std::size_t>(j)] = g.axis(j).domain_lo();
+    hi[static_cast<std::size_t>(j)] = g.axis(j).domain_lo() + g.axis(j).step();
+  }
+  for (const auto& [set, node] : {std::pair{out.target_set, spec.objective.target},
+                                  std::pair{out.safe_set, spec.objective.safe}})
+    if (node && !set->covering_range(lo.data(), hi.data(), 0, 0))
+      node->fail(
+          "no interval bounds for this set: it cannot bound its covering function over a "
+          "cell (a sampled covering function, or a plugin's set without covering_range)");
+  BoundsOptions o;
+  o.abstraction = spec.settings.abstraction;
+  o.threads = spec.settings.threads;
+  o.memory_limit_bytes = memory_limit;
+  try {
+    auto b = make_bounding_problems(
+        *grid, *out.target_set, *out.safe_set, spec.objective.kind,
+        spec.objective.unbounded ? std::nullopt : std::optional<Index>(spec.objective.horizon),
+        spec.objective.direction, o);
+    out.problem = std::make_shared<const ReachAvoidProblem>(out.problem->with_bounds(std::move(b)));
+  } catch (const UnsupportedError& e) {
+    blame.fail(std::string("no interval bounds: ") + e.what());
+  } catch (const ModelError& e) {
+    blame.fail(std::string("no interval bounds: ") + e.what());
+  }
+}
+
 }  // namespace
 
 BuiltProblem build_problem(const Spec& spec, const Registry& registry,
@@ -292,6 +342,12 @@ BuiltProblem build_problem(const Spec& spec, const Registry& registry,
   if (options.progress) options.progress("covering functions", 0);
   auto [target, safe] = build_coverings(spec, out);
   out.problem = pose_problem(spec, std::move(built.kernel), std::move(target), std::move(safe));
+  if (spec.solver != nullptr && spec.solver->name == "interval_bounds") {
+    if (options.progress) options.progress("interval abstraction", 0);
+    const auto t1 = Clock::now();
+    attach_bounds(spec, memory_limit, out);
+    out.timings.bounds_seconds = seconds_since(t1);
+  }
   describe_build(out);
   return out;
 }

@@ -54,13 +54,20 @@ void register_builtin_dynamics(Registry& r) {
       {.kind = TypeKind::Dynamics,
        .name = "expression",
        .summary = "x'_i = f_i(x, u) + w_i, one muparser expression per state axis",
-       .parameters = {{.name = "f",
-                       .type = ParamType::Object,
-                       .required = true,
-                       .doc = "{axis: expression of the axis and input names}",
-                       .json_schema = {{"type", "object"},
-                                       {"additionalProperties", {{"type", "string"}}}}},
-                      noise_parameter()},
+       .parameters =
+           {{.name = "f",
+             .type = ParamType::Object,
+             .required = true,
+             .doc = "{axis: expression of the axis and input names}",
+             .json_schema = {{"type", "object"}, {"additionalProperties", {{"type", "string"}}}}},
+            {.name = "lipschitz",
+             .type = ParamType::Object,
+             .doc = "bounds solves only: {axis: L} with |f_axis(x, u) - f_axis(y, u)| "
+                    "<= L |x - y|_2, used instead of interval arithmetic over the "
+                    "expression (docs/bounds.md); every axis, L >= 0",
+             .json_schema = {{"type", "object"},
+                             {"additionalProperties", {{"type", "number"}, {"minimum", 0}}}}},
+            noise_parameter()},
        .factory = DynamicsFactory(
            [](const JsonNode& node, const DynamicsContext& ctx) -> std::shared_ptr<const Dynamics> {
              JsonNode f = node.at("f");
@@ -83,7 +90,21 @@ void register_builtin_dynamics(Registry& r) {
                  e.fail(err.what());
                }
              }
-             return std::make_shared<ExpressionDynamics>(components, state_names, input_names);
+             std::vector<Real> lipschitz;
+             if (auto l = node.find("lipschitz")) {
+               for (const auto& [key, v] : l->raw().items())
+                 if (!ctx.grid.axis_index(key)) l->at(key).fail("unknown state axis '" + key + "'");
+               for (const auto& name : state_names) {
+                 if (!l->contains(name))
+                   l->fail("missing the Lipschitz constant for state axis '" + name + "'");
+                 const Real L = l->at(name).as_real();
+                 if (!(L >= 0) || !std::isfinite(L))
+                   l->at(name).fail_expected("a finite number >= 0");
+                 lipschitz.push_back(L);
+               }
+             }
+             return std::make_shared<ExpressionDynamics>(components, state_names, input_names,
+                                                         std::move(lipschitz));
            })});
 }
 

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
+#include "reach/bounds/interval_bounds.h"
 #include "reach/builtin/builtin_types.h"
 #include "reach/solve/backward_recursion.h"
 #include "reach/solve/unbounded.h"
@@ -29,6 +30,15 @@ void register_builtin_solvers(Registry& r) {
                     "precision",
          .parameters = settings_parameters(SettingPlace::Solver, {"precision", "max_iterations"}),
          .factory = SolverFactory([] { return std::make_shared<const IntervalIteration>(); })});
+  r.add({.kind = TypeKind::Solver,
+         .name = "interval_bounds",
+         .summary = "grid models: the grid value and guaranteed lower and upper bounds on the "
+                    "continuous system's value, from an interval abstraction of the cells as "
+                    "regions (docs/bounds.md); the policy maximises the lower bound (min: "
+                    "minimises the upper)",
+         .parameters = settings_parameters(
+             SettingPlace::Solver, {"threads", "precision", "max_iterations", "abstraction"}),
+         .factory = SolverFactory([] { return std::make_shared<const IntervalBoundsSolver>(); })});
 }
 
 }  // namespace detail

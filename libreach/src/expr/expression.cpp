@@ -1,16 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "reach/expr/expression.h"
 
-#include <muParser.h>
-
 #include <utility>
 
-namespace reach {
+#include "expression_impl.h"
 
-struct Expression::Impl {
-  mu::Parser parser;
-  std::unique_ptr<double[]> slots;  // stable addresses bound with DefineVar
-};
+namespace reach {
 
 Expression::Expression(std::string text, std::vector<std::string> variables)
     : text_(std::move(text)), variables_(std::move(variables)), impl_(std::make_unique<Impl>()) {

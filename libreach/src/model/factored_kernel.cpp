@@ -20,46 +20,12 @@ namespace reach {
 
 namespace {
 
-using detail::LevelShape;
-
-std::vector<LevelShape> level_shapes(const GridModel& model, const Dynamics& f) {
-  const Index d = model.grid.dimension();
-  std::vector<LevelShape> out(static_cast<std::size_t>(d));
-  std::vector<bool> in_src(static_cast<std::size_t>(d), false);
-  for (Index i = 0; i < d; ++i) {
-    LevelShape& L = out[static_cast<std::size_t>(i)];
-    std::vector<bool> prev = in_src;
-    for (Index j = 0; j < d; ++j)
-      if (f.depends_on(i, j)) {
-        L.deps.push_back(j);
-        in_src[static_cast<std::size_t>(j)] = true;
-      }
-    // Strides: the previous src flat and the row flat are C order over their own axes.
-    Index ps = 1, rs = 1;
-    std::vector<Index> pstride(static_cast<std::size_t>(d), 0), rstride(pstride);
-    for (Index j = d; j-- > 0;) {
-      if (prev[static_cast<std::size_t>(j)]) {
-        pstride[static_cast<std::size_t>(j)] = ps;
-        ps *= model.grid.axis(j).size();
-      }
-      if (f.depends_on(i, j)) {
-        rstride[static_cast<std::size_t>(j)] = rs;
-        rs *= model.grid.axis(j).size();
-      }
-    }
-    L.rows = rs;
-    for (Index j = 0; j < d; ++j)
-      if (in_src[static_cast<std::size_t>(j)]) {
-        L.src.push_back(j);
-        L.src_dims.push_back(model.grid.axis(j).size());
-        L.parent_stride.push_back(pstride[static_cast<std::size_t>(j)]);
-        L.row_stride.push_back(rstride[static_cast<std::size_t>(j)]);
-        L.src_size *= model.grid.axis(j).size();
-      }
-    for (Index j = i + 1; j < d; ++j)
-      L.rem_size *= model.grid.axis(j).size();
-  }
-  return out;
+// The factored kernel contracts axis 0 first (the identity order).
+std::vector<ContractionStep> level_shapes(const GridModel& model, const Dynamics& f) {
+  std::vector<Index> order(static_cast<std::size_t>(model.grid.dimension()));
+  for (std::size_t i = 0; i < order.size(); ++i)
+    order[i] = static_cast<Index>(i);
+  return contraction_layout(model.grid, f, order);
 }
 
 // Cells a factor row spans at most (the noise's support, both ends partly covered).
@@ -96,7 +62,7 @@ FactoredEstimate FactoredKernel::estimate(const GridModel& model) {
     const double targets = has_switches_from(model, q) ? static_cast<double>(model.num_modes()) : 1;
     const auto shapes = level_shapes(model, *mm.dynamics);
     for (std::size_t i = 0; i < shapes.size(); ++i) {
-      const LevelShape& L = shapes[i];
+      const ContractionStep& L = shapes[i];
       const double band =
           static_cast<double>(band_estimate(model, mm.noise, static_cast<Index>(i)));
       e.table_bytes += actions * static_cast<double>(L.rows) * (band * 8 + 24);
@@ -121,21 +87,16 @@ FactoredKernel::FactoredKernel(GridModel model) : model_(std::move(model)) {
     const ModeModel& mm = model_.modes[static_cast<std::size_t>(q)];
     auto t = std::make_unique<ModeTables>();
     t->mode = q;
-    for (LevelShape& shape : level_shapes(model_, *mm.dynamics)) {
+    for (ContractionStep& shape : level_shapes(model_, *mm.dynamics)) {
       ModeTables::Level level;
       level.shape = std::move(shape);
       t->levels.push_back(std::move(level));
     }
     for (Index i = 0; i < d; ++i)
       build_level(*t, mm, i);
-    const LevelShape& last = t->levels.back().shape;
+    const ContractionStep& last = t->levels.back().shape;
     t->indexed_by_cell = static_cast<Index>(last.src.size()) == d;
-    t->final_stride.assign(static_cast<std::size_t>(d), 0);
-    Index stride = 1;
-    for (std::size_t k = last.src.size(); k-- > 0;) {
-      t->final_stride[static_cast<std::size_t>(last.src[k])] = stride;
-      stride *= last.src_dims[k];
-    }
+    t->final_stride = final_strides(last, d);
     if (has_switches_from(model_, q)) build_switch_weights(*t, q);
     modes_.push_back(std::move(t));
   }
@@ -147,7 +108,7 @@ void FactoredKernel::build_level(ModeTables& t, const ModeModel& mm, Index i) {
   const Index d = grid.dimension();
   const Index m = model_.actions.size();
   ModeTables::Level& level = t.levels[static_cast<std::size_t>(i)];
-  const LevelShape& L = level.shape;
+  const ContractionStep& L = level.shape;
   level.per_action.resize(static_cast<std::size_t>(m));
   // Actions in parallel, each thread with its own copy of the dynamics (expressions are not
   // thread-safe); the first error in action order is the one reported, as sequentially.
@@ -200,7 +161,7 @@ void FactoredKernel::build_level(ModeTables& t, const ModeModel& mm, Index i) {
     if (e) std::rethrow_exception(e);
 }
 
-Real FactoredKernel::factor_mean(const ModeModel& mm, const detail::LevelShape& L, Index i, Index r,
+Real FactoredKernel::factor_mean(const ModeModel& mm, const ContractionStep& L, Index i, Index r,
                                  ActionId a, const Dynamics& f, const Eigen::VectorXd& u,
                                  std::vector<Real>& x, std::vector<Real>& mean) const {
   // The point: deps coordinates from r (C order over deps), the others any cell (f_i does not
@@ -313,7 +274,7 @@ double FactoredKernel::multiply_adds_per_sweep() const {
   for (const auto& t : modes_) {
     const double targets = t->weights.empty() ? 1 : static_cast<double>(model_.num_modes());
     for (const auto& level : t->levels) {
-      const LevelShape& L = level.shape;
+      const ContractionStep& L = level.shape;
       for (const auto& tb : level.per_action) {
         // Each src entry applies its row's band: mean band x src entries x rest.
         const double band = static_cast<double>(tb.p.size()) / static_cast<double>(L.rows);
@@ -343,13 +304,12 @@ void FactoredKernel::spatial(const ModeTables& t, ActionId a, const Real* v, Rea
   const Real* in = v;
   for (Index i = 0; i < d; ++i) {
     const ModeTables::Level& level = t.levels[static_cast<std::size_t>(i)];
-    const LevelShape& L = level.shape;
+    const ContractionStep& L = level.shape;
     const ModeTables::Table& tb = level.per_action[static_cast<std::size_t>(a)];
     const bool last = i == d - 1;
     Real* dst = last && t.indexed_by_cell ? out : (i % 2 == 0 ? work.ping : work.pong).data();
     const Index n_i = model_.grid.axis(i).size();
     const Index R = L.rem_size;
-    const auto naxes = static_cast<Index>(L.src.size());
     // Chunks of consecutive src entries; within one an odometer keeps the multi-index.
     constexpr Index kChunk = 512;
     const Index chunks = (L.src_size + kChunk - 1) / kChunk;
@@ -358,19 +318,13 @@ void FactoredKernel::spatial(const ModeTables& t, ActionId a, const Real* v, Rea
 #endif
     for (Index chunk = 0; chunk < chunks; ++chunk) {
       const Index s_begin = chunk * kChunk, s_end = std::min(L.src_size, s_begin + kChunk);
-      Index idx[16];
-      Index parent = 0, row = 0, rest = s_begin;
-      for (Index k = naxes; k-- > 0;) {
-        idx[k] = rest % L.src_dims[static_cast<std::size_t>(k)];
-        rest /= L.src_dims[static_cast<std::size_t>(k)];
-        parent += idx[k] * L.parent_stride[static_cast<std::size_t>(k)];
-        row += idx[k] * L.row_stride[static_cast<std::size_t>(k)];
-      }
-      for (Index s = s_begin; s < s_end; ++s) {
-        const Index lo = tb.lo[static_cast<std::size_t>(row)];
-        const Index len = tb.len[static_cast<std::size_t>(row)];
-        const Real* p = tb.p.data() + tb.start[static_cast<std::size_t>(row)];
-        const Real* base = in + (parent * n_i + lo) * R;
+      StepOdometer at(L, s_begin);
+      for (Index s = s_begin; s < s_end; ++s, at.advance()) {
+        const auto row = static_cast<std::size_t>(at.row());
+        const Index lo = tb.lo[row];
+        const Index len = tb.len[row];
+        const Real* p = tb.p.data() + tb.start[row];
+        const Real* base = in + (at.parent() * n_i + lo) * R;
         if (R == 1) {
           Real sum = 0;
           for (Index k = 0; k < len; ++k)
@@ -381,32 +335,12 @@ void FactoredKernel::spatial(const ModeTables& t, ActionId a, const Real* v, Rea
           Eigen::Map<const Eigen::VectorXd> pv(p, len);
           Eigen::Map<Eigen::VectorXd>(dst + s * R, R).noalias() = M * pv;
         }
-        // Advance the odometer (last src axis fastest).
-        for (Index k = naxes; k-- > 0;) {
-          const auto ku = static_cast<std::size_t>(k);
-          parent += L.parent_stride[ku];
-          row += L.row_stride[ku];
-          if (++idx[k] < L.src_dims[ku]) break;
-          parent -= L.parent_stride[ku] * L.src_dims[ku];
-          row -= L.row_stride[ku] * L.src_dims[ku];
-          idx[k] = 0;
-        }
       }
     }
     in = dst;
   }
-  if (!t.indexed_by_cell) {
-    // f ignores some axes entirely: every cell reads the entry of its src coordinates.
-    const Grid& grid = model_.grid;
-    for (Index c = 0; c < grid.size(); ++c) {
-      Index rest = c, at = 0;
-      for (Index j = d; j-- > 0;) {
-        at += (rest % grid.axis(j).size()) * t.final_stride[static_cast<std::size_t>(j)];
-        rest /= grid.axis(j).size();
-      }
-      out[c] = in[at];
-    }
-  }
+  // f ignores some axes entirely: every cell reads the entry of its src coordinates.
+  if (!t.indexed_by_cell) broadcast_to_cells(model_.grid, t.final_stride, in, out);
 }
 
 void FactoredKernel::expectation(ActionId a, const Real* v, Real* out, OperatorWorkspace* scratch,

@@ -15,7 +15,6 @@ void FactoredKernel::optimise(StateBlock block, Direction direction, const Real*
   // Each action's expectations over all states, then the optimum and the lowest optimal action
   // per state (actions in increasing id, strict improvement only: the tie-break of the rows).
   auto& work = *static_cast<Workspace*>(scratch);
-  const bool sup = direction == Direction::Sup;
   const bool whole = block.begin == 0 && block.end == num_states();
   const Index len = block.end - block.begin;
   for (ActionId a = 0; a < static_cast<ActionId>(num_actions()); ++a) {
@@ -28,33 +27,16 @@ void FactoredKernel::optimise(StateBlock block, Direction direction, const Real*
       std::fill(arg, arg + len, 0);
       continue;
     }
-#ifdef REACH_HAVE_OPENMP
-#pragma omp parallel for schedule(static) num_threads(worker_threads(threads))
-#endif
-    for (Index i = 0; i < len; ++i) {
-      if (sup ? hb[i] > best[i] : hb[i] < best[i]) {
-        best[i] = hb[i];
-        arg[i] = a;
-      }
-    }
+    keep_better(direction, a, hb, best, arg, len, worker_threads(threads));
   }
 }
 
 void FactoredKernel::evaluate(StateBlock block, const ActionId* actions, const Real* v, Real* out,
                               OperatorWorkspace* scratch, int threads) const {
   auto& work = *static_cast<Workspace*>(scratch);
-  const Index len = block.end - block.begin;
-  const auto m = static_cast<ActionId>(num_actions());
-  for (Index i = 0; i < len; ++i)
-    REACH_THROW_UNLESS(actions[i] < m, ModelError,
-                       "action " << actions[i] << " is not enabled in state " << block.begin + i);
-  // Each action that some state uses, once.
-  for (ActionId a = 0; a < m; ++a) {
-    if (std::find(actions, actions + len, a) == actions + len) continue;
-    expectation(a, v, work.h.data(), scratch, threads);
-    for (Index i = 0; i < len; ++i)
-      if (actions[i] == a) out[i] = work.h[static_cast<std::size_t>(block.begin + i)];
-  }
+  evaluate_by_actions(
+      block, actions, num_actions(),
+      [&](ActionId a, Real* h) { expectation(a, v, h, scratch, threads); }, work.h.data(), out);
 }
 
 Index FactoredKernel::factor_row(const ModeTables& t, Index i, const Index* idx) const {

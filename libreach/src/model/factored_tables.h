@@ -5,27 +5,10 @@
 
 #include <vector>
 
+#include "reach/model/contraction_layout.h"
 #include "reach/model/factored_kernel.h"
 
 namespace reach {
-
-// Named, not anonymous: FactoredKernel::ModeTables holds one (and unity builds would see it
-// as a header type using an anonymous namespace, -Wsubobject-linkage).
-namespace detail {
-
-// One contraction step (axis i): which source axes it needs and how its tensors are laid out.
-// A tensor after step i is indexed by (src multi-index in ascending axis order, then the
-// remaining target axes i+1..d-1), C order; the step before it by (prev src, y_i, rest).
-struct LevelShape {
-  std::vector<Index> deps;           // state axes f_i depends on, ascending
-  std::vector<Index> src;            // source axes after this step, ascending
-  std::vector<Index> src_dims;       // their cell counts
-  std::vector<Index> parent_stride;  // per src axis: stride into the previous step's src flat
-  std::vector<Index> row_stride;     // per src axis: stride into the factor table's row flat
-  Index src_size = 1, rem_size = 1, rows = 1;
-};
-
-}  // namespace detail
 
 // The factor tables of one mode: per step i and action a, for every combination of the
 // coordinates f_i depends on, the probabilities of axis i's cells as a band [lo, lo + len).
@@ -37,7 +20,7 @@ struct FactoredKernel::ModeTables {
     std::vector<Real> sum;  // per row: the sum of its factors
   };
   struct Level {
-    detail::LevelShape shape;
+    ContractionStep shape;
     std::vector<Table> per_action;
   };
   Index mode = 0;

@@ -12,6 +12,7 @@
 #include <random>
 #include <span>
 #include <sstream>
+#include <tuple>
 
 #include "axis_distribution.h"
 #include "axis_list_table.h"
@@ -104,6 +105,44 @@ void GridModel::switching_probabilities(Index mode, const Real* x, const Real* u
                               << "': switching probabilities sum to " << away << " at "
                               << describe_point(grid, x) << ", more than 1");
   out[mode] = std::max<Real>(0, 1 - away);
+}
+
+void GridModel::switching_bounds(Index mode, const Real* lo, const Real* hi, const Real* u,
+                                 Real* out_lo, Real* out_hi) const {
+  const Index q = num_modes();
+  std::fill(out_lo, out_lo + q, 0.0);
+  std::fill(out_hi, out_hi + q, 0.0);
+  // Sums are widened by one part in 2^50 each way: far more than their rounding error.
+  constexpr Real slack = 0x1p-50;
+  Real away_lo = 0, away_hi = 0;
+  std::vector<Real> vlo, vhi;
+  for (const auto& s : switches) {
+    if (s.from != mode) continue;
+    Real a, b;
+    if (const auto* c = std::get_if<Real>(&s.probability)) {
+      a = b = *c;
+    } else {
+      if (vlo.empty()) {
+        vlo.assign(lo, lo + grid.dimension());
+        vhi.assign(hi, hi + grid.dimension());
+        vlo.insert(vlo.end(), u, u + actions.input_dimension());
+        vhi.insert(vhi.end(), u, u + actions.input_dimension());
+      }
+      std::tie(a, b) = std::get<std::shared_ptr<const Expression>>(s.probability)->bounds(vlo, vhi);
+    }
+    a = std::clamp<Real>(a, 0, 1);
+    b = std::clamp<Real>(b, 0, 1);
+    out_lo[s.to] += a;
+    out_hi[s.to] += b;
+    away_lo += a;
+    away_hi += b;
+  }
+  for (Index i = 0; i < q; ++i) {
+    out_lo[i] = std::max<Real>(0, out_lo[i] * (1 - slack));
+    out_hi[i] = std::min<Real>(1, out_hi[i] * (1 + slack));
+  }
+  out_lo[mode] = std::max<Real>(0, 1 - away_hi * (1 + slack) - slack);
+  out_hi[mode] = std::clamp<Real>(1 - away_lo * (1 - slack) + slack, 0, 1);
 }
 
 bool GridModel::apply_boundaries(Real* x) const {

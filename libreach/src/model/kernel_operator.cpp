@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "reach/model/kernel_operator.h"
 
+#include <algorithm>
 #include <iomanip>
 #include <sstream>
 
+#include "reach/core/error.h"
 #include "reach/core/probability.h"
 
 namespace reach {
@@ -60,6 +62,37 @@ void KernelOperator::stage(const StageCoefficients& c, Direction direction, cons
                            ClampStats& clamps) const {
   stage_by_optimise(*this, c, direction, next, out, policy, work, threads, scratch_best,
                     scratch_arg, clamps);
+}
+
+void keep_better(Direction direction, ActionId a, const Real* h, Real* best, ActionId* arg,
+                 Index len, int threads) {
+  const bool sup = direction == Direction::Sup;
+#ifdef REACH_HAVE_OPENMP
+#pragma omp parallel for schedule(static) num_threads(threads) if (len > 65536)
+#endif
+  for (Index i = 0; i < len; ++i) {
+    if (sup ? h[i] > best[i] : h[i] < best[i]) {
+      best[i] = h[i];
+      arg[i] = a;
+    }
+  }
+  (void)threads;
+}
+
+void evaluate_by_actions(StateBlock block, const ActionId* actions, Index num_actions,
+                         const std::function<void(ActionId, Real*)>& expectation, Real* h,
+                         Real* out) {
+  const Index len = block.end - block.begin;
+  const auto m = static_cast<ActionId>(num_actions);
+  for (Index i = 0; i < len; ++i)
+    REACH_THROW_UNLESS(actions[i] < m, ModelError,
+                       "action " << actions[i] << " is not enabled in state " << block.begin + i);
+  for (ActionId a = 0; a < m; ++a) {
+    if (std::find(actions, actions + len, a) == actions + len) continue;
+    expectation(a, h);
+    for (Index i = 0; i < len; ++i)
+      if (actions[i] == a) out[i] = h[block.begin + i];
+  }
 }
 
 std::string materialize_refusal(const KernelOperator& op, double bytes, double limit) {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "reach/model/noise.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -170,6 +171,25 @@ Real separable_support(const Noise& noise, Index axis) {
     return (*p)->support(axis);
   const auto& u = std::get<UniformNoise>(noise);
   return std::max(std::abs(u.lo(axis)), std::abs(u.hi(axis)));
+}
+
+Real separable_tail_mass(const Noise& noise, Index axis) {
+  if (const auto* g = std::get_if<GaussianNoise>(&noise)) return g->sigma(axis) == 0 ? 0 : 2.3e-19;
+  if (std::holds_alternative<std::shared_ptr<const ProductNoise>>(noise)) return 2e-15;
+  return 0;
+}
+
+std::pair<Real, Real> unimodal_interval_bounds(const ProductNoise& noise, Index axis, Real m_lo,
+                                               Real m_hi, Real lo, Real hi, Real center) {
+  const Real a = noise.interval_probability(axis, m_lo, lo, hi);
+  const Real b = noise.interval_probability(axis, m_hi, lo, hi);
+  Real top = std::max(a, b);
+  if (std::isfinite(lo) && std::isfinite(hi)) {
+    const Real peak = lo + (hi - lo) / 2 - center;
+    if (peak > m_lo && peak < m_hi)
+      top = std::max(top, noise.interval_probability(axis, peak, lo, hi));
+  }
+  return {std::min(a, b), top};
 }
 
 }  // namespace reach

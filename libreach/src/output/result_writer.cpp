@@ -20,6 +20,62 @@ double peak_memory_mib() {
   return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
+namespace {
+
+// The "bounds" entry of a bounds solve.
+nlohmann::json bounds_summary(const ValueBounds& b, bool unbounded) {
+  nlohmann::json j = {
+      {"abstraction", b.abstraction},
+      {"meaning",
+       "V0_lower <= the continuous system's optimal value <= V0_upper, for every point of the "
+       "initial state's cell (docs/bounds.md); V0 is the grid value"},
+      {"policy", b.certified == "lower"
+                     ? "policy.npy is certified: it attains at least V_lower on the continuous "
+                       "system"
+                     : "policy.npy is certified: it attains at most V_upper on the continuous "
+                       "system"},
+      {"margins",
+       {{"factor_end", b.factor_margin},
+        {"largest_row", b.largest_row_margin},
+        {"stage", 0x1p-50},
+        {"meaning", "outward widening for floating-point rounding"}}},
+      {"contraction_order", b.order},
+      {"largest_rest_mass", b.largest_rest},
+      {"truncation", b.truncation},
+      {"table_bytes", b.bytes},
+      {"build_seconds", b.build_seconds},
+      {"solve_seconds", b.solve_seconds}};
+  if (unbounded) j["iteration"] = {{"sweeps", b.iterations}, {"last_change", b.last_change}};
+  return j;
+}
+
+// The "files" entry: what each array file holds.
+nlohmann::json files_summary(const SolveResult& result) {
+  using nlohmann::json;
+  json files = json::object();
+  files["values"] = {{"path", "values.npy"},
+                     {"dtype", "float64"},
+                     {"shape", {result.value.num_stored_stages(), result.value.num_states()}},
+                     {"rows", result.value.all_stages() ? "V_0..V_N" : "V_0 only"}};
+  if (!result.policy.data().empty())
+    files["policy"] = {{"path", "policy.npy"},
+                       {"dtype", "uint32"},
+                       {"shape", {result.policy.horizon(), result.policy.num_states()}},
+                       {"rows", "mu_0..mu_{N-1}, action ids indexing \"actions\""}};
+  if (result.bounds)
+    for (const char* side : {"values_lower", "values_upper"}) {
+      const ValueFunction& v =
+          std::string(side) == "values_lower" ? result.bounds->lower : result.bounds->upper;
+      files[side] = {{"path", std::string(side) + ".npy"},
+                     {"dtype", "float64"},
+                     {"shape", {v.num_stored_stages(), v.num_states()}},
+                     {"rows", v.all_stages() ? "V_0..V_N" : "V_0 only"}};
+    }
+  return files;
+}
+
+}  // namespace
+
 nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescription& description,
                             const SolveResult& result, const Provenance& provenance) {
   using nlohmann::json;
@@ -60,6 +116,10 @@ nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescr
         e["cell_center"] = s.cell_center;
         if (!s.mode_name.empty()) e["mode"] = s.mode_name;
       }
+      if (result.bounds) {
+        e["V0_lower"] = result.bounds->lower.stage(0)[static_cast<std::size_t>(s.state)];
+        e["V0_upper"] = result.bounds->upper.stage(0)[static_cast<std::size_t>(s.state)];
+      }
       if (!result.policy.data().empty() && (problem.horizon() > 0 || problem.unbounded())) {
         const ActionId a = result.policy(0, s.state);
         e["action0"] =
@@ -83,6 +143,7 @@ nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescr
                         {"end_components", u.end_components},
                         {"seconds", u.graph_seconds}}},
                       {"policy", "stationary: policy.npy has one row"}};
+  if (result.bounds) j["bounds"] = bounds_summary(*result.bounds, problem.unbounded());
   if (!description.model.empty()) j["grid"] = description.model;
   for (const auto& [key, value] : description.build.items())
     j[key] = value;
@@ -102,17 +163,7 @@ nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescr
                      {"reach_version", provenance.reach_version},
                      {"plugins", provenance.plugins},
                      {"settings", provenance.settings}};
-  json files = json::object();
-  files["values"] = {{"path", "values.npy"},
-                     {"dtype", "float64"},
-                     {"shape", {result.value.num_stored_stages(), result.value.num_states()}},
-                     {"rows", result.value.all_stages() ? "V_0..V_N" : "V_0 only"}};
-  if (!result.policy.data().empty())
-    files["policy"] = {{"path", "policy.npy"},
-                       {"dtype", "uint32"},
-                       {"shape", {result.policy.horizon(), result.policy.num_states()}},
-                       {"rows", "mu_0..mu_{N-1}, action ids indexing \"actions\""}};
-  j["files"] = files;
+  j["files"] = files_summary(result);
   return j;
 }
 
@@ -125,6 +176,12 @@ void write_result(const std::filesystem::path& directory, const ReachAvoidProble
   if (!result.policy.data().empty())
     write_npy(out.file("policy.npy"), result.policy.data(),
               {result.policy.horizon(), result.policy.num_states()});
+  if (const auto& b = result.bounds) {
+    write_npy(out.file("values_lower.npy"), b->lower.data(),
+              {b->lower.num_stored_stages(), b->lower.num_states()});
+    write_npy(out.file("values_upper.npy"), b->upper.data(),
+              {b->upper.num_stored_stages(), b->upper.num_states()});
+  }
   {
     std::ofstream summary(out.file("summary.json"));
     summary << make_summary(problem, description, result, provenance).dump(2) << "\n";

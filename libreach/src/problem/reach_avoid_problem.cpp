@@ -126,4 +126,18 @@ void ReachAvoidProblem::validate() const {
   }
 }
 
+ReachAvoidProblem ReachAvoidProblem::with_bounds(std::shared_ptr<const BoundingProblems> b) const {
+  for (const auto* p : {b ? b->lower.get() : nullptr, b ? b->upper.get() : nullptr})
+    REACH_THROW_UNLESS(p != nullptr && p->num_states() == num_states() &&
+                           p->num_actions() == num_actions() && p->horizon() == horizon() &&
+                           p->unbounded() == unbounded() && p->direction() == direction() &&
+                           p->objective() == objective(),
+                       ModelError,
+                       "bounding problems must match the problem's states, actions, horizon, "
+                       "direction and objective");
+  ReachAvoidProblem out = *this;
+  out.bounds_ = std::move(b);
+  return out;
+}
+
 }  // namespace reach

@@ -20,6 +20,23 @@ CoveringFunction CoveringFunction::constant(Index num_states, Real value) {
   return f;
 }
 
+CoveringFunction CoveringFunction::compact(std::vector<Real> p) {
+  REACH_THROW_UNLESS(!p.empty(), ModelError, "covering function: no states");
+  bool constant = true, binary = true;
+  for (Real v : p) {
+    constant = constant && v == p.front();
+    binary = binary && (v == 0 || v == 1);
+  }
+  if (constant) return CoveringFunction::constant(static_cast<Index>(p.size()), p.front());
+  if (binary) {
+    std::vector<std::uint8_t> member(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i)
+      member[i] = p[i] == 1;
+    return CoveringFunction::indicator(std::move(member));
+  }
+  return CoveringFunction::dense(std::move(p));
+}
+
 CoveringFunction CoveringFunction::indicator(std::vector<std::uint8_t> member) {
   REACH_THROW_UNLESS(!member.empty(), ModelError, "covering function: no states");
   CoveringFunction f;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <utility>
 
@@ -11,10 +12,45 @@
 #include "reach/core/error.h"
 #include "reach/core/format.h"
 #include "reach/core/random.h"
+// Internal to libreach, shared with expr/: outward-rounded interval arithmetic.
+#include "../expr/interval.h"
 
 namespace reach {
 
 namespace {
+
+using Range = std::optional<std::pair<Real, Real>>;
+
+// 0/1 ranges: certainly inside, possibly inside.
+Range indicator_range(bool all, bool some) {
+  return std::pair<Real, Real>{all ? 1 : 0, some ? 1 : 0};
+}
+
+// Squared distances from a point to the nearest and the farthest point of a box (over some axes),
+// as intervals that hold the exact values.
+std::pair<Interval, Interval> distance2_range(const std::vector<Index>& axes,
+                                              const std::vector<Real>& center, const Real* lo,
+                                              const Real* hi) {
+  Interval near(0.0, 0.0), far(0.0, 0.0);
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    const Interval a = Interval(lo[axes[i]]) - point_interval(center[i]);
+    const Interval b = Interval(hi[axes[i]]) - point_interval(center[i]);
+    // Nearest: 0 if the box spans the center on this axis, else the nearer end.
+    const Interval a2 = boost::numeric::square(a), b2 = boost::numeric::square(b);
+    if (a.lower() > 0) {
+      near += a2;
+    } else if (b.upper() < 0) {
+      near += b2;
+    } else if (a.upper() > 0 || b.lower() < 0) {  // undecided by rounding: anything between
+      near += boost::numeric::hull(Interval(0.0, 0.0), boost::numeric::hull(a2, b2));
+    }  // else the box spans the center on this axis: 0
+    far += boost::numeric::max(a2, b2);
+  }
+  return {near, far};
+}
+
+// Ranges of composite sets are computed in floating point from the children's: widened by this.
+constexpr Real kCombinationSlack = 1e-15;
 
 class Box final : public StateSet {
  public:
@@ -29,6 +65,17 @@ class Box final : public StateSet {
   }
   Real covering(const Real* x, Index, Index) const override { return inside(x) ? 1.0 : 0.0; }
   bool contains(const Real* x, Index, Index, const SetDraw&) const override { return inside(x); }
+  Range covering_range(const Real* lo, const Real* hi, Index, Index) const override {
+    // The open box lies in the closed one iff its closure does; it meets it iff the open
+    // intervals overlap the closed ones (a point coordinate: lies in them).
+    bool all = true, some = true;
+    for (std::size_t i = 0; i < axes_.size(); ++i) {
+      const Real a = lo[axes_[i]], b = hi[axes_[i]];
+      all = all && a >= lo_[i] && b <= hi_[i];
+      some = some && (a == b ? a >= lo_[i] && a <= hi_[i] : b > lo_[i] && a < hi_[i]);
+    }
+    return indicator_range(all, some);
+  }
 
  private:
   std::vector<Index> axes_;
@@ -38,7 +85,7 @@ class Box final : public StateSet {
 class Ball final : public StateSet {
  public:
   Ball(std::vector<Index> axes, std::vector<Real> center, Real radius)
-      : axes_(std::move(axes)), center_(std::move(center)), r2_(radius * radius) {}
+      : axes_(std::move(axes)), center_(std::move(center)), radius_(radius), r2_(radius * radius) {}
   bool inside(const Real* x) const {
     Real s = 0;
     for (std::size_t i = 0; i < axes_.size(); ++i) {
@@ -49,11 +96,22 @@ class Ball final : public StateSet {
   }
   Real covering(const Real* x, Index, Index) const override { return inside(x) ? 1.0 : 0.0; }
   bool contains(const Real* x, Index, Index, const SetDraw&) const override { return inside(x); }
+  Range covering_range(const Real* lo, const Real* hi, Index, Index) const override {
+    // Decided with enclosures of the exact distances (over the closed box) and of r^2: the open
+    // box meets the ball only if its closure comes strictly closer than r (or is a point).
+    const auto [near, far] = distance2_range(axes_, center_, lo, hi);
+    const Interval r2 = boost::numeric::square(Interval(radius_));
+    bool point = true;
+    for (Index a : axes_)
+      point = point && lo[a] == hi[a];
+    return indicator_range(far.upper() <= r2.lower(),
+                           point ? near.lower() <= r2.upper() : near.lower() < r2.upper());
+  }
 
  private:
   std::vector<Index> axes_;
   std::vector<Real> center_;
-  Real r2_;
+  Real radius_, r2_;
 };
 
 class Polytope final : public StateSet {
@@ -71,6 +129,25 @@ class Polytope final : public StateSet {
   }
   Real covering(const Real* x, Index, Index) const override { return inside(x) ? 1.0 : 0.0; }
   bool contains(const Real* x, Index, Index, const SetDraw&) const override { return inside(x); }
+  Range covering_range(const Real* lo, const Real* hi, Index, Index) const override {
+    // Inside if every constraint holds over the whole box; possibly inside unless one fails
+    // over all of it (a box meeting each half-space may still miss their intersection: the
+    // upper end is then 1, loose but sound).
+    bool all = true, some = true;
+    for (Eigen::Index r = 0; r < A_.rows(); ++r) {
+      Interval s(0.0, 0.0);
+      for (std::size_t i = 0; i < axes_.size(); ++i)
+        s += point_interval(A_(r, static_cast<Eigen::Index>(i))) *
+             Interval(lo[axes_[i]], hi[axes_[i]]);
+      // The point test sums in floating point: a margin of its rounding on both sides.
+      const Real slack = 4 * static_cast<Real>(axes_.size() + 1) *
+                         std::numeric_limits<Real>::epsilon() *
+                         (std::abs(s.lower()) + std::abs(s.upper()) + std::abs(b_(r)));
+      all = all && s.upper() <= b_(r) - slack;
+      some = some && s.lower() <= b_(r) + slack;
+    }
+    return indicator_range(all, some);
+  }
 
  private:
   std::vector<Index> axes_;
@@ -105,6 +182,13 @@ class Predicate final : public StateSet {
     return inside(x, k);
   }
   bool depends_on_step() const override { return e_->uses("k"); }
+  Range covering_range(const Real* lo, const Real* hi, Index, Index k) const override {
+    std::vector<Real> vlo(lo, lo + vars_.size() - 1), vhi(hi, hi + vars_.size() - 1);
+    vlo.push_back(static_cast<Real>(k));
+    vhi.push_back(static_cast<Real>(k));
+    const auto [a, b] = e_->bounds(vlo, vhi);
+    return indicator_range(a > 0 || b < 0, !(a == 0 && b == 0));
+  }
 
  private:
   std::shared_ptr<const Expression> e_;
@@ -117,6 +201,9 @@ class Constant final : public StateSet {
   explicit Constant(bool all) : all_(all) {}
   Real covering(const Real*, Index, Index) const override { return all_ ? 1.0 : 0.0; }
   bool contains(const Real*, Index, Index, const SetDraw&) const override { return all_; }
+  Range covering_range(const Real*, const Real*, Index, Index) const override {
+    return indicator_range(all_, all_);
+  }
 
  private:
   bool all_;
@@ -128,6 +215,9 @@ class Modes final : public StateSet {
   bool inside(Index q) const { return std::find(modes_.begin(), modes_.end(), q) != modes_.end(); }
   Real covering(const Real*, Index q, Index) const override { return inside(q) ? 1.0 : 0.0; }
   bool contains(const Real*, Index q, Index, const SetDraw&) const override { return inside(q); }
+  Range covering_range(const Real*, const Real*, Index q, Index) const override {
+    return indicator_range(inside(q), inside(q));
+  }
 
  private:
   std::vector<Index> modes_;
@@ -161,6 +251,21 @@ class Composite : public StateSet {
   }
 
  protected:
+  // Every child's range, or false if one cannot bound itself.
+  bool child_ranges(const Real* lo, const Real* hi, Index q, Index k,
+                    std::vector<std::pair<Real, Real>>& out) const {
+    out.clear();
+    for (const auto& c : children_) {
+      const Range r = c->covering_range(lo, hi, q, k);
+      if (!r) return false;
+      out.push_back(*r);
+    }
+    return true;
+  }
+  static Range widened(Real a, Real b) {
+    return std::pair<Real, Real>{std::clamp<Real>(a - kCombinationSlack, 0, 1),
+                                 std::clamp<Real>(b + kCombinationSlack, 0, 1)};
+  }
   std::vector<StateSetPtr> children_;
 };
 
@@ -177,6 +282,18 @@ class Union final : public Composite {
     for (const auto& c : children_)
       if (c->contains(x, q, k, d)) return true;
     return false;
+  }
+  // 1 - prod(1 - p_i) increases with every p_i.
+  Range covering_range(const Real* lo, const Real* hi, Index q, Index k) const override {
+    std::vector<std::pair<Real, Real>> r;
+    if (!child_ranges(lo, hi, q, k, r)) return std::nullopt;
+    Real miss_lo = 1, miss_hi = 1;
+    for (const auto& [a, b] : r) {
+      miss_lo *= 1 - b;
+      miss_hi *= 1 - a;
+    }
+    return miss_lo == 0 || miss_hi == 1 ? indicator_range(miss_hi == 0, miss_lo < 1)
+                                        : widened(1 - miss_hi, 1 - miss_lo);
   }
 };
 
@@ -196,6 +313,19 @@ class Intersection final : public Composite {
       if (!c->contains(x, q, k, d)) return false;
     return true;
   }
+  // prod p_i increases with every p_i.
+  Range covering_range(const Real* lo, const Real* hi, Index q, Index k) const override {
+    std::vector<std::pair<Real, Real>> r;
+    if (!child_ranges(lo, hi, q, k, r)) return std::nullopt;
+    Real a = 1, b = 1;
+    bool binary = true;
+    for (const auto& [ra, rb] : r) {
+      a *= ra;
+      b *= rb;
+      binary = binary && (ra == 0 || ra == 1) && (rb == 0 || rb == 1);
+    }
+    return binary ? Range(std::pair<Real, Real>{a, b}) : widened(a, b);
+  }
 };
 
 class Complement final : public Composite {
@@ -206,6 +336,13 @@ class Complement final : public Composite {
   }
   bool contains(const Real* x, Index q, Index k, const SetDraw& d) const override {
     return !children_[0]->contains(x, q, k, d);
+  }
+  Range covering_range(const Real* lo, const Real* hi, Index q, Index k) const override {
+    const Range r = children_[0]->covering_range(lo, hi, q, k);
+    if (!r) return std::nullopt;
+    const bool binary = (r->first == 0 || r->first == 1) && (r->second == 0 || r->second == 1);
+    return binary ? Range(std::pair<Real, Real>{1 - r->second, 1 - r->first})
+                  : widened(1 - r->second, 1 - r->first);
   }
 };
 
@@ -224,6 +361,9 @@ class TimeIndexed final : public Composite {
     at(k).sample(k, rng, draw);
   }
   bool depends_on_step() const override { return true; }
+  Range covering_range(const Real* lo, const Real* hi, Index q, Index k) const override {
+    return at(k).covering_range(lo, hi, q, k);
+  }
 };
 
 class RandomBall final : public StateSet {
@@ -286,17 +426,42 @@ class RandomBall final : public StateSet {
       const Real diff = x[axes_[i]] - m[i];
       dist2 += diff * diff;
     }
+    return covering_at_distance2(dist2, k);
+  }
+  // P(|x - c| <= r) for |x - m_k|^2 = dist2: decreasing in dist2.
+  Real covering_at_distance2(Real dist2, Index k) const {
+    const Real d = static_cast<Real>(axes_.size());
     const Real s = sigma(k);
     if (s == 0) return dist2 <= radius_ * radius_ ? 1.0 : 0.0;
     // |x - c|^2 / s^2 with c ~ N(m, s^2 I) is noncentral chi-square(d, |x - m|^2 / s^2).
     const Real lambda = dist2 / (s * s);
     const Real t = radius_ * radius_ / (s * s);
     if (lambda == 0) {
-      boost::math::chi_squared_distribution<Real> chi(static_cast<Real>(d));
+      boost::math::chi_squared_distribution<Real> chi(d);
       return std::clamp<Real>(boost::math::cdf(chi, t), 0.0, 1.0);
     }
-    boost::math::non_central_chi_squared_distribution<Real> nc(static_cast<Real>(d), lambda);
+    boost::math::non_central_chi_squared_distribution<Real> nc(d, lambda);
     return std::clamp<Real>(boost::math::cdf(nc, t), 0.0, 1.0);
+  }
+  // Exact extremes over the box: at its farthest point from the mean (minimum) and its nearest
+  // (maximum), the CDF's own error covered by kRandomBallSlack. A sampled covering function has
+  // no such bound.
+  Range covering_range(const Real* lo, const Real* hi, Index, Index k) const override {
+    if (samples_ > 0) return std::nullopt;
+    const auto [near, far] = distance2_range(axes_, mean(k), lo, hi);
+    if (sigma(k) == 0) {
+      const Interval exact_r2 = boost::numeric::square(Interval(radius_));
+      bool point = true;
+      for (Index a : axes_)
+        point = point && lo[a] == hi[a];
+      return indicator_range(
+          far.upper() <= exact_r2.lower(),
+          point ? near.lower() <= exact_r2.upper() : near.lower() < exact_r2.upper());
+    }
+    constexpr Real kRandomBallSlack = 1e-13;
+    return std::pair<Real, Real>{
+        std::max<Real>(0, covering_at_distance2(far.upper(), k) - kRandomBallSlack),
+        std::min<Real>(1, covering_at_distance2(near.lower(), k) + kRandomBallSlack)};
   }
   bool contains(const Real* x, Index, Index, const SetDraw& draw) const override {
     const auto& c = draw[static_cast<std::size_t>(id_)];

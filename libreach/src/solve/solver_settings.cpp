@@ -2,6 +2,7 @@
 #include "reach/solve/solver_settings.h"
 
 #include <algorithm>
+#include <iterator>
 #include <sstream>
 #include <type_traits>
 
@@ -24,6 +25,12 @@ std::optional<StoredValues> parse_stored_values(std::string_view name, bool* dep
   return std::nullopt;
 }
 
+std::string_view to_string(BoundsAbstraction a) {
+  for (const auto& [n, value] : kBoundsAbstractionNames)
+    if (value == a) return n;
+  return "?";
+}
+
 std::string_view to_string(StoredValues v) {
   for (const auto& [n, value] : kStoredValuesNames)
     if (value == v) return n;
@@ -34,10 +41,22 @@ namespace {
 
 template <class T>
 nlohmann::json to_json_value(const T& value) {
-  if constexpr (std::is_same_v<T, StoredValues>)
+  if constexpr (std::is_enum_v<T>)
     return std::string(to_string(value));
   else
     return value;
+}
+
+// "\"a\", \"b\" or \"c\"" for an enum's names.
+template <class T>
+std::string quoted_names() {
+  std::string out;
+  const auto& names = enum_names(T{});
+  const std::size_t n = std::size(names);
+  for (std::size_t i = 0; i < n; ++i)
+    out += (i == 0 ? "" : (i + 1 == n ? " or " : ", ")) + std::string("\"") +
+           std::string(names[i].first) + "\"";
+  return out;
 }
 
 // A setting's value from JSON: the same rules as the parameter table (types and ranges), for
@@ -50,8 +69,13 @@ void from_json_value(const nlohmann::json& j, const char* name, const SettingRan
   };
   if constexpr (std::is_same_v<T, StoredValues>) {
     const auto v = j.is_string() ? parse_stored_values(j.get<std::string>()) : std::nullopt;
-    if (!v) fail("\"all_stages\" or \"first_stage\"");
+    if (!v) fail(quoted_names<T>());
     out = *v;
+  } else if constexpr (std::is_enum_v<T>) {
+    bool found = false;
+    for (const auto& [n, v] : enum_names(T{}))
+      if (j.is_string() && j.get<std::string>() == n) out = v, found = true;
+    if (!found) fail(quoted_names<T>());
   } else if constexpr (std::is_same_v<T, bool>) {
     if (!j.is_boolean()) fail("a boolean");
     out = j.get<bool>();
@@ -83,9 +107,9 @@ std::vector<Parameter> settings_parameters(SettingPlace place,
     if (!names.empty() && std::find(names.begin(), names.end(), name) == names.end()) return;
     using T = std::decay_t<decltype(member)>;
     Parameter p{.name = name, .doc = doc, .default_value = to_json_value(member)};
-    if constexpr (std::is_same_v<T, StoredValues>) {
+    if constexpr (std::is_enum_v<T>) {
       p.type = ParamType::String;
-      for (const auto& [n, v] : kStoredValuesNames)
+      for (const auto& [n, v] : enum_names(T{}))
         p.choices.emplace_back(n);
     } else if constexpr (std::is_same_v<T, bool>) {
       p.type = ParamType::Boolean;
@@ -108,8 +132,8 @@ void read_settings(const JsonNode& node, SettingPlace place, SolverSettings& s) 
         const auto v = node.find(name);
         if (!v) return;
         using T = std::decay_t<decltype(member)>;
-        if constexpr (std::is_same_v<T, StoredValues>)
-          member = v->as_enum(kStoredValuesNames);
+        if constexpr (std::is_enum_v<T>)
+          member = v->as_enum(enum_names(T{}));
         else if constexpr (std::is_same_v<T, bool>)
           member = v->as_bool();
         else if constexpr (std::is_integral_v<T>)

@@ -298,6 +298,7 @@ void read_solver(const JsonNode& root, const Registry& registry, Spec& spec) {
     check_parameters(*solver_node, spec.solver->parameters, spec.solver->exactly_one_of,
                      "solver type \"" + solver_name + "\"", true, {});
     read_settings(*solver_node, SettingPlace::Solver, spec.settings);
+    spec.solver_node = solver_node;
   }
   if (auto output = root.find("output")) {
     check_parameters(*output, document_schema().output, {}, "output", false, {});

@@ -27,6 +27,9 @@ struct BuildOptions {
   bool build_kernel = true;
   /// Refuse a problem whose estimated memory exceeds this many bytes (0: 90% of MemAvailable).
   double memory_limit_bytes = 0;
+  /// Solve for interval bounds whatever solver the spec names (`reach solve --bounds`):
+  /// load_problem sets the spec's solver to "interval_bounds", keeping its settings.
+  bool interval_bounds = false;
   /// Called with a stage name and the fraction done while building (progress output).
   std::function<void(const std::string&, double)> progress;
 };
@@ -35,6 +38,7 @@ struct BuildTimings {
   double model_seconds = 0;  ///< model, sections (e.g. evader marginals) and sets
   double kernel_seconds = 0;
   double covering_seconds = 0;
+  double bounds_seconds = 0;  ///< the interval abstraction and its covering bounds (bounds solves)
 };
 
 struct BuiltProblem {

@@ -10,6 +10,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "reach/core/error.h"
@@ -40,6 +41,14 @@ class Expression {
   Expression clone() const { return Expression(text_, variables_); }
 
   Real evaluate(std::span<const Real> values) const;
+  /// Bounds of the expression over the box lo[i] <= v_i <= hi[i] (variables in their order):
+  /// out.first <= value(v) <= out.second for every v in the box, by interval arithmetic over the
+  /// compiled expression, rounded outward (docs/bounds.md). Comparisons, && and || give [0, 0],
+  /// [1, 1] or [0, 1]; the ternary takes the hull of both branches where its condition is not
+  /// decided. The ends may be infinite (a division by an interval holding 0). Throws
+  /// UnsupportedError if the expression is not defined over the whole box (the log of a range
+  /// reaching 0) or uses a function without an interval form.
+  std::pair<Real, Real> bounds(std::span<const Real> lo, std::span<const Real> hi) const;
   const std::string& text() const { return text_; }
   const std::vector<std::string>& variables() const { return variables_; }
   /// True if the expression refers to variable `name`.

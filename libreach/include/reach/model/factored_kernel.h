@@ -34,9 +34,7 @@
 
 namespace reach {
 
-namespace detail {
-struct LevelShape;
-}
+struct ContractionStep;
 
 /// Size and cost of a factored kernel, computed from the model without building it.
 struct FactoredEstimate {
@@ -108,7 +106,7 @@ class FactoredKernel final : public KernelOperator {
   // The constructor's parts: one axis's factor tables, the mean of one of its rows, and the
   // mode-switch weights of mode q.
   void build_level(ModeTables& t, const ModeModel& mm, Index i);
-  Real factor_mean(const ModeModel& mm, const detail::LevelShape& L, Index i, Index r, ActionId a,
+  Real factor_mean(const ModeModel& mm, const ContractionStep& L, Index i, Index r, ActionId a,
                    const Dynamics& f, const Eigen::VectorXd& u, std::vector<Real>& x,
                    std::vector<Real>& mean) const;
   void build_switch_weights(ModeTables& t, Index q);

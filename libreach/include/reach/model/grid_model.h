@@ -69,6 +69,12 @@ struct GridModel {
   /// Probabilities P_{q->q'}(x, u) for all q' (including staying), written to `out`
   /// (size num_modes()). Throws ModelError if any is outside [0, 1] or they exceed 1 in sum.
   void switching_probabilities(Index mode, const Real* x, const Real* u, Real* out) const;
+  /// Bounds of the switching probabilities over the box lo <= x <= hi for input u: out_lo[q'] <=
+  /// P_{q->q'}(x, u) <= out_hi[q'] for every x in the box (constants exactly, expressions by
+  /// Expression::bounds, staying as 1 - the others), clamped to [0, 1] and rounded outward.
+  /// Throws UnsupportedError if an expression cannot be bounded over the box.
+  void switching_bounds(Index mode, const Real* lo, const Real* hi, const Real* u, Real* out_lo,
+                        Real* out_hi) const;
   /// Maps a continuous point through the boundaries: saturate clamps to the axis bounds,
   /// periodic wraps; returns false if an absorbing axis is left.
   bool apply_boundaries(Real* x) const;

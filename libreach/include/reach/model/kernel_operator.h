@@ -23,6 +23,7 @@
 // `optimise`, `evaluate` and `stage` give the same result for any thread count.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -190,6 +191,19 @@ void stage_by_optimise(const KernelOperator& op, const StageCoefficients& c, Dir
 void combine_stage(const StageCoefficients& c, StateBlock block, const Real* best,
                    const ActionId* arg, const RowGroups& groups, Real* out, ActionId* policy,
                    ClampStats& clamps, int threads);
+
+/// Folds one action's expectations h[0..len) into the running optimum (best, arg): only a strict
+/// improvement replaces the incumbent, so with actions folded in increasing id the lowest optimal
+/// action wins (the tie-break of `optimise`).
+void keep_better(Direction direction, ActionId a, const Real* h, Real* best, ActionId* arg,
+                 Index len, int threads);
+
+/// `evaluate` for operators that compute one action's expectations for every state at a time:
+/// `expectation(a, h)` fills h (num_states entries) for action a, once per action some state of
+/// the block uses. Throws ModelError if an action is not below num_actions.
+void evaluate_by_actions(StateBlock block, const ActionId* actions, Index num_actions,
+                         const std::function<void(ActionId, Real*)>& expectation, Real* h,
+                         Real* out);
 
 /// A ModelError message for a materialization refused by the memory check.
 std::string materialize_refusal(const KernelOperator& op, double bytes, double limit);

@@ -12,7 +12,9 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <random>
+#include <utility>
 #include <variant>
 
 #include <Eigen/Core>
@@ -55,7 +57,26 @@ class ProductNoise {
   virtual Real support(Index axis) const = 0;
   /// Draws w_axis.
   virtual Real sample(Index axis, std::mt19937_64& rng) const = 0;
+  /// {min, max} over means m in [m_lo, m_hi] of interval_probability(axis, m, lo, hi) (lo may be
+  /// -infinity, hi +infinity), for the interval abstraction (docs/bounds.md): the true extremes
+  /// must lie within. nullopt (the default) if the distribution cannot give them; a bounds solve
+  /// is then refused. A distribution that is unimodal and symmetric about c returns
+  /// unimodal_interval_bounds(*this, axis, m_lo, m_hi, lo, hi, c).
+  virtual std::optional<std::pair<Real, Real>> interval_probability_bounds(Index axis, Real m_lo,
+                                                                           Real m_hi, Real lo,
+                                                                           Real hi) const {
+    (void)axis, (void)m_lo, (void)m_hi, (void)lo, (void)hi;
+    return std::nullopt;
+  }
 };
+
+/// The extremes over m in [m_lo, m_hi] of P(lo <= m + w < hi) for w unimodal and symmetric
+/// about `center` on `axis`: the probability then rises and falls in m, peaking where the
+/// interval is centred on the mode (m = (lo + hi) / 2 - center), so its minimum is at an end of
+/// the range and its maximum at an end or at that peak. (Not rounded outward: the caller adds
+/// its margin.)
+std::pair<Real, Real> unimodal_interval_bounds(const ProductNoise& noise, Index axis, Real m_lo,
+                                               Real m_hi, Real lo, Real hi, Real center);
 
 using Noise = std::variant<GaussianNoise, CorrelatedGaussianNoise, UniformNoise, DiscreteNoise,
                            std::shared_ptr<const ProductNoise>>;
@@ -75,6 +96,10 @@ Real separable_interval_probability(const Noise& noise, Index axis, Real m, Real
 /// Half-width of the interval around the mean outside which separable noise on axis i puts no
 /// mass that matters (9 sigma: tail mass 2e-19; the uniform's half-width).
 Real separable_support(const Noise& noise, Index axis);
+/// A bound on the mass separable noise on axis i puts beyond separable_support (both
+/// tails): 2.3e-19 for a Gaussian (2 Q(9) = 2.26e-19), 0 for a uniform, 2e-15 for a ProductNoise
+/// (its contract).
+Real separable_tail_mass(const Noise& noise, Index axis);
 
 /// A box probability under correlated Gaussian noise and a bound on its numerical error.
 struct BoxProbability {

@@ -33,6 +33,7 @@
 #include "reach/core/error.h"
 #include "reach/core/types.h"
 #include "reach/model/kernel_operator.h"
+#include "reach/problem/bounding_problems.h"
 #include "reach/problem/objective.h"
 #include "reach/sets/covering_sequence.h"
 
@@ -105,6 +106,12 @@ class ReachAvoidProblem {
   ReachAvoidProblem as_unbounded() const;
   Direction direction() const { return direction_; }
   Index num_states() const { return kernel_->num_states(); }
+  /// The problems bounding the continuous system's value, if a bounds solve was asked for
+  /// (problem/bounding_problems.h), else null.
+  const BoundingProblems* bounds() const { return bounds_.get(); }
+  /// This problem carrying `bounds` (their state counts, horizon and direction must match:
+  /// ModelError otherwise).
+  ReachAvoidProblem with_bounds(std::shared_ptr<const BoundingProblems> bounds) const;
   Index num_actions() const { return kernel_->num_actions(); }
 
  private:
@@ -123,6 +130,7 @@ class ReachAvoidProblem {
   Direction direction_;
   Objective objective_;
   bool unbounded_ = false;
+  std::shared_ptr<const BoundingProblems> bounds_;
 };
 
 /// The problem of `objective` on `kernel`: `target` for reach and reach_avoid, `safe` for

@@ -2,6 +2,7 @@
 // What a solver returns: status, values, policy, and the numbers a user needs to trust them.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -62,6 +63,26 @@ struct SolveTimings {
   std::vector<double> stage_seconds;
 };
 
+/// Guaranteed bounds on the continuous system's value (docs/bounds.md), from a bounds solve.
+struct ValueBounds {
+  ValueFunction lower;       ///< V_lower <= the continuous system's optimal value, stage by stage
+  ValueFunction upper;       ///< ... <= V_upper
+  std::string abstraction;   ///< "product" or "plain"
+  std::vector<Index> order;  ///< the product form's contraction order (axes)
+  /// The policy in SolveResult::policy is certified for this bound: it attains at least `lower`
+  /// (sup) or at most `upper` (inf) on the continuous system.
+  std::string certified;
+  Real factor_margin = 0;       ///< widening of each factor end for rounding
+  Real largest_row_margin = 0;  ///< largest widening of one O-maximisation
+  Real largest_rest = 0;        ///< largest tail-and-truncation mass of one factor row
+  Real truncation = 0;
+  double build_seconds = 0;  ///< the abstraction's tables (in the build)
+  double solve_seconds = 0;  ///< both bounds' recursions
+  double bytes = 0;
+  Index iterations = 0;  ///< unbounded horizons: sweeps of each bound
+  Real last_change = 0;  ///< unbounded horizons: largest change of the last sweep
+};
+
 struct SolveResult {
   SolveStatus status = SolveStatus::Solved;
   ValueFunction value;
@@ -70,6 +91,9 @@ struct SolveResult {
   SolveTimings timings;
   std::string solver;         ///< name of the solver that produced it
   UnboundedReport unbounded;  ///< filled by the unbounded-horizon solvers
+  /// Filled by the interval_bounds solver: value and policy above are the grid's value and the
+  /// certified policy.
+  std::optional<ValueBounds> bounds;
 };
 
 std::string to_string(SolveStatus status);

@@ -29,6 +29,9 @@ class CoveringFunction {
   static CoveringFunction indicator_of(Index num_states, std::span<const Index> states);
   /// Arbitrary covering function; throws ModelError naming the first state outside [0, 1].
   static CoveringFunction dense(std::vector<Real> p);
+  /// The cheapest exact form of `p`: a constant if all values are equal, an indicator if all
+  /// are 0 or 1, else dense (throws as dense()).
+  static CoveringFunction compact(std::vector<Real> p);
 
   Kind kind() const { return kind_; }
   Index size() const { return size_; }

@@ -14,8 +14,10 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -44,6 +46,18 @@ class StateSet {
   virtual void collect_random_leaves(std::vector<Index>& ids) const { (void)ids; }
   /// Largest standard error of covering() when it is estimated by sampling (0 = exact).
   virtual Real covering_standard_error() const { return 0; }
+  /// Bounds {min, max} of covering(x, mode, k) over the open box lo < x < hi (every axis; an axis
+  /// with lo == hi is that coordinate), the true extremes inside, rounding included: what the
+  /// interval abstraction needs of a set (docs/bounds.md, "Sets over regions"). The extremes
+  /// over the closed box are always sound answers; the open box's are tighter where the set's
+  /// boundary runs along a face (a box whose edge is a cell edge). nullopt if the set cannot
+  /// bound itself (a sampled covering function; a plugin's set that does not override this): a
+  /// bounds solve then refuses the set by name.
+  virtual std::optional<std::pair<Real, Real>> covering_range(const Real* lo, const Real* hi,
+                                                              Index mode, Index k) const {
+    (void)lo, (void)hi, (void)mode, (void)k;
+    return std::nullopt;
+  }
 };
 
 using StateSetPtr = std::shared_ptr<const StateSet>;

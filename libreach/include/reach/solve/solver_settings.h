@@ -37,6 +37,22 @@ inline constexpr std::pair<std::string_view, StoredValues> kStoredValuesAliases[
 std::optional<StoredValues> parse_stored_values(std::string_view name, bool* deprecated = nullptr);
 std::string_view to_string(StoredValues v);
 
+/// The interval abstraction of a bounds solve (bounds/interval_bounds.h): product form applied
+/// axis by axis without storing rows, or the plain interval MDP with explicit rows (small grids,
+/// the reference in tests).
+enum class BoundsAbstraction { Product, Plain };
+inline constexpr std::pair<std::string_view, BoundsAbstraction> kBoundsAbstractionNames[] = {
+    {"product", BoundsAbstraction::Product}, {"plain", BoundsAbstraction::Plain}};
+std::string_view to_string(BoundsAbstraction a);
+
+/// The names of an enum setting's values.
+inline const auto& enum_names(StoredValues) {
+  return kStoredValuesNames;
+}
+inline const auto& enum_names(BoundsAbstraction) {
+  return kBoundsAbstractionNames;
+}
+
 /// Where a setting is written in a spec.
 enum class SettingPlace { Solver, Output };
 
@@ -58,6 +74,8 @@ struct SolverSettings {
   Real precision = 1e-6;
   /// Unbounded horizons: the most iterations (policy improvements, or value sweeps).
   Index max_iterations = 1'000'000;
+  /// Bounds solves: which interval abstraction.
+  BoundsAbstraction abstraction = BoundsAbstraction::Product;
   /// Backward recursion: the reference form of each stage (KernelOperator's optimise, then the
   /// combination) instead of the operator's own, e.g. the fused sweep of an explicit matrix (the
   /// same values bit for bit; for tests and bench/). Not a spec setting.
@@ -82,6 +100,10 @@ struct SolverSettings {
     const SettingRange iteration_range{1, 1e12};
     v(SettingPlace::Solver, "max_iterations", max_iterations,
       "give up (an error) after this many iterations", &iteration_range);
+    v(SettingPlace::Solver, "abstraction", abstraction,
+      "interval bounds: product (per-axis interval tables, matrix-free) or plain (explicit "
+      "interval rows, small grids)",
+      nullptr);
   }
 
   /// The most worker threads any front end accepts (a larger request is refused, not passed

@@ -58,8 +58,9 @@ struct Spec {
   std::vector<std::pair<std::string, JsonNode>> sections;
   /// "solver/type" (default "backward_recursion"; "policy_iteration" for unbounded horizons)
   const TypeEntry* solver = nullptr;
-  SolverSettings settings;       ///< "solver" and "output" (what to store)
-  std::string output_directory;  ///< "output/directory" (the CLI's -o overrides it)
+  std::optional<JsonNode> solver_node;  ///< "solver", if given (blamed for its refusals)
+  SolverSettings settings;              ///< "solver" and "output" (what to store)
+  std::string output_directory;         ///< "output/directory" (the CLI's -o overrides it)
 };
 
 /// Reads and checks a spec. With a loader, plugins the spec names are loaded into its registry

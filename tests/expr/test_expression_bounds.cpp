@@ -1,0 +1,129 @@
+// SPDX-License-Identifier: Apache-2.0
+// Expression::bounds, interval arithmetic over the compiled expression: the reference is the
+// point evaluation itself (muparser's Eval) at random points of the box, its corners and its
+// center, which must all lie within the bounds; a point box must enclose the point value
+// tightly; and what has no sound interval form must be refused.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "reach/expr/expression.h"
+
+using namespace reach;
+
+namespace {
+
+// Checks enclosure at 2000 random points, the corners and the center of random boxes.
+void check_encloses(const std::string& text, const std::vector<std::string>& vars,
+                    const std::vector<std::pair<double, double>>& domain) {
+  INFO(text);
+  Expression e(text, vars);
+  std::mt19937_64 rng(17);
+  const std::size_t d = vars.size();
+  for (int box = 0; box < 40; ++box) {
+    std::vector<double> lo(d), hi(d);
+    for (std::size_t i = 0; i < d; ++i) {
+      std::uniform_real_distribution<double> u(domain[i].first, domain[i].second);
+      double a = u(rng), b = u(rng);
+      if (box % 5 == 0) b = a;  // point boxes too
+      lo[i] = std::min(a, b);
+      hi[i] = std::max(a, b);
+    }
+    const auto [blo, bhi] = e.bounds(lo, hi);
+    REQUIRE(blo <= bhi);
+    std::vector<double> x(d);
+    auto check = [&] {
+      const double v = e.evaluate(x);
+      INFO("value " << v << " bounds [" << blo << ", " << bhi << "]");
+      REQUIRE(v >= blo);
+      REQUIRE(v <= bhi);
+    };
+    for (int corner = 0; corner < (1 << d); ++corner) {
+      for (std::size_t i = 0; i < d; ++i)
+        x[i] = (corner >> i) & 1 ? hi[i] : lo[i];
+      check();
+    }
+    for (int s = 0; s < 50; ++s) {
+      for (std::size_t i = 0; i < d; ++i)
+        x[i] = std::uniform_real_distribution<double>(lo[i], hi[i])(rng);
+      check();
+    }
+    if (box % 5 == 0) {
+      // A point box: the enclosure is within a few ulps of the value.
+      for (std::size_t i = 0; i < d; ++i)
+        x[i] = lo[i];
+      const double v = e.evaluate(x);
+      REQUIRE(bhi - blo <= 1e-12 * (1 + std::abs(v)));
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("Interval bounds of expressions enclose every point value", "[expr][bounds]") {
+  const std::vector<std::string> xy = {"x", "y"};
+  const std::vector<std::pair<double, double>> box = {{-2, 2}, {-1.5, 3}};
+  for (const char* text : {"x + 2*y - 1",
+                           "x*y",
+                           "x^2 - y^3 + x^4",
+                           "3*x^2",
+                           "-(x + 1)*y",
+                           "sin(x) + cos(y)",
+                           "exp(x) - exp(-y)",
+                           "tanh(x*y)",
+                           "abs(x) - abs(y)",
+                           "min(x, y, 0.5)",
+                           "max(x, y) + sum(x, y, 1)",
+                           "avg(x, y)",
+                           "x < 0.5 ? -x : sin(y)",
+                           "(x > y) + (x <= 1) * 2",
+                           "x != y",
+                           "x < 1 && y > 0",
+                           "x > 1 || y < 0",
+                           "atan(x) + asinh(y)",
+                           "x / (y + 3)",
+                           "sign(x) + rint(y)",
+                           "sinh(x) - cosh(y)",
+                           "x - 0.2*sin(x) + 0.1*y"})
+    check_encloses(text, xy, box);
+  // Functions whose domain must hold over the box.
+  const std::vector<std::pair<double, double>> positive = {{0.1, 4}, {0.2, 0.9}};
+  for (const char* text : {"sqrt(x) + log(y)", "ln(x) * log10(x) - log2(y)", "x^y",
+                           "asin(y) + acos(y) + atanh(y)", "acosh(x + 1)", "x^2.5"})
+    check_encloses(text, xy, positive);
+}
+
+TEST_CASE("Interval bounds are tight where interval arithmetic is exact", "[expr][bounds]") {
+  Expression e("2*x + 3*y - 1", {"x", "y"});
+  const auto [lo, hi] = e.bounds(std::vector<double>{0, 1}, std::vector<double>{1, 2});
+  // Hand: 2 [0, 1] + 3 [1, 2] - 1 = [2, 7].
+  REQUIRE(lo == Approx(2).margin(1e-14));
+  REQUIRE(hi == Approx(7).margin(1e-14));
+  Expression sq("x^2", {"x"});
+  const auto [a, b] = sq.bounds(std::vector<double>{-1}, std::vector<double>{2});
+  REQUIRE(a == 0);  // an even power of a range spanning 0
+  REQUIRE(b == Approx(4).margin(1e-14));
+  Expression c("x < 0 ? 1 : 2", {"x"});
+  REQUIRE(c.bounds(std::vector<double>{-2}, std::vector<double>{-1}) ==
+          std::pair<double, double>{1, 1});
+  REQUIRE(c.bounds(std::vector<double>{1}, std::vector<double>{2}) ==
+          std::pair<double, double>{2, 2});
+  REQUIRE(c.bounds(std::vector<double>{-1}, std::vector<double>{1}) ==
+          std::pair<double, double>{1, 2});
+}
+
+TEST_CASE("Expressions without a sound interval form over the box are refused", "[expr][bounds]") {
+  Expression l("log(x)", {"x"});
+  REQUIRE_THROWS_AS(l.bounds(std::vector<double>{-1}, std::vector<double>{1}), UnsupportedError);
+  Expression s("sqrt(x)", {"x"});
+  REQUIRE_THROWS_WITH(s.bounds(std::vector<double>{-1}, std::vector<double>{1}),
+                      Catch::Contains("sqrt of a range outside [0, inf)"));
+  Expression p("x^0.5", {"x"});
+  REQUIRE_THROWS_AS(p.bounds(std::vector<double>{-1}, std::vector<double>{1}), UnsupportedError);
+  // A division by a range holding 0 is the whole line: sound, infinite ends.
+  Expression d("1/x", {"x"});
+  const auto [a, b] = d.bounds(std::vector<double>{-1}, std::vector<double>{1});
+  REQUIRE(std::isinf(a));
+  REQUIRE(std::isinf(b));
+}
