@@ -161,7 +161,8 @@ class DensityPropagator {
         inv_cell(1.0 / lattice),
         turn(heading_step_distribution(model, bin)),
         taps(turn.size()),
-        half(static_cast<Index>(taps / 2)) {
+        half(static_cast<Index>(taps / 2)),
+        budget_bytes(opts.memory_limit_bytes > 0 ? opts.memory_limit_bytes : 72.0 * (1ull << 27)) {
     // The step of heading bin b: v dt (sin, cos) of its centre. Headings are periodic, so bins b
     // and b + heading_bins share it.
     const Index turn_bins = opts.heading_bins;
@@ -202,6 +203,7 @@ class DensityPropagator {
               normal_interval((static_cast<double>(t) - 0.5) * bin / start_sd.heading_sd,
                               (static_cast<double>(t) + 0.5) * bin / start_sd.heading_sd));
       }
+      require_point_masses(static_cast<double>(xs.size() * ys.size() * heading.size()), 0);
       double kept = 0;
       for (const auto& [cj, my] : ys)
         for (const auto& [ci, mx] : xs) {
@@ -230,13 +232,8 @@ class DensityPropagator {
       return;
     }
     gather(k);
-    turn_and_trim();
+    turn_and_trim(k);
     std::swap(now, next);
-    // 24 bytes per point mass, held about three times (now, moved, next): 2^27 of them is 10 GB.
-    REACH_THROW_UNLESS(now.size() <= (std::size_t{1} << 27), ModelError,
-                       "evader density: more than 2^27 (cell, heading) point masses at step "
-                           << k << "; use fewer \"heading_bins\" or \"subcells\", or a larger "
-                           << "arena \"cell\"");
     rep.peak_point_masses = std::max(rep.peak_point_masses, static_cast<Index>(now.size()));
   }
 
@@ -245,6 +242,18 @@ class DensityPropagator {
   DensityReport rep;
 
  private:
+  // Checked before each allocation, so that a spec asking for too much fails at once (fuzzer
+  // finding: 2.4 GB and minutes of work under a build limit of 8 MB). A point mass is three
+  // doubles, held up to three times (now, moved, next).
+  void require_point_masses(double n, Index k) const {
+    REACH_THROW_UNLESS(n * static_cast<double>(kChannels * sizeof(double) * 3) <= budget_bytes,
+                       ModelError,
+                       "evader density: " << n << " (cell, heading) point masses at step " << k
+                                          << ", more than the memory limit allows ("
+                                          << budget_bytes / (1 << 20) << " MiB); use fewer "
+                                          << "\"heading_bins\" or \"subcells\", or a larger "
+                                          << "arena \"cell\"");
+  }
   std::int64_t cell_of(double v, double lo) const {
     return static_cast<std::int64_t>(std::floor((v - lo) * inv_cell));
   }
@@ -295,9 +304,13 @@ class DensityPropagator {
     const auto& c = now.ch;
     w = i1 - i0 + 1;
     const std::int64_t h = j1 - j0 + 1;
-    REACH_THROW_UNLESS(static_cast<double>(w) * static_cast<double>(h) <= 1e8, ModelError,
-                       "evader density: the evader spreads over more than 1e8 cells at step "
-                           << k << "; use a larger arena \"cell\"");
+    // Three words per cell of the box (entry, lowest and highest heading bin).
+    REACH_THROW_UNLESS(static_cast<double>(w) * static_cast<double>(h) * 24 <= budget_bytes,
+                       ModelError,
+                       "evader density: the evader spreads over "
+                           << static_cast<double>(w) * static_cast<double>(h) << " cells at step "
+                           << k << ", more than the memory limit allows; use a larger arena "
+                           << "\"cell\"");
     const auto box_cells = static_cast<std::size_t>(w * h);
     box_entry.assign(box_cells, -1);
     box_lo.assign(box_cells, std::numeric_limits<Index>::max());
@@ -310,7 +323,10 @@ class DensityPropagator {
         box_lo[b] = std::min(box_lo[b], now.heading_lo[e] + t);
         box_hi[b] = std::max(box_hi[b], now.heading_lo[e] + t);
       }
-    // 2. Gather the moved point masses per (target cell, heading bin), cells in box order.
+    double gathered = 0;
+    for (std::size_t b = 0; b < box_cells; ++b)
+      if (box_lo[b] <= box_hi[b]) gathered += static_cast<double>(box_hi[b] - box_lo[b] + 1);
+    require_point_masses(gathered, k);
     moved.clear();
     for (std::size_t b = 0; b < box_cells; ++b) {
       if (box_lo[b] > box_hi[b]) continue;
@@ -332,7 +348,11 @@ class DensityPropagator {
 
   // 3. Turn: each cell's heading vector convolved with the turn's distribution; then masses
   // below drop_below go, and each cell keeps the range of heading bins that remain.
-  void turn_and_trim() {
+  void turn_and_trim(Index k) {
+    double widened = 0;
+    for (std::size_t d = 0; d < moved.i.size(); ++d)
+      widened += static_cast<double>(moved.length[d] + 2 * half);
+    require_point_masses(widened, k);
     next.clear();
     for (std::size_t d = 0; d < moved.i.size(); ++d) {
       const Index len = moved.length[d] + 2 * half;
@@ -379,6 +399,7 @@ class DensityPropagator {
   const std::vector<double> turn;
   const std::size_t taps;
   const Index half;
+  const double budget_bytes;
   std::vector<Eigen::Vector2d> steps;
   PointMasses now, moved, next;
   // Scratch reused by every step: per point mass its target cell; per cell of the targets'

@@ -283,7 +283,11 @@ void SurveillanceExtension::configure(const JsonNode& section, const GridModel& 
   read_evaders(section, c);
   model_ = &model;
   compute_footprints(section, model, memory_limit_bytes);
-  check_marginal_memory(section, horizon);
+  // The marginals may use half of the build's limit, as the footprints may.
+  const double marginal_limit =
+      0.5 * (memory_limit_bytes > 0 ? memory_limit_bytes : available_memory_bytes());
+  c.density.memory_limit_bytes = marginal_limit;
+  check_marginal_memory(section, horizon, marginal_limit);
   compute_marginals(horizon);
 }
 
@@ -317,13 +321,14 @@ void SurveillanceExtension::compute_footprints(const JsonNode& section, const Gr
   }
 }
 
-void SurveillanceExtension::check_marginal_memory(const JsonNode& section, Index horizon) const {
+void SurveillanceExtension::check_marginal_memory(const JsonNode& section, Index horizon,
+                                                  double limit) const {
   const SurveillanceConfig& c = config_;
   // Memory before computing the marginals. An evader is within v dt k (plus 8 sd of an uncertain
   // start) of its start at step k, so per evader and step: the sampler's counters over that box
   // (4 bytes a cell, 16 more for sample-mean sums), and at most one (cell, probability,
   // cumulative, center) entry of 40 bytes per cell of the box, or per sample if fewer. (The
-  // density method bounds its point masses itself.)
+  // density method checks its point masses against the limit before each step.)
   {
     const double cells = static_cast<double>(c.arena.nx()) * static_cast<double>(c.arena.ny());
     const bool sampling = c.method == SurveillanceConfig::MarginalMethod::Sampling;
@@ -340,13 +345,12 @@ void SurveillanceExtension::check_marginal_memory(const JsonNode& section, Index
           (sampling ? box * (c.positions == CellPosition::SampleMean ? 20 : 4) : 0) + entries * 40;
     }
     bytes *= static_cast<double>(c.evader_starts.size());
-    const double limit = 0.5 * available_memory_bytes();
     if (bytes > limit) {
       std::ostringstream msg;
       msg << std::setprecision(3) << "the evader marginals need about " << bytes / (1 << 30)
           << " GiB (" << c.evader_starts.size() << " evaders, " << horizon + 1 << " steps, "
-          << cells << " arena cells), more than half the " << limit * 2 / (1 << 30)
-          << " GiB available; use a larger arena \"cell\" or a shorter horizon";
+          << cells << " arena cells), more than half the build's memory limit ("
+          << limit * 2 / (1 << 30) << " GiB); use a larger arena \"cell\" or a shorter horizon";
       section.fail(msg.str());
     }
   }

@@ -4,13 +4,16 @@
 // ones the CLI maps to exit codes 3-8); anything else (another exception type, a crash, a
 // sanitizer report, a hang) is a finding. Builds are capped at a few megabytes so that a spec
 // describing a large problem is refused by the memory guard rather than slowing the search, and
-// specs that ask for more than 2.5*10^6 evader sample steps (samples x steps x evaders) are read
-// but not built: their cost is the work asked for, not a defect.
+// specs that ask for more than 2.5*10^6 evader sample steps (samples x steps x evaders), or for
+// density propagation of more than 4096 heading bins x steps x evaders, are read but not built:
+// their cost is the work asked for, not a defect.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <string>
 #include <string_view>
 #include <typeinfo>
 
@@ -43,7 +46,21 @@ double sampling_work(const nlohmann::json& j) {
   const double m = samples && samples->is_number() ? samples->get<double>() : 1e5;
   const double n = horizon && horizon->is_number() ? horizon->get<double>() : 10;
   const double e = evaders && evaders->is_object() ? static_cast<double>(evaders->size()) : 1;
-  return m * (n + 1) * e;
+  double work = m * (n + 1) * e;
+  // The density method: each step convolves up to (build limit / 72 bytes) point masses with a
+  // turn of up to heading_bins taps. Counted as heading_bins x steps x evaders x 2.5*10^6 / 4096,
+  // so that the examples' 256 bins over ten steps are built.
+  const auto* method = j.contains("/surveillance/marginals/method"_json_pointer)
+                           ? &j.at("/surveillance/marginals/method"_json_pointer)
+                           : nullptr;
+  if (method && method->is_string() && method->get<std::string>() == "density") {
+    const auto* bins = j.contains("/surveillance/marginals/heading_bins"_json_pointer)
+                           ? &j.at("/surveillance/marginals/heading_bins"_json_pointer)
+                           : nullptr;
+    const double b = bins && bins->is_number() ? bins->get<double>() : 256;
+    work = std::max(work, b * (n + 1) * e * 2.5e6 / 4096);
+  }
+  return work;
 }
 }  // namespace
 

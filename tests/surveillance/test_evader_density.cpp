@@ -232,3 +232,32 @@ TEST_CASE("Spec: the density method and its fields", "[surveillance][density][er
                                                 "\"density\""));
   }
 }
+
+TEST_CASE("The density refuses, before allocating, what exceeds its memory limit",
+          "[surveillance][density][errors]") {
+  // Fuzzer finding: a spec with many heading bins and subcells took 2.4 GB and more than 28 s
+  // under a build limit of 8 MB. With 2^16 bins and 16^2 subcells, one step of the turn alone
+  // asks for 2^16 x 256 x 72 bytes = 1.2 GB, far above 1 MiB.
+  UnicycleModel m;
+  DensityOptions options;
+  options.heading_bins = 1 << 16;
+  options.subcells = 16;
+  options.memory_limit_bytes = 1 << 20;
+  CHECK_THROWS_WITH(
+      evader_density_marginals(m, EvaderState{1.9, 2.0, 0.46}, 10, GroundGrid{}, options),
+      Catch::Matchers::Contains("more than the memory limit allows"));
+  // The default limit leaves the ordinary case alone.
+  options = {};
+  CHECK(evader_density_marginals(m, EvaderState{1.9, 2.0, 0.46}, 3, GroundGrid{}, options).size() ==
+        4);
+  // Through the spec, the build's memory limit is the density's.
+  std::ifstream in(fs::path(REACH_SOURCE_DIR) / "examples" / "surveillance" / "track_1.json");
+  auto j = nlohmann::json::parse(in);
+  j["surveillance"]["marginals"] = {
+      {"method", "density"}, {"heading_bins", 1 << 16}, {"subcells", 16}};
+  BuildOptions limited;
+  limited.build_kernel = false;
+  limited.memory_limit_bytes = 8.0 * 1024 * 1024;
+  CHECK_THROWS_WITH(test::load_json(j, "track_1", limited),
+                    Catch::Matchers::Contains("more than the memory limit allows"));
+}

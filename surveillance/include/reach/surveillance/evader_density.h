@@ -30,6 +30,9 @@ struct DensityOptions {
   /// Point masses below this are dropped (their total is reported): the far tails of the turn
   /// distribution would otherwise keep every heading bin alive.
   double drop_below = 1e-15;
+  /// What the propagation may hold at once (point masses and the gather's box); 0: 9 GiB.
+  /// Checked before each step's allocation, so a spec asking for more fails at once.
+  double memory_limit_bytes = 0;
 };
 
 struct DensityReport {

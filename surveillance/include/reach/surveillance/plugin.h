@@ -86,7 +86,7 @@ class SurveillanceExtension final : public SectionInstance,
   // The parts of configure(), after the section is read into config_.
   void compute_footprints(const JsonNode& section, const GridModel& model,
                           double memory_limit_bytes);
-  void check_marginal_memory(const JsonNode& section, Index horizon) const;
+  void check_marginal_memory(const JsonNode& section, Index horizon, double limit) const;
   void compute_marginals(Index horizon);
 
   SurveillanceConfig config_;
