@@ -7,7 +7,7 @@
 # consumer project against the installed package, and the example plugin built out of tree
 # against it and run by the installed reach; then fuzzing (libFuzzer, ASan + UBSan, the targets
 # from the sanitizer build; scripts/fuzz.sh): the spec path for 60 s, the model-file readers for
-# 20 s. Where PRISM or Storm is on PATH, scripts/crosscheck-prism.sh compares their values with
+# 20 s, the camera protocols (Pelco-D parser, ONVIF parsers and simulator) for 15 s. Where PRISM or Storm is on PATH, scripts/crosscheck-prism.sh compares their values with
 # libreach's. The Python suite (pytest) runs inside the release ctest; the C API is also compiled
 # as a plain C99 program against the installed package through pkg-config, and the installed
 # Python module is imported from the prefix. Set REACH_SKIP_SANITIZE=1 to skip the sanitizer
@@ -147,7 +147,7 @@ unset PKG_CONFIG_PATH
 rm -rf "$prefix" "$log" "$c_dir"
 
 if [ "${REACH_SKIP_SANITIZE:-0}" != 1 ]; then
-  stage "fuzzing the spec path for 60 s (scripts/fuzz.sh)"
+  stage "fuzzing: the spec path 60 s, model files 20 s, camera protocols 15 s (scripts/fuzz.sh)"
   REACH_FUZZ_BUILD_DIR=build-sanitize bash scripts/fuzz.sh 60
   passed=$((passed + 1))
 fi

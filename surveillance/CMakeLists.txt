@@ -61,6 +61,7 @@ if(REACH_WITH_DEVICES)
     src/devices/onvif_client.cpp
     src/devices/onvif_simulator.cpp
     src/devices/device_registry.cpp
+    src/devices/safe_device.cpp
     src/devices/controller.cpp
     src/devices/observations.cpp
   )

@@ -69,12 +69,17 @@ endif()
 if(TARGET reach_surveillance_devices)
   add_executable(devices_tests main.cpp devices/test_pelco_d.cpp devices/test_pelco_d_device.cpp
                  devices/test_onvif_auth.cpp devices/test_onvif_messages.cpp
-                 devices/test_onvif_loopback.cpp devices/test_controller.cpp)
+                 devices/test_onvif_loopback.cpp devices/test_controller.cpp
+                 devices/test_safe_device.cpp devices/test_stopping.cpp
+                 devices/test_fault_injection.cpp)
   target_link_libraries(devices_tests PRIVATE reach::reach reach::surveillance
                         reach::surveillance_devices Catch2::Catch2 reach_build_flags)
   target_compile_definitions(devices_tests PRIVATE ${test_definitions}
                              REACH_TEST_LINKS_SURVEILLANCE=1)
   list(APPEND test_binaries devices_tests)
+  # 200 seeded fault-injection runs in real time (about a minute).
+  add_test(NAME devices.fault_injection COMMAND devices_tests "[.faults]")
+  set_tests_properties(devices.fault_injection PROPERTIES LABELS heavy TIMEOUT 600)
 endif()
 foreach(binary ${test_binaries})
   if(REACH_UNITY_TESTS)

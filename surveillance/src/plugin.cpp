@@ -232,6 +232,8 @@ void read_simulation_and_device(const JsonNode& section, SurveillanceConfig& c) 
         }
         if (auto v = n->find("scale"))
           a.scale = read_positive(*v, "a scale (device units per model unit)");
+        if (auto v = n->find("full_speed"))
+          a.full_speed = read_positive(*v, "a speed (model units per second)");
       };
       axis("pan", pc.pan);
       axis("tilt", pc.tilt);

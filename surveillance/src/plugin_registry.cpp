@@ -37,7 +37,12 @@ Parameter axis_calibration(const std::string& axis) {
           .doc = "the " + axis + " axis: device = zero + sign * scale * model",
           .fields = {number("zero", "the device's reading at model 0"),
                      number("sign", "1 or -1: the device's direction against the model's"),
-                     number("scale", "device units per model unit", "", true)}};
+                     number("scale", "device units per model unit", "", true),
+                     number("full_speed",
+                            "the axis' speed at the protocol's full-speed command (ONVIF generic "
+                            "speed 1, Pelco-D byte 0x3F), in model units per second; default: "
+                            "the device type's",
+                            "", true)}};
 }
 
 Parameter camera_parameter() {

@@ -5,11 +5,16 @@
 //   reach-ptz pelco-d decode HEX...                        print a frame as JSON
 //   reach-ptz serve pelco-d --pty [--address A]            a Pelco-D camera simulator on a pty
 //   reach-ptz serve onvif --listen 127.0.0.1:PORT --user NAME --password-file FILE
-//   reach-ptz status DEVICE | move DEVICE --pan DEG --tilt DEG [--zoom Z] | stop DEVICE
+//   reach-ptz status DEVICE | move DEVICE --pan DEG --tilt DEG [--zoom Z] [--speed DEG/S]
+//   reach-ptz stop DEVICE
 //
-// Exit codes: 0 success, 1 a decoded frame's checksum is wrong, 2 usage, 8 device error.
+// move goes through the safety layer (safe_device.h); status only reads, and never stops the
+// camera. Exit codes: 0 success, 1 a decoded frame's checksum is wrong, 2 usage, 8 device error
+// (including a refusal of the safety layer), 128 + the signal when interrupted (camera stopped).
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <thread>
 
@@ -22,20 +27,26 @@
 #include "reach/surveillance/devices/onvif_simulator.h"
 #include "reach/surveillance/devices/pelco_d.h"
 #include "reach/surveillance/devices/pelco_d_device.h"
+#include "reach/surveillance/devices/safe_device.h"
 
 using namespace reach;
 using namespace reach::surveillance;
 
 namespace {
 
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) {
+volatile std::sig_atomic_t g_stop = 0, g_signal = 0;
+void on_signal(int sig) {
+  g_signal = sig;
   g_stop = 1;
 }
 
+void catch_stop_signals() {
+  for (int sig : {SIGINT, SIGTERM, SIGHUP})
+    std::signal(sig, on_signal);
+}
+
 void wait_for_signal() {
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  catch_stop_signals();
   while (!g_stop)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
 }
@@ -174,15 +185,26 @@ int decode(const std::vector<std::string>& hex) {
   return d->checksum_valid ? 0 : 1;
 }
 
-int serve_pelco(int address, bool garbage, bool split) {
+int serve_pelco(int address, bool garbage, bool split, const std::string& log_frames) {
   Pty pty = open_pty();
   PelcoDSimulatorOptions o;
   o.address = static_cast<std::uint8_t>(address);
   o.garbage = garbage;
   o.split_writes = split;
+  std::ofstream frame_log;
+  if (!log_frames.empty()) {
+    frame_log.open(log_frames);
+    if (!frame_log) throw UsageError("cannot write " + log_frames);
+  }
   // Keep the slave open ourselves, so the master never sees a hang-up between clients.
   auto keep = open_serial(pty.slave_path, 9600);
   PelcoDSimulator sim(std::move(pty.master), o);
+  if (frame_log.is_open())
+    sim.on_frame([&frame_log](const pelco_d::Frame& f) {
+      // One line a frame: its name and its bytes, flushed (tests read the last one).
+      frame_log << pelco_d::command_name(f) << " " << pelco_d::to_hex(pelco_d::encode(f))
+                << std::endl;
+    });
   std::cout << pty.slave_path << std::endl;
   wait_for_signal();
   sim.stop();
@@ -223,14 +245,25 @@ nlohmann::json state_json(const PtzState& s) {
       {"tilt", s.tilt},        {"moving", s.moving},      {"estimated", s.estimated}};
 }
 
-// Moves and waits for the move to end, up to `wait` seconds: until the device says it is idle
-// and the position has settled (Pelco-D heads report no motion status; closing the device stops
-// the camera, so leaving early would cut the move short).
-PtzState move_and_wait(PtzDevice& dev, double pan, double tilt, double zoom, double wait) {
-  dev.move_to(pan * M_PI / 180, tilt * M_PI / 180, zoom);
+struct Interrupted : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Moves through the safety layer and waits for the move to end, up to `wait` seconds: until the
+// device says it is idle and the position has settled (Pelco-D heads report no motion status;
+// closing the device stops the camera, so leaving early would cut the move short). A signal
+// stops the camera and ends the wait.
+PtzState move_and_wait(SafePtzDevice& dev, double pan, double tilt, double zoom, double speed,
+                       double wait) {
+  if (std::isnan(zoom)) zoom = dev.read_state().zoom;  // no --zoom: keep it
+  dev.move_to(pan * M_PI / 180, tilt * M_PI / 180, zoom, speed * M_PI / 180);
+  dev.finish_motion();  // a velocity-run move (Pelco-D) ends here, at the speed limit
+  if (g_stop) throw Interrupted("interrupted");
+  dev.settle(pan * M_PI / 180, tilt * M_PI / 180, zoom);  // and lands exactly (Pelco-D)
   PtzState s = dev.read_state();
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait);
   while (std::chrono::steady_clock::now() < until) {
+    if (g_stop) throw Interrupted("interrupted");
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     const PtzState n = dev.read_state();
     const bool settled =
@@ -247,10 +280,10 @@ struct Options {
   std::string command;
   std::vector<std::string> args, hex;
   bool pty = false, garbage = false, split = false, http_digest = false;
-  std::string listen, user, password_file;
+  std::string listen, user, password_file, log_frames;
   double skew = 5;
   std::string device;
-  double pan = NAN, tilt = NAN, zoom = 1, wait = 10;
+  double pan = NAN, tilt = NAN, zoom = NAN, wait = 10, speed = 30;
 };
 
 struct Commands {
@@ -275,6 +308,8 @@ Commands add_commands(CLI::App& app, Options& o) {
   c.serve_pelco->add_option("--address", o.address, "camera address")->check(CLI::Range(1, 255));
   c.serve_pelco->add_flag("--garbage", o.garbage, "prefix every reply with noise bytes (tests)");
   c.serve_pelco->add_flag("--split", o.split, "write replies a byte at a time (tests)");
+  c.serve_pelco->add_option("--log-frames", o.log_frames,
+                            "write each frame received to FILE, a line each (tests)");
   c.serve_onvif = serve->add_subcommand("onvif", "an ONVIF PTZ camera on loopback");
   c.serve_onvif->add_option("--listen", o.listen, "127.0.0.1:PORT (0: any free port)")->required();
   c.serve_onvif->add_option("--user", o.user, "the user name")->required();
@@ -299,8 +334,9 @@ Commands add_commands(CLI::App& app, Options& o) {
   add_device(c.move);
   c.move->add_option("--pan", o.pan, "degrees (the model's convention)")->required();
   c.move->add_option("--tilt", o.tilt, "degrees, positive looking down")->required();
-  c.move->add_option("--zoom", o.zoom, "zoom factor");
+  c.move->add_option("--zoom", o.zoom, "zoom factor (default: keep the camera's)");
   c.move->add_option("--wait", o.wait, "seconds to wait at most for the move to end");
+  c.move->add_option("--speed", o.speed, "degrees per second at most (pan and tilt)");
   c.stop = app.add_subcommand("stop", "stop the camera");
   add_device(c.stop);
   return c;
@@ -314,21 +350,51 @@ int run(const Commands& c, const Options& o) {
     return 0;
   }
   if (*c.dec) return decode(o.hex);
-  if (*c.serve_pelco) return serve_pelco(o.address, o.garbage, o.split);
+  if (*c.serve_pelco) return serve_pelco(o.address, o.garbage, o.split, o.log_frames);
   if (*c.serve_onvif) return serve_onvif(o.listen, o.user, o.password_file, o.http_digest, o.skew);
   DeviceConfig config;
   config.user = o.user;
   config.password_file = o.password_file;
   config.capabilities.min = {-M_PI, -M_PI / 2, 0};
   config.capabilities.max = {M_PI, M_PI / 2, 100};
+  if (*c.move) {
+    // Checked here as well as in the safety layer, for a usage message (CLI11 reads "nan").
+    for (double v : {o.pan, o.tilt, o.speed, o.wait})
+      if (!std::isfinite(v)) throw UsageError("move's numbers must be finite");
+    if (c.move->get_option("--zoom")->count() > 0 && !std::isfinite(o.zoom))
+      throw UsageError("--zoom must be finite");
+    if (!(o.speed > 0)) throw UsageError("--speed must be > 0 (degrees per second)");
+    const double rad = o.speed * M_PI / 180;
+    config.capabilities.max_speed = {rad, rad, 1};
+  }
   auto dev = builtin_device_registry().create(o.device, config);
   dev->open();
-  if (*c.status)
-    std::cout << state_json(dev->read_state()).dump() << "\n";
-  else if (*c.move)
-    std::cout << state_json(move_and_wait(*dev, o.pan, o.tilt, o.zoom, o.wait)).dump() << "\n";
-  else if (*c.stop)
+  if (*c.status) {
+    // Reading only: the camera is released, not stopped, so polling a patrol leaves it going.
+    const PtzState s = dev->read_state();
+    dev->release();
+    if (!std::isfinite(s.pan) || !std::isfinite(s.tilt) || !std::isfinite(s.zoom))
+      throw DeviceError(dev->name() + ": the camera reported a non-finite position");
+    std::cout << state_json(s).dump() << "\n";
+    return 0;
+  }
+  if (*c.stop) {
     dev->stop();
+    dev->close();
+    return 0;
+  }
+  catch_stop_signals();
+  SafetyHooks hooks;
+  hooks.interrupted = [] { return g_stop != 0; };
+  SafePtzDevice safe(*dev, safety_limits(config.capabilities), hooks);
+  try {
+    std::cout << state_json(move_and_wait(safe, o.pan, o.tilt, o.zoom, o.speed, o.wait)).dump()
+              << "\n";
+  } catch (const Interrupted&) {
+    dev->close();  // stops the camera
+    std::cerr << "reach-ptz: interrupted; the camera was told to stop\n";
+    return 128 + (g_signal ? g_signal : SIGINT);
+  }
   dev->close();
   return 0;
 }

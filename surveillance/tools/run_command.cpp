@@ -22,9 +22,9 @@ namespace reach::surveillance::tools {
 
 namespace {
 
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_sigint(int) {
-  g_interrupted = true;
+std::atomic<int> g_signal{0};
+extern "C" void on_stop_signal(int sig) {
+  g_signal = sig;
 }
 
 Registry& registry() {
@@ -70,7 +70,18 @@ std::unique_ptr<ObservationSource> observations(const std::string& what,
                                                 unsigned long seed) {
   if (what == "stdin") return std::make_unique<StreamObservations>(std::cin);
   if (what.rfind("udp:", 0) == 0) {
-    auto u = std::make_unique<UdpObservations>(std::stoi(what.substr(4)));
+    const std::string port = what.substr(4);
+    std::size_t used = 0;
+    long p = -1;
+    try {
+      p = std::stol(port, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (port.empty() || used != port.size() || p < 0 || p > 65535)
+      throw std::invalid_argument("--observations udp:PORT needs a port in 0..65535, not '" + port +
+                                  "'");
+    auto u = std::make_unique<UdpObservations>(static_cast<int>(p));
     std::cerr << "reach-surveillance: observations on udp 127.0.0.1:" << u->port() << "\n";
     return u;
   }
@@ -97,7 +108,7 @@ int run_command(const RunArguments& a, const DeviceRegistry& devices) {
   o.spec_name = a.spec;
   o.resolve_samples = a.resolve_samples;
   o.observation_sd = {a.observation_sd[0], a.observation_sd[1]};
-  o.interrupted = [] { return g_interrupted.load(); };
+  o.interrupted = [] { return g_signal.load() != 0; };
   std::ofstream log_file;
   if (!a.log.empty()) {
     log_file.open(a.log);
@@ -121,7 +132,10 @@ int run_command(const RunArguments& a, const DeviceRegistry& devices) {
   dc.simulation.seed = a.seed;
   if (a.virtual_time) dc.simulation.clock = [clock] { return *clock; };
   auto source = observations(a.observations, controller, a.seed);
-  std::signal(SIGINT, on_sigint);
+  // SIGTERM (systemctl stop, docker stop) and SIGHUP (a closed terminal) stop the camera as
+  // SIGINT does.
+  for (int sig : {SIGINT, SIGTERM, SIGHUP})
+    std::signal(sig, on_stop_signal);
   auto device = devices.create(a.device, dc);
   device->open();
   RunReport r = controller.run(*device, *source);
@@ -139,7 +153,7 @@ int run_command(const RunArguments& a, const DeviceRegistry& devices) {
   if (!r.stop_reason.empty()) {
     std::cerr << "reach-surveillance: stopped: " << r.stop_reason
               << " (the camera was told to stop)\n";
-    return r.stop_reason == "interrupted" ? 130 : 8;
+    return r.stop_reason == "interrupted" ? 128 + (g_signal.load() ? g_signal.load() : SIGINT) : 8;
   }
   return 0;
 }

@@ -18,7 +18,8 @@ struct RunArguments {
   std::vector<double> observation_sd{0.03, 0.2};  ///< receding horizon: [m, rad]
 };
 /// Exit codes: 0 ran to the horizon, 3 spec error, 4 model error, 8 device error (the camera was
-/// told to stop), 130 interrupted (SIGINT; the camera was told to stop).
+/// told to stop), 128 + the signal when interrupted (130 SIGINT, 143 SIGTERM, 129 SIGHUP; the
+/// camera was told to stop).
 /// `devices` opens a.device.
 int run_command(const RunArguments& a, const DeviceRegistry& devices);
 

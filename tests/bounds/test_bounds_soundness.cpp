@@ -44,7 +44,7 @@ void check_sound(nlohmann::json j, const std::string& name,
   CHECK(informative >= 3);  // the bounds say something at most of the points
 }
 
-nlohmann::json example(const std::string& path) {
+nlohmann::json soundness_example(const std::string& path) {
   return nlohmann::json::parse(test::read_text(test::source_path("examples/" + path)));
 }
 
@@ -57,7 +57,7 @@ nlohmann::json point(std::vector<double> x, const char* mode = nullptr) {
 
 TEST_CASE("The continuous double integrator's success probability lies within the bounds",
           "[bounds][soundness]") {
-  nlohmann::json j = example("grid/double_integrator.json");
+  nlohmann::json j = soundness_example("grid/double_integrator.json");
   for (auto& a : j["model"]["state"])
     a["cells"] = 80;
   j["model"]["kernel"] = "factored";
@@ -68,14 +68,14 @@ TEST_CASE("The continuous double integrator's success probability lies within th
 
 TEST_CASE("The continuous thermostat's safety probability lies within the bounds",
           "[bounds][soundness]") {
-  check_sound(example("grid/thermostat.json"), "thermostat",
+  check_sound(soundness_example("grid/thermostat.json"), "thermostat",
               {point({20.0}, "off"), point({20.0}, "on"), point({21.0}, "off"), point({18.2}, "on"),
                point({22.1}, "off")});
 }
 
 TEST_CASE("The continuous pendulum's success probability lies within the bounds",
           "[bounds][soundness]") {
-  check_sound(example("grid/pendulum.json"), "pendulum",
+  check_sound(soundness_example("grid/pendulum.json"), "pendulum",
               {point({1.5, 0.0}), point({-1.0, 1.0}), point({2.5, -1.0}), point({0.6, 0.0}),
                point({-2.8, 0.5})});
 }

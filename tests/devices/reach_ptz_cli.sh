@@ -56,21 +56,74 @@ for bad in "encode warp 3" "encode set-pan" "encode tilt-up 64" "encode --addres
   [ "$code" = 2 ] || fail "'pelco-d $bad' should be a usage error (2), got $code"
 done
 
-# The simulator on a pty, and the device on its other end.
+# Angles that lround would wrap into an arbitrary one are refused (issue 28: set-pan 1e17).
+for bad in "set-pan 1e17" "set-tilt -400" "set-pan nan" "set-pan inf"; do
+  set +e
+  # shellcheck disable=SC2086
+  out=$("$ptz" pelco-d encode $bad 2>&1); code=$?
+  set -e
+  [ "$code" = 2 ] || [ "$code" = 8 ] || fail "'encode $bad' should be refused, got $code: $out"
+  grep -q "FF 01" <<< "$out" && fail "'encode $bad' printed a frame: $out"
+done
+
+# The simulator on a pty, and the device on its other end; every frame it receives is logged.
 tmp=$(mktemp -d)
-"$ptz" serve pelco-d --pty > "$tmp/path" 2> "$tmp/err" &
+"$ptz" serve pelco-d --pty --log-frames "$tmp/frames" > "$tmp/path" 2> "$tmp/err" &
 pid=$!
 trap 'kill $pid 2>/dev/null; wait 2>/dev/null; rm -rf "$tmp"' EXIT
 for _ in $(seq 100); do [ -s "$tmp/path" ] && break; sleep 0.05; done
 dev="pelco-d:$(head -1 "$tmp/path")@9600#1"
 out=$("$ptz" status "$dev")
 grep -q '"pan_deg":-60' <<< "$out" || fail "status: $out"
+# status only reads: its queries, and no stop (polling a patrol must not halt it).
+grep -q '^query-pan' "$tmp/frames" || fail "status sent no query: $(cat "$tmp/frames")"
+grep -qv '^query-' "$tmp/frames" && fail "status sent more than its queries: $(cat "$tmp/frames")"
+# move goes through the safety layer: a velocity move at most --speed (30 degrees/s: speed byte
+# floor(30 / 100 * 63) = 18 of the calibration's full speed), a stop, then the settling
+# absolute move; no frame's speed byte above 18.
 out=$("$ptz" move "$dev" --pan -45 --tilt 50)
 out=$("$ptz" status "$dev")
 grep -q '"pan_deg":-45' <<< "$out" && grep -q '"tilt_deg":50' <<< "$out" || fail "after move: $out"
+while read -r name b1 b2 b3 b4 b5 b6 b7; do
+  case $name in
+    pan-*|tilt-*) [ $((16#$b5)) -le 18 ] && [ $((16#$b6)) -le 18 ] || fail "speed byte: $name $b5 $b6";;
+  esac
+done < "$tmp/frames"
+grep -q 'pan-right' "$tmp/frames" || fail "no velocity move: $(cat "$tmp/frames")"
+# NaN and the like never reach the wire: a usage error (2), and no frame sent.
+n1=$(wc -l < "$tmp/frames")
+for bad in "--pan nan --tilt 10" "--pan 10 --tilt inf" "--pan 10 --tilt 10 --speed nan" \
+           "--pan 500 --tilt 10"; do
+  set +e
+  # shellcheck disable=SC2086
+  "$ptz" move "$dev" $bad 2> "$tmp/e"; code=$?
+  set -e
+  [ "$code" = 2 ] || [ "$code" = 8 ] || fail "move $bad: exit $code $(cat "$tmp/e")"
+done
+sleep 0.2
+[ "$(wc -l < "$tmp/frames")" -le $((n1 + 8)) ] || fail "a refused move sent frames"
+grep -E "^(set-pan|set-tilt|pan-|tilt-)" <(sed -n "$((n1 + 1)),\$p" "$tmp/frames") &&
+  fail "a refused move moved the head"
+# SIGTERM during a slow move: exit 143, and the last frame on the wire is a stop.
+"$ptz" move "$dev" --pan 90 --tilt 10 --speed 5 2> "$tmp/term.err" &
+mpid=$!
+sleep 1.5
+kill -TERM "$mpid"
+set +e
+wait "$mpid"; code=$?
+set -e
+sleep 0.2
+[ "$code" = 143 ] || fail "SIGTERM: exit $code $(cat "$tmp/term.err")"
+[ "$(tail -1 "$tmp/frames" | cut -d' ' -f1)" = stop ] || fail "SIGTERM: last frame $(tail -1 "$tmp/frames")"
 "$ptz" stop "$dev"
+# Credentials in the device string: refused (8), and not repeated.
+set +e
+"$ptz" status "onvif://admin:s3cret@127.0.0.1:1" 2> "$tmp/e"; code=$?
+set -e
+[ "$code" = 8 ] && ! grep -q s3cret "$tmp/e" && grep -q -- "--password-file" "$tmp/e" ||
+  fail "credentials: $code $(cat "$tmp/e")"
 set +e
 "$ptz" status "pelco-d:/nonexistent/tty" 2> "$tmp/e"; code=$?
 set -e
 [ "$code" = 8 ] && grep -q "cannot open the serial port" "$tmp/e" || fail "missing port: $code $(cat "$tmp/e")"
-echo "reach-ptz: encode, decode and the pty simulator ok"
+echo "reach-ptz: encode, decode, the pty simulator, refusals, status and SIGTERM ok"

@@ -191,9 +191,28 @@ TEST_CASE("Controller: Pelco-D over a pty, in real time", "[devices][controller]
       CHECK(r.completed);
       CHECK(r.commands == 3);
       CHECK(r.missed_deadlines == 0);
-      // Each step: 2 queries, then set-pan and set-tilt; the final stop.
+      // Pelco-D's absolute moves carry no speed, so the safety layer runs each step's move as a
+      // velocity move at most max_speed (1 rad/s: pan byte floor(1 / 1.745 * 63) = 36 of the
+      // calibration's full speed of 100 degrees/s, tilt byte floor(1 / 1.047 * 63) = 60 of
+      // 60 degrees/s), stopped when the target is due: no set-pan or set-tilt on the wire, and
+      // the last frame is a stop.
       std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the simulator's thread
-      CHECK(sim.frames_received() == 4 * 3 + 2 + 1);
+      const auto frames = sim.frames();
+      REQUIRE(!frames.empty());
+      long queries = 0, motions = 0;
+      for (const auto& f : frames) {
+        CHECK(f.command2 != pelco_d::kSetPan);
+        CHECK(f.command2 != pelco_d::kSetTilt);
+        if (f.command2 == pelco_d::kQueryPan || f.command2 == pelco_d::kQueryTilt) ++queries;
+        if ((f.command2 & 1) == 0 && (f.data1 > 0 || f.data2 > 0)) {
+          ++motions;
+          CHECK(f.data1 <= 36);
+          CHECK(f.data2 <= 60);
+        }
+      }
+      CHECK(queries == 2 * 4);
+      CHECK(motions <= 3);
+      CHECK(pelco_d::command_name(frames.back()) == "stop");
     } else {
       CHECK_FALSE(r.completed);
       CHECK_THAT(r.stop_reason, Catch::Contains("device error"));
@@ -215,6 +234,9 @@ TEST_CASE("Controller: ONVIF on loopback, in real time", "[devices][controller]"
     d.client.port = sim.port();
     d.client.credentials = {"admin", "pw"};
     d.capabilities = c.grid_capabilities();
+    // The simulator's full speeds: 1 generic unit/s, i.e. pi rad/s of pan and pi/2 of tilt.
+    d.calibration.pan.full_speed = M_PI;
+    d.calibration.tilt.full_speed = M_PI / 2;
     onvif::OnvifPtzDevice camera(d);
     camera.open();
     const PtzState x0 = c.initial_camera_state();

@@ -146,3 +146,135 @@ TEST_CASE("ONVIF device: model units through the default calibration", "[devices
   CHECK_FALSE(d.is_open());
   CHECK_THROWS_AS(d.read_state(), reach::surveillance::DeviceError);
 }
+
+namespace {
+constexpr const char* kPtz = "http://www.onvif.org/ver20/ptz/wsdl";
+constexpr const char* kSchema = "http://www.onvif.org/ver10/schema";
+
+UsernameToken token_now(const std::string& password) {
+  UsernameToken t;
+  t.user = "admin";
+  t.nonce = base64_encode(random_bytes(16));
+  t.created = xsd_datetime(std::chrono::system_clock::now());
+  t.password_digest = password_digest(t.nonce, t.created, password);
+  return t;
+}
+
+// An AbsoluteMove to (x, y) as text, for the attributes' exact spelling.
+XmlElement absolute_move_body(const std::string& profile, const std::string& x,
+                              const std::string& y) {
+  XmlElement body{.name = "AbsoluteMove", .ns = kPtz};
+  body.add({.name = "ProfileToken", .text = profile});
+  XmlElement& pos = body.add({.name = "Position"});
+  pos.add({.name = "PanTilt", .ns = kSchema, .attributes = {{"x", x}, {"y", y}}});
+  return body;
+}
+
+struct SimReply {
+  int status = 0;
+  std::string body, www;
+};
+SimReply post_to(Simulator& sim, const std::string& body, const std::string& authorization = "") {
+  SimReply r;
+  r.body = sim.handle(body, authorization, "POST", "/onvif/ptz_service", r.status, r.www);
+  return r;
+}
+}  // namespace
+
+TEST_CASE("ONVIF simulator: as strict as a camera", "[devices][onvif][safety]") {
+  Simulator sim(simulator());
+  const std::string pw = "correct horse";
+  const PtzState before = sim.state();
+  SECTION("a well-formed move is accepted (the control)") {
+    const auto r =
+        post_to(sim, soap_envelope(absolute_move_body("profile0", "0.5", "-0.5"), token_now(pw)));
+    CHECK(r.status == 200);
+    CHECK(sim.moves() == 1);
+  }
+  SECTION("NaN, infinities and hex floats are not numbers") {
+    for (const char* x : {"nan", "NaN", "inf", "-INF", "0x1p-1", "1e999", "", "1.5.2", "+"}) {
+      INFO(x);
+      const auto r =
+          post_to(sim, soap_envelope(absolute_move_body("profile0", x, "0"), token_now(pw)));
+      CHECK(r.status == 400);
+    }
+    CHECK(sim.moves() == 0);
+  }
+  SECTION("y above the head's top is refused, and GetNodes says where the top is") {
+    const auto r =
+        post_to(sim, soap_envelope(absolute_move_body("profile0", "0", "0.9"), token_now(pw)));
+    CHECK(r.status == 400);
+    CHECK_THAT(r.body, Catch::Contains("InvalidPosition"));
+    XmlElement nodes{.name = "GetNodes", .ns = kPtz};
+    const auto n = post_to(sim, soap_envelope(nodes, token_now(pw)));
+    REQUIRE(n.status == 200);
+    const auto parsed = parse_nodes(XmlDocument::parse(n.body, "GetNodes"));
+    REQUIRE(parsed.size() == 1);
+    REQUIRE(parsed[0].absolute_pan_tilt);
+    CHECK(parsed[0].absolute_pan_tilt->y.max == Approx(20.0 / 90.0).margin(1e-6));
+  }
+  SECTION("an unknown profile is ter:NoProfile") {
+    const auto r =
+        post_to(sim, soap_envelope(absolute_move_body("profile7", "0", "0"), token_now(pw)));
+    CHECK(r.status == 400);
+    CHECK_THAT(r.body, Catch::Contains("ter:NoProfile"));
+  }
+  SECTION("an unknown operation is env:Receiver ter:ActionNotSupported, HTTP 500") {
+    XmlElement op{.name = "FlyToTheMoon", .ns = kPtz};
+    const auto r = post_to(sim, soap_envelope(op, token_now(pw)));
+    CHECK(r.status == 500);
+    CHECK_THAT(r.body, Catch::Contains("Receiver") && Catch::Contains("ter:ActionNotSupported"));
+  }
+  SECTION("a DTD is refused, so no entity is ever expanded") {
+    const std::string envelope =
+        soap_envelope(absolute_move_body("profile0", "0", "0"), token_now(pw));
+    const std::string body = "<?xml version=\"1.0\"?><!DOCTYPE e [<!ENTITY x \"0.5\">]>" +
+                             envelope.substr(envelope.find("?>") + 2);
+    const auto r = post_to(sim, body);
+    CHECK(r.status == 400);
+    CHECK_THAT(r.body, Catch::Contains("DTD"));
+  }
+  SECTION("a UsernameToken in the Body is not a Security header") {
+    const UsernameToken t = token_now(pw);
+    XmlElement body = absolute_move_body("profile0", "0", "0");
+    XmlElement& sec = body.add({.name = "Security"});
+    XmlElement& ut = sec.add({.name = "UsernameToken"});
+    ut.add({.name = "Username", .text = t.user});
+    ut.add({.name = "Password", .text = t.password_digest});
+    ut.add({.name = "Nonce", .text = t.nonce});
+    ut.add({.name = "Created", .text = t.created});
+    const auto r = post_to(sim, soap_envelope(body, std::nullopt));
+    CHECK(r.status == 400);
+    CHECK_THAT(r.body, Catch::Contains("NotAuthorized"));
+  }
+  if (sim.moves() == 0) CHECK(sim.state().pan == before.pan);  // nothing refused moved it
+}
+
+TEST_CASE("ONVIF simulator: an HTTP Digest Authorization header cannot be replayed",
+          "[devices][onvif][safety]") {
+  Simulator sim(simulator(/*http_digest=*/true));
+  const std::string pw = "correct horse";
+  const std::string body = soap_envelope(absolute_move_body("profile0", "0.1", "0"), token_now(pw));
+  const auto challenge = post_to(sim, body);
+  REQUIRE(challenge.status == 401);
+  const DigestChallenge c = parse_digest_challenge(challenge.www);
+  auto authorization = [&](const std::string& nc) {
+    const std::string cnonce = "0a4f113b";
+    const std::string response =
+        http_digest_response(c.algorithm, "admin", c.realm, pw, "POST", "/onvif/ptz_service",
+                             c.nonce, nc, cnonce, "auth");
+    return "Digest username=\"admin\", realm=\"" + c.realm + "\", nonce=\"" + c.nonce +
+           "\", uri=\"/onvif/ptz_service\", algorithm=" + c.algorithm + ", qop=auth, nc=" + nc +
+           ", cnonce=\"" + cnonce + "\", response=\"" + response + "\"";
+  };
+  CHECK(post_to(sim, body, authorization("00000001")).status == 200);
+  // The same header again (a replay), with a fresh WS-Security token so only the digest is old.
+  const std::string again =
+      soap_envelope(absolute_move_body("profile0", "0.2", "0"), token_now(pw));
+  CHECK(post_to(sim, again, authorization("00000001")).status == 401);
+  // The next count of the same nonce is fine.
+  const std::string third =
+      soap_envelope(absolute_move_body("profile0", "0.3", "0"), token_now(pw));
+  CHECK(post_to(sim, third, authorization("00000002")).status == 200);
+  CHECK(sim.moves() == 2);
+}

@@ -30,7 +30,9 @@ void check_encloses(const std::string& text, const std::vector<std::string>& var
       lo[i] = std::min(a, b);
       hi[i] = std::max(a, b);
     }
-    const auto [blo, bhi] = e.bounds(lo, hi);
+    // Not a structured binding: clang 14 cannot capture one in the lambda below.
+    const auto enclosure = e.bounds(lo, hi);
+    const double blo = enclosure.first, bhi = enclosure.second;
     REQUIRE(blo <= bhi);
     std::vector<double> x(d);
     auto check = [&] {

@@ -4,12 +4,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 #include <thread>
 
 #include "reach/core/error.h"
 #include "reach/pipeline.h"
 #include "reach/sim/verdict.h"
 #include "reach/surveillance/devices/device_error.h"
+#include "reach/surveillance/devices/safe_device.h"
 #include "reach/surveillance/plugin.h"
 #include "reach/surveillance/visibility.h"
 
@@ -152,7 +154,7 @@ class Episode {
         objective(impl.base.built.problem->objective()),
         grid_caps(controller.grid_capabilities()),
         dev_caps(camera.capabilities()),
-        device(camera),
+        camera_(camera),
         observations(source) {
     report.solve_ms.push_back(impl.base_solve_ms);
     Index max_leaf = -1;
@@ -161,26 +163,42 @@ class Episode {
     draw.resize(static_cast<std::size_t>(max_leaf + 1));
   }
 
+  // Whatever ends the run (the horizon, a verdict, an interruption, a device error, a refusal
+  // of the safety layer, any exception at all), the camera is told to stop and the summary is
+  // written.
   RunReport run() {
-    log_header();
-    t0 = now_seconds();
-    for (Index k = 0; k <= N; ++k)
-      if (!step(k)) break;
+    try {
+      log_header();
+      t0 = now_seconds();
+      if (open_safety_layer())
+        for (Index k = 0; k <= N; ++k)
+          if (!step(k)) break;
+    } catch (const std::exception& e) {
+      report.stop_reason = std::string("error: ") + e.what();
+    } catch (...) {
+      report.stop_reason = "error: an unknown exception";
+    }
     stop_camera();
-    log_summary();
+    try {
+      log_summary();
+    } catch (...) {  // the log itself failed: the report still says what happened
+    }
     return report;
   }
 
  private:
+  // Bytes that are not UTF-8 are replaced, not thrown on: a log line never ends a run.
   void log(const nlohmann::json& j) const {
-    if (opt.log) *opt.log << j.dump() << "\n" << std::flush;
+    if (opt.log)
+      *opt.log << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n"
+               << std::flush;
   }
 
   void log_header() const {
     log({{"header",
           {{"spec", opt.spec_name},
            {"mode", to_string(opt.mode)},
-           {"device", device.name()},
+           {"device", camera_.name()},
            {"dt", step_dt},
            {"horizon", N},
            {"virtual_time", opt.virtual_time},
@@ -191,9 +209,46 @@ class Episode {
            {"camera_position", {cfg.camera.position.x(), cfg.camera.position.y()}}}}});
   }
 
+  // The safety layer between this run and the camera: the grid's range and max_speed, inside
+  // the device's calibrated range (a calibration that does not fit ends the run before any
+  // command), and min_command_interval. False if they do not fit.
+  bool open_safety_layer() {
+    SafetyLimits grid = safety_limits(grid_caps, cfg.device.min_command_interval);
+    const SafetyLimits dev = safety_limits(dev_caps);
+    static constexpr const char* kAxis[3] = {"pan", "tilt", "zoom"};
+    for (std::size_t i = 0; i < 3; ++i) {
+      // Readings may lie half a cell outside the grid (a cell's nodes are its corners).
+      grid.reading_tolerance[i] = std::min(grid.reading_tolerance[i], half_cell(i));
+      if (grid.min[i] < dev.min[i] - 1e-9 || grid.max[i] > dev.max[i] + 1e-9) {
+        std::ostringstream m;
+        m << "the grid's " << kAxis[i] << " range [" << grid.min[i] << ", " << grid.max[i]
+          << "] is not inside the device's calibrated range [" << dev.min[i] << ", " << dev.max[i]
+          << "]: a calibration that does not fit the device";
+        report.stop_reason = m.str();
+        return false;
+      }
+    }
+    SafetyHooks hooks;
+    if (opt.virtual_time) {
+      hooks.clock = [this] { return virtual_now; };
+      hooks.sleep = [](double) {};
+    }
+    hooks.interrupted = opt.interrupted;
+    device = std::make_unique<SafePtzDevice>(camera_, grid, std::move(hooks));
+    return true;
+  }
+
+  double half_cell(std::size_t i) const {
+    const Index axis = i == 0 ? cfg.pan_axis : i == 1 ? cfg.tilt_axis : cfg.zoom_axis;
+    if (axis < 0 || g.grid.axis(axis).size() < 2) return 0.02;
+    const auto& a = g.grid.axis(axis);
+    return 0.5 * (a.bound_hi() - a.bound_lo()) / static_cast<double>(a.size() - 1);
+  }
+
   // Step k; false ends the run.
   bool step(Index k) {
     const double t = opt.virtual_time ? static_cast<double>(k) * step_dt : now_seconds() - t0;
+    virtual_now = t;
     nlohmann::json line{{"k", k}, {"t", t}};
     if (opt.interrupted && opt.interrupted()) {
       report.stop_reason = "interrupted";
@@ -201,7 +256,7 @@ class Episode {
     }
     PtzState st;
     try {
-      st = device.read_state();
+      st = device->read_state();
     } catch (const DeviceError& e) {
       report.stop_reason = std::string("device error: ") + e.what();
       return false;
@@ -211,6 +266,8 @@ class Episode {
     x[static_cast<std::size_t>(cfg.pan_axis)] = st.pan;
     x[static_cast<std::size_t>(cfg.tilt_axis)] = st.tilt;
     if (cfg.zoom_axis >= 0) x[static_cast<std::size_t>(cfg.zoom_axis)] = st.zoom;
+    // The safety layer refused readings further than half a cell outside the grid; what is
+    // left is mapped onto it as the model's boundaries say (saturating: the nearest edge).
     std::vector<Real> in_grid = x;
     if (!g.apply_boundaries(in_grid.data())) {
       report.stop_reason = "the camera is outside the model's grid";
@@ -219,6 +276,14 @@ class Episode {
     const Index s = g.state_index(0, g.locate(in_grid.data()));
     log_camera(line, st, x, s);
     std::optional<Observation> obs = observations.at_step(static_cast<long>(k), t);
+    const double max_age = opt.max_observation_age >= 0 ? opt.max_observation_age : 2 * step_dt;
+    if (obs && obs->t && t - *obs->t > max_age) {
+      line["warnings"].push_back("stale observation (t = " + std::to_string(*obs->t) + ", " +
+                                 std::to_string(t - *obs->t) + " s old, more than " +
+                                 std::to_string(max_age) + " s): acting open loop");
+      line["stale_observation"] = true;
+      obs.reset();
+    }
     const bool all_observed = observe(line, obs, x);
     if (all_observed && !decided) judge_step(line, x, k);
     ActionId action = 0;
@@ -362,8 +427,9 @@ class Episode {
     return j;
   }
 
-  // The command: f(x, u), clamped to the grid's and the device's limits, at a bounded speed.
-  // False if the device failed (the run ends).
+  // The command: f(x, u), kept on the grid (the model's saturating boundary) and within
+  // max_speed * dt of where the camera is, so that it can be done in one step at the speed
+  // limit. The safety layer then checks it. False if the device failed (the run ends).
   bool command(nlohmann::json& line, const PtzState& st, const std::vector<Real>& x,
                ActionId action, double t) {
     const Eigen::VectorXd u = g.actions.input(action);
@@ -374,12 +440,19 @@ class Episode {
         cfg.zoom_axis >= 0 ? next[static_cast<std::size_t>(cfg.zoom_axis)] : st.zoom};
     double speed = 0;
     const double current[3] = {st.pan, st.tilt, st.zoom};
+    const PtzCapabilities limits = device->capabilities();
     for (std::size_t i = 0; i < 3; ++i) {
-      target[i] = dev_caps.clamp(static_cast<PtzAxis>(i),
-                                 grid_caps.clamp(static_cast<PtzAxis>(i), target[i]));
+      target[i] = limits.clamp(static_cast<PtzAxis>(i), target[i]);
+      const double reach = limits.max_speed[i] * step_dt;
+      if (std::abs(target[i] - current[i]) > reach) {
+        target[i] = limits.clamp(static_cast<PtzAxis>(i),
+                                 current[i] + std::copysign(reach, target[i] - current[i]));
+        line["shortened"] = true;
+      }
       if (i < 2) speed = std::max(speed, std::abs(target[i] - current[i]) / step_dt);
     }
-    speed = std::min(speed, std::min(grid_caps.max_speed[0], grid_caps.max_speed[1]));
+    speed = std::min(speed, std::min(limits.max_speed[0], limits.max_speed[1]));
+    if (!(speed > 0)) speed = std::min(limits.max_speed[0], limits.max_speed[1]);
     line["action"] = g.actions.label(action);
     const double now = opt.virtual_time ? t : now_seconds() - t0;
     if (now - last_command < cfg.device.min_command_interval) {
@@ -389,7 +462,7 @@ class Episode {
       return true;
     }
     try {
-      device.move_to(target[0], target[1], target[2], speed);
+      device->move_to(target[0], target[1], target[2], speed);
     } catch (const DeviceError& e) {
       report.stop_reason = std::string("device error: ") + e.what();
       log(line);
@@ -418,16 +491,18 @@ class Episode {
     log(line);
     while (now_seconds() < deadline) {
       if (opt.interrupted && opt.interrupted()) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(
-          std::clamp<long>(static_cast<long>(1e3 * (deadline - now_seconds())), 1, 10)));
+      device->service();  // a velocity-run move (Pelco-D) is stopped when due, to the ms
+      const double left = std::min(deadline - now_seconds(), device->stop_due_in());
+      std::this_thread::sleep_for(
+          std::chrono::microseconds(std::clamp<long>(static_cast<long>(1e6 * left), 200, 10000)));
     }
   }
 
-  // Whatever happened, the camera is told to stop.
+  // Whatever happened, the camera is told to stop (directly: a stop needs no checks).
   void stop_camera() {
     try {
-      device.stop();
-    } catch (const DeviceError& e) {
+      camera_.stop();
+    } catch (const std::exception& e) {
       if (!report.stop_reason.empty()) report.stop_reason += "; ";
       report.stop_reason += std::string("could not stop the camera: ") + e.what();
     }
@@ -457,7 +532,9 @@ class Episode {
   const bool complemented;
   const Objective objective;
   const PtzCapabilities grid_caps, dev_caps;
-  PtzDevice& device;
+  PtzDevice& camera_;
+  std::unique_ptr<SafePtzDevice> device;  // every command and reading goes through it
+  double virtual_now = 0;
   ObservationSource& observations;
   RunReport report;
   SetDraw draw;

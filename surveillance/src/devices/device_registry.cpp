@@ -19,8 +19,33 @@ std::string DeviceRegistry::usage() const {
   return s;
 }
 
+namespace {
+// scheme://user:password@host...: the user information is refused, and never echoed.
+std::optional<std::size_t> user_info_end(const std::string& device) {
+  const auto authority = device.find("//");
+  if (authority == std::string::npos) return std::nullopt;
+  const auto end = device.find_first_of("/?#", authority + 2);
+  const auto at = device.rfind('@', end == std::string::npos ? device.size() : end);
+  if (at == std::string::npos || at < authority + 2) return std::nullopt;
+  return at;
+}
+}  // namespace
+
+std::string redact_device(const std::string& device) {
+  const auto at = user_info_end(device);
+  if (!at) return device;
+  const auto authority = device.find("//");
+  return device.substr(0, authority + 2) + "***@" + device.substr(*at + 1);
+}
+
 std::unique_ptr<PtzDevice> DeviceRegistry::create(const std::string& device,
                                                   const DeviceConfig& config) const {
+  if (user_info_end(device))
+    throw DeviceError("device '" + redact_device(device) +
+                      "': credentials in the device string are refused (they would show in "
+                      "logs and process lists, and go out as HTTP Basic); give the user with "
+                      "--user or REACH_ONVIF_USER and the password in a file only you can read "
+                      "(--password-file or REACH_ONVIF_PASSWORD_FILE)");
   const auto colon = device.find(':');
   const std::string scheme = device.substr(0, colon);
   const std::string rest = colon == std::string::npos ? "" : device.substr(colon + 1);
@@ -31,6 +56,15 @@ std::unique_ptr<PtzDevice> DeviceRegistry::create(const std::string& device,
 }
 
 namespace {
+
+// A spec's calibration that gives no full_speed keeps the device type's (the default's).
+PtzCalibration with_full_speeds(PtzCalibration given, const PtzCalibration& type_default) {
+  for (auto [a, d] :
+       {std::pair{&given.pan, &type_default.pan}, std::pair{&given.tilt, &type_default.tilt},
+        std::pair{&given.zoom, &type_default.zoom}})
+    if (!(a->full_speed > 0)) a->full_speed = d->full_speed;
+  return given;
+}
 
 int parse_int(const std::string& s, const std::string& what, const std::string& device) {
   std::size_t used = 0;
@@ -59,7 +93,7 @@ std::uint8_t take_address(std::string& s, const std::string& device) {
 PelcoDOptions pelco_options(const DeviceConfig& c, std::uint8_t address) {
   PelcoDOptions o;
   o.address = address;
-  if (c.calibration) o.calibration = *c.calibration;
+  if (c.calibration) o.calibration = with_full_speeds(*c.calibration, o.calibration);
   o.capabilities = c.capabilities;
   o.timeout = c.timeout;
   o.retries = c.retries;
@@ -124,7 +158,7 @@ DeviceRegistry make_builtin() {
           o.client.host = s;
           o.client.credentials = onvif::load_credentials(c.user, c.password_file);
           o.client.timeout = std::max(c.timeout, std::chrono::milliseconds(1000));
-          if (c.calibration) o.calibration = *c.calibration;
+          if (c.calibration) o.calibration = with_full_speeds(*c.calibration, o.calibration);
           o.capabilities = c.capabilities;
           return std::make_unique<onvif::OnvifPtzDevice>(o);
         });

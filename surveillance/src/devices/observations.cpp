@@ -18,12 +18,30 @@
 
 namespace reach::surveillance {
 
+std::string escape_bytes(const std::string& text, std::size_t max) {
+  std::string out;
+  for (unsigned char c : text) {
+    if (out.size() >= max) return out + "...";
+    if (c >= 0x20 && c < 0x7F) {
+      out += static_cast<char>(c);
+    } else {
+      static constexpr char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 15];
+    }
+  }
+  return out;
+}
+
 Observation parse_observation(const std::string& line) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(line);
   } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(std::string("not JSON (") + e.what() + ")");
+    // nlohmann quotes the offending bytes; escaped, the warning is safe to log (issue 28: an
+    // invalid UTF-8 line made the log's dump throw and ended the run).
+    throw std::invalid_argument("not JSON (" + escape_bytes(e.what()) + ")");
   }
   if (!j.is_object() || !j.contains("evaders") || !j["evaders"].is_object())
     throw std::invalid_argument(
@@ -32,14 +50,19 @@ Observation parse_observation(const std::string& line) {
   if (j.contains("t")) {
     if (!j["t"].is_number()) throw std::invalid_argument("\"t\" must be a number (seconds)");
     o.t = j["t"].get<double>();
+    if (!std::isfinite(*o.t)) throw std::invalid_argument("\"t\" must be finite");
   }
   for (const auto& [name, v] : j["evaders"].items()) {
     if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
         !v[2].is_number())
-      throw std::invalid_argument("evader \"" + name + "\": expected [x, y, heading] (numbers)");
+      throw std::invalid_argument("evader \"" + escape_bytes(name) +
+                                  "\": expected [x, y, heading] (numbers)");
     EvaderState s{v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
     if (!std::isfinite(s.x) || !std::isfinite(s.y) || !std::isfinite(s.phi))
-      throw std::invalid_argument("evader \"" + name + "\": not finite");
+      throw std::invalid_argument("evader \"" + escape_bytes(name) + "\": not finite");
+    if (std::abs(s.x) > 1e6 || std::abs(s.y) > 1e6 || std::abs(s.phi) > 1e3)
+      throw std::invalid_argument("evader \"" + escape_bytes(name) +
+                                  "\": an absurd position or heading");
     o.evaders[name] = s;
   }
   return o;

@@ -38,6 +38,10 @@ std::string number(double v) {
 }
 
 XmlElement vector_element(const char* name, double x, std::optional<double> y = std::nullopt) {
+  // The last check before the wire: "nan" in a SOAP body made the simulator's head run at full
+  // speed (issue 28).
+  if (!std::isfinite(x) || (y && !std::isfinite(*y)))
+    throw DeviceError(std::string("ONVIF: refused to send a non-finite ") + name);
   XmlElement e{.name = name, .ns = kSchemaNs};
   e.attributes.emplace_back("x", number(x));
   if (y) e.attributes.emplace_back("y", number(*y));
@@ -179,15 +183,15 @@ std::vector<PtzConfiguration> Client::get_configurations() {
 }
 
 void Client::absolute_move(const std::string& profile, double pan, double tilt, double zoom,
-                           std::optional<double> speed) {
+                           std::optional<std::array<double, 3>> speed) {
   XmlElement body = profile_request("AbsoluteMove", profile);
   XmlElement& pos = body.add({.name = "Position"});
   pos.add(vector_element("PanTilt", pan, tilt));
   pos.add(vector_element("Zoom", zoom));
   if (speed) {
     XmlElement& s = body.add({.name = "Speed"});
-    s.add(vector_element("PanTilt", *speed, *speed));
-    s.add(vector_element("Zoom", *speed));
+    s.add(vector_element("PanTilt", (*speed)[0], (*speed)[1]));
+    s.add(vector_element("Zoom", (*speed)[2]));
   }
   call(ptz_path_, kPtzNs, "AbsoluteMove", body, true);
 }
@@ -226,9 +230,11 @@ PtzStatus Client::get_status(const std::string& profile) {
 
 PtzCalibration DeviceOptions::default_calibration() {
   PtzCalibration c;
-  c.pan = {0, 1, 1 / M_PI};
-  c.tilt = {0, -1, 2 / M_PI};  // ONVIF y grows upwards; the model's tilt grows downwards
-  c.zoom = {-1, 1, 1};         // zoom factor 1 at generic 0
+  // Full speeds: the simulator's (0.5 generic units/s at speed 1), i.e. pi/2 and pi/4 rad/s;
+  // a real camera's must be measured (docs/hardware.md).
+  c.pan = {0, 1, 1 / M_PI, M_PI / 2};
+  c.tilt = {0, -1, 2 / M_PI, M_PI / 4};  // ONVIF y grows upwards; the model's tilt downwards
+  c.zoom = {-1, 1, 1, 0.5};              // zoom factor 1 at generic 0
   return c;
 }
 
@@ -280,6 +286,10 @@ void OnvifPtzDevice::open() {
   client_ = std::move(c);
 }
 
+void OnvifPtzDevice::release() {
+  client_.reset();  // no Stop: the camera goes on with what it was doing
+}
+
 void OnvifPtzDevice::close() {
   if (!client_) return;
   try {
@@ -305,22 +315,39 @@ PtzState OnvifPtzDevice::read_state() {
 void OnvifPtzDevice::move_to(double pan, double tilt, double zoom, double speed) {
   const auto& cal = options_.calibration;
   const auto& caps = options_.capabilities;
-  std::optional<double> generic_speed;
-  if (speed > 0 && caps.max_speed[0] > 0) generic_speed = std::min(1.0, speed / caps.max_speed[0]);
-  client().absolute_move(profile_, cal.pan.to_device(caps.clamp(PtzAxis::Pan, pan)),
-                         cal.tilt.to_device(caps.clamp(PtzAxis::Tilt, tilt)),
-                         cal.zoom.to_device(caps.clamp(PtzAxis::Zoom, zoom)), generic_speed);
+  // The speed space is a fraction of each axis' full speed (its calibration's, in rad/s): not of
+  // our limit, which sent the camera's own maximum (issue 28).
+  std::optional<std::array<double, 3>> generic_speed;
+  if (speed > 0) {
+    const AxisCalibration* axes[3] = {&cal.pan, &cal.tilt, &cal.zoom};
+    generic_speed.emplace();
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (!(axes[i]->full_speed > 0))
+        throw DeviceError(name() + ": a speed-limited move needs the calibration's full_speed");
+      (*generic_speed)[i] = std::min(1.0, speed / axes[i]->full_speed);
+    }
+  }
+  const double v[3] = {pan, tilt, zoom};
+  for (std::size_t i = 0; i < 3; ++i)
+    if (!(v[i] >= caps.min[i] && v[i] <= caps.max[i]))
+      throw DeviceError(name() + ": refused a move outside the device's range (axis " +
+                        std::to_string(i) + ": " + std::to_string(v[i]) + ")");
+  client().absolute_move(profile_, cal.pan.to_device(pan), cal.tilt.to_device(tilt),
+                         cal.zoom.to_device(zoom), generic_speed);
 }
 
 void OnvifPtzDevice::set_velocity(double pan_rate, double tilt_rate, double zoom_rate) {
   const auto& caps = options_.capabilities;
   const auto& cal = options_.calibration;
-  auto generic = [&](double rate, std::size_t i, double sign) {
-    return caps.max_speed[i] > 0 ? std::clamp(sign * rate / caps.max_speed[i], -1.0, 1.0) : 0.0;
+  (void)caps;
+  auto generic = [&](double rate, const AxisCalibration& a) {
+    if (rate == 0) return 0.0;
+    if (!(a.full_speed > 0))
+      throw DeviceError(name() + ": a velocity move needs the calibration's full_speed");
+    return std::clamp(a.sign * rate / a.full_speed, -1.0, 1.0);
   };
-  client().continuous_move(profile_, generic(pan_rate, 0, cal.pan.sign),
-                           generic(tilt_rate, 1, cal.tilt.sign),
-                           generic(zoom_rate, 2, cal.zoom.sign), options_.velocity_timeout_s);
+  client().continuous_move(profile_, generic(pan_rate, cal.pan), generic(tilt_rate, cal.tilt),
+                           generic(zoom_rate, cal.zoom), options_.velocity_timeout_s);
 }
 
 void OnvifPtzDevice::stop() {

@@ -6,6 +6,7 @@
 #include <libxml/xmlwriter.h>
 
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 
@@ -51,11 +52,38 @@ std::string trim(std::string s) {
   return s.substr(a, b - a);
 }
 
+// A finite decimal number only ([+-]digits[.digits][(e|E)[+-]digits]): strtod alone would take
+// "nan", "inf" and hex floats, and a camera reporting NaN made every command NaN (issue 28).
+bool decimal_syntax(const std::string& s) {
+  std::size_t i = 0, n = s.size();
+  auto digits = [&] {
+    const std::size_t from = i;
+    while (i < n && std::isdigit(static_cast<unsigned char>(s[i])))
+      ++i;
+    return i - from;
+  };
+  if (i < n && (s[i] == '+' || s[i] == '-')) ++i;
+  std::size_t mantissa = digits();
+  if (i < n && s[i] == '.') {
+    ++i;
+    mantissa += digits();
+  }
+  if (mantissa == 0) return false;
+  if (i < n && (s[i] == 'e' || s[i] == 'E')) {
+    ++i;
+    if (i < n && (s[i] == '+' || s[i] == '-')) ++i;
+    if (digits() == 0) return false;
+  }
+  return i == n;
+}
+
 double to_number(const std::string& s, const std::string& what) {
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || end == s.c_str() || *end != '\0')
-    throw DeviceError("ONVIF: " + what + " is not a number: '" + s + "'");
+  if (!decimal_syntax(s))
+    throw DeviceError("ONVIF: " + what + " is not a finite decimal number: '" + s.substr(0, 40) +
+                      "'");
+  const double v = std::strtod(s.c_str(), nullptr);
+  if (!std::isfinite(v))
+    throw DeviceError("ONVIF: " + what + " is out of range: '" + s.substr(0, 40) + "'");
   return v;
 }
 
@@ -115,6 +143,9 @@ XmlDocument XmlDocument::parse(const std::string& text, const std::string& what)
     std::string msg = e && e->message ? trim(e->message) : "unknown error";
     throw DeviceError("ONVIF: " + what + " is not well-formed XML (" + msg + ")");
   }
+  // SOAP forbids a document type declaration (SOAP 1.2 part 1, 5): no DTD, so no entities.
+  if (xmlGetIntSubset(static_cast<xmlDocPtr>(d.doc_)) != nullptr)
+    throw DeviceError("ONVIF: " + what + " has a DTD, which SOAP forbids");
   return d;
 }
 

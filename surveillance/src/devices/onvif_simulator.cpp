@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "reach/surveillance/devices/device_error.h"
 #include "reach/surveillance/devices/onvif_auth.h"
@@ -43,7 +44,8 @@ XmlElement text(const char* name, std::string value) {
   return {.name = name, .text = std::move(value)};
 }
 
-XmlElement space(const char* name, const char* uri, double lo, double hi, bool two_d) {
+XmlElement space(const char* name, const char* uri, double lo, double hi, bool two_d,
+                 double y_hi = std::numeric_limits<double>::quiet_NaN()) {
   XmlElement s{.name = name};
   s.add(text("URI", uri));
   XmlElement& x = s.add({.name = "XRange"});
@@ -52,14 +54,16 @@ XmlElement space(const char* name, const char* uri, double lo, double hi, bool t
   if (two_d) {
     XmlElement& y = s.add({.name = "YRange"});
     y.add(text("Min", num(lo)));
-    y.add(text("Max", num(hi)));
+    y.add(text("Max", num(std::isnan(y_hi) ? hi : y_hi)));
   }
   return s;
 }
 
 XmlElement spaces(const char* wrapper) {
   XmlElement s{.name = wrapper, .ns = kSchemaNs};
-  s.add(space("AbsolutePanTiltPositionSpace", kGenericPanTilt, -1, 1, true));
+  // What the head does: y stops at kTiltTop, and the space says so (it said [-1, 1] and the
+  // head clamped 0.9 to 0.222 in silence).
+  s.add(space("AbsolutePanTiltPositionSpace", kGenericPanTilt, -1, 1, true, kTiltTop));
   s.add(space("AbsoluteZoomPositionSpace", kGenericZoom, 0, 1, false));
   s.add(space("RelativePanTiltTranslationSpace", kTranslationPanTilt, -1, 1, true));
   s.add(space("RelativeZoomTranslationSpace", kTranslationZoom, -1, 1, false));
@@ -160,6 +164,11 @@ void Simulator::start() {
     throw DeviceError("ONVIF simulator: cannot listen on " + options_.host + ":" +
                       std::to_string(options_.port));
   running_ = true;
+  // Idle connections must not starve it: short read and keep-alive timeouts, and more workers
+  // than cpp-httplib's default (twenty idle sockets held 8 workers for 5 s each).
+  svr.set_read_timeout(0, 500000);
+  svr.set_keep_alive_timeout(1);
+  svr.new_task_queue = [] { return new httplib::ThreadPool(32); };
   server_thread_ = std::thread([this] { impl_->server.listen_after_bind(); });
   ticker_ = std::thread([this] {
     while (running_) {
@@ -289,6 +298,17 @@ void reply_service_capabilities(XmlElement& reply) {
 
 }  // namespace
 
+// A bounded table: the oldest nonce goes when it is full (a flood of challenges cannot grow it).
+void Simulator::issue_digest_nonce(const std::string& nonce, double now) {
+  if (digest_nonces_.size() >= kMaxDigestNonces) {
+    auto oldest = digest_nonces_.begin();
+    for (auto it = digest_nonces_.begin(); it != digest_nonces_.end(); ++it)
+      if (it->second.issued < oldest->second.issued) oldest = it;
+    digest_nonces_.erase(oldest);
+  }
+  digest_nonces_[nonce] = {now, 0};
+}
+
 // HTTP Digest, the transport's authentication (RFC 7616), where the simulator asks for it.
 void Simulator::check_http_digest(const std::string& authorization, const std::string& method,
                                   const std::string& path, double now, std::string& www) {
@@ -296,17 +316,30 @@ void Simulator::check_http_digest(const std::string& authorization, const std::s
   if (authorization.rfind("Digest", 0) == 0) {
     auto p = parse_digest_authorization(authorization);
     const std::string algorithm = p.count("algorithm") ? p["algorithm"] : "MD5";
-    if (digest_nonces_.count(p["nonce"]) && p["username"] == options_.user &&
-        p["realm"] == kRealm && (algorithm == "MD5" || algorithm == "SHA-256")) {
+    // Nonces expire after kDigestNonceLife s; each nc of a nonce counts once (RFC 7616 3.4: a
+    // replayed Authorization header is refused).
+    for (auto it = digest_nonces_.begin(); it != digest_nonces_.end();)
+      it = now - it->second.issued > kDigestNonceLife ? digest_nonces_.erase(it) : std::next(it);
+    auto known = digest_nonces_.find(p["nonce"]);
+    long nc = -1;
+    try {
+      nc = std::stol(p["nc"], nullptr, 16);
+    } catch (const std::exception&) {
+      nc = -1;
+    }
+    if (known != digest_nonces_.end() && nc > known->second.last_nc &&
+        p["username"] == options_.user && p["realm"] == kRealm &&
+        (algorithm == "MD5" || algorithm == "SHA-256")) {
       const std::string expect =
           http_digest_response(algorithm, options_.user, kRealm, options_.password, method,
                                p["uri"], p["nonce"], p["nc"], p["cnonce"], p["qop"]);
       ok = expect == p["response"] && (p["uri"] == path || p["uri"].rfind(path, 0) == 0);
+      if (ok) known->second.last_nc = nc;
     }
   }
   if (!ok) {
     const std::string nonce = base64_encode(random_bytes(16));
-    digest_nonces_[nonce] = now;
+    issue_digest_nonce(nonce, now);
     www = std::string("Digest realm=\"") + kRealm + "\", qop=\"auth\", nonce=\"" + nonce +
           "\", algorithm=SHA-256";
     throw Fault{401, "Sender", "ter:NotAuthorized", "HTTP Digest authentication is required"};
@@ -315,7 +348,10 @@ void Simulator::check_http_digest(const std::string& authorization, const std::s
 
 // WS-Security's UsernameToken, the message's authentication (ONVIF Core 5.12).
 void Simulator::check_ws_security(const XmlDocument& doc, double now) {
-  auto token = doc.root().find({"UsernameToken"});
+  // Only in the SOAP Header's Security element (a token in the Body is not one).
+  auto header = doc.root().find({"Header"});
+  auto security = header ? header.find({"Security"}) : XmlDocument::Node{};
+  auto token = security ? security.find({"UsernameToken"}) : XmlDocument::Node{};
   if (!token)
     throw Fault{400, "Sender", "ter:NotAuthorized",
                 "The action requested requires authorization and the sender is not "
@@ -387,13 +423,22 @@ void Simulator::move(const std::string& op, const XmlDocument::Node& content) {
         py = (op == "RelativeMove" ? py : 0) + pt.number("y");
       }
       if (z) pz = (op == "RelativeMove" ? pz : 0) + z.number("x");
-      if (std::abs(px) > 1 || std::abs(py) > 1 || pz < 0 || pz > 1)
+      if (std::abs(px) > 1 || py < -1 || py > kTiltTop || pz < 0 || pz > 1)
         throw Fault{400, "Sender", "ter:InvalidArgVal",
                     "the position is outside the space's range (ter:InvalidPosition)"};
-      double speed = 0;
-      if (auto sp = content.find({"Speed"}))
-        if (auto spt = sp.find({"PanTilt"})) speed = spt.number("x") * options_.pan_speed;
-      head_.move_to(px, py, pz, speed);
+      // Speed: a fraction of each axis' full speed, x for pan and y for tilt (0: full).
+      std::array<double, 3> speed{0, 0, 0};
+      if (auto sp = content.find({"Speed"})) {
+        if (auto spt = sp.find({"PanTilt"})) {
+          const double sx = spt.number("x"), sy = spt.number("y");
+          if (sx < 0 || sx > 1 || sy < 0 || sy > 1)
+            throw Fault{400, "Sender", "ter:InvalidArgVal", "a speed outside [0, 1]"};
+          speed[0] = sx * options_.pan_speed;
+          speed[1] = sy * options_.tilt_speed;
+        }
+        if (auto sz = sp.find({"Zoom"})) speed[2] = sz.number("x") * options_.zoom_speed;
+      }
+      head_.move_to_at(px, py, pz, speed);
       velocity_deadline_ = -1;
     }
   } catch (const DeviceError& e) {
@@ -427,7 +472,7 @@ std::string Simulator::handle(const std::string& body, const std::string& author
       // A client probing for the authentication scheme (libcurl sends an empty POST first).
       std::lock_guard lock(mutex_);
       const std::string nonce = base64_encode(random_bytes(16));
-      digest_nonces_[nonce] = device_now(options_.clock_offset_s);
+      issue_digest_nonce(nonce, device_now(options_.clock_offset_s));
       www = std::string("Digest realm=\"") + kRealm + "\", qop=\"auth\", nonce=\"" + nonce +
             "\", algorithm=SHA-256";
       throw Fault{401, "Sender", "ter:NotAuthorized", "HTTP Digest authentication is required"};
@@ -443,6 +488,9 @@ std::string Simulator::handle(const std::string& body, const std::string& author
       if (options_.http_digest) check_http_digest(authorization, method, path, now, www);
       check_ws_security(doc, now);
     }
+    if (auto token = content.find({"ProfileToken"}); token && token.text() != "profile0")
+      throw Fault{400, "Sender", "ter:NoProfile",
+                  "the requested profile token does not exist (ter:NoProfile)"};
     XmlElement reply{.name = op + "Response"};
     auto service_ns = content.ns();
     reply.ns = service_ns.empty() ? kPtzNs : service_ns;
@@ -473,7 +521,8 @@ std::string Simulator::handle(const std::string& body, const std::string& author
     } else if (op == "GetStatus") {
       reply_status(reply, now);
     } else {
-      throw Fault{400, "Sender", "ter:ActionNotSupported",
+      // ONVIF Core 5.11.2.3: env:Receiver, ter:ActionNotSupported, HTTP 500.
+      throw Fault{500, "Receiver", "ter:ActionNotSupported",
                   "the simulator does not implement " + op};
     }
     status = 200;

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "reach/surveillance/devices/pelco_d.h"
+#include "reach/surveillance/devices/device_error.h"
 
 #include <cctype>
 #include <cmath>
@@ -54,6 +55,11 @@ Frame extended(std::uint8_t address, std::uint8_t opcode, std::uint16_t data) {
 }
 
 std::uint16_t centidegrees(double degrees) {
+  // A full turn either way: anything else (NaN, 1e17) is a mistake, and lround would turn it
+  // into an arbitrary angle.
+  if (!(degrees >= -360.0 && degrees <= 360.0))
+    throw DeviceError("Pelco-D: refused the angle " + std::to_string(degrees) +
+                      " degrees (an angle on the wire must be in [-360, 360])");
   long c = std::lround(degrees * 100.0) % 36000;
   if (c < 0) c += 36000;
   return static_cast<std::uint16_t>(c);

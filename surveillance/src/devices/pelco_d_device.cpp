@@ -12,6 +12,9 @@ using namespace std::chrono_literals;
 PtzCalibration PelcoDOptions::default_calibration() {
   PtzCalibration c;
   c.pan.scale = c.tilt.scale = 180.0 / M_PI;
+  // A typical dome's speeds at byte 0x3F (and the simulator's): 100 and 60 degrees/s.
+  c.pan.full_speed = 100 * M_PI / 180;
+  c.tilt.full_speed = 60 * M_PI / 180;
   c.zoom = {0, 1, 1};
   return c;
 }
@@ -38,6 +41,16 @@ void PelcoDDevice::close() {
   } catch (const DeviceError&) {  // the link is gone: nothing more to tell the camera
   }
   stream_.reset();
+}
+
+void PelcoDDevice::release() {
+  stream_.reset();  // no stop: the camera goes on with what it was doing
+}
+
+PtzCapabilities PelcoDDevice::capabilities() const {
+  PtzCapabilities c = options_.capabilities;
+  c.speed_on_wire = false;  // absolute moves (0x4B, 0x4D) carry no speed
+  return c;
 }
 
 void PelcoDDevice::send(const pelco_d::Frame& f) {
@@ -85,13 +98,28 @@ PtzState PelcoDDevice::read_state() {
 void PelcoDDevice::move_to(double pan, double tilt, double zoom, double) {
   const auto& c = options_.calibration;
   const auto& caps = options_.capabilities;
-  send(pelco_d::extended(options_.address, pelco_d::kSetPan,
-                         pelco_d::centidegrees(c.pan.to_device(caps.clamp(PtzAxis::Pan, pan)))));
-  send(pelco_d::extended(options_.address, pelco_d::kSetTilt,
-                         pelco_d::centidegrees(c.tilt.to_device(caps.clamp(PtzAxis::Tilt, tilt)))));
+  // Refused, not clamped: the encoder throws on non-finite or absurd angles as well.
+  for (int i = 0; i < 3; ++i) {
+    const double v = i == 0 ? pan : i == 1 ? tilt : zoom;
+    const auto a = static_cast<std::size_t>(i);
+    if (!(v >= caps.min[a] && v <= caps.max[a]))
+      throw DeviceError(name_ + ": refused a move to " +
+                        (i == 0   ? "pan "
+                         : i == 1 ? "tilt "
+                                  : "zoom ") +
+                        std::to_string(v) + ", outside the device's range");
+  }
+  // Both frames are encoded before either is sent, so that a refused tilt sends no pan.
+  const auto pan_frame = pelco_d::extended(options_.address, pelco_d::kSetPan,
+                                           pelco_d::centidegrees(c.pan.to_device(pan)));
+  const auto tilt_frame = pelco_d::extended(options_.address, pelco_d::kSetTilt,
+                                            pelco_d::centidegrees(c.tilt.to_device(tilt)));
+  send(pan_frame);
+  send(tilt_frame);
   if (options_.query_zoom) {
-    const double counts =
-        std::clamp(c.zoom.to_device(caps.clamp(PtzAxis::Zoom, zoom)), 0.0, 65535.0);
+    const double counts = c.zoom.to_device(zoom);
+    if (!(counts >= 0 && counts <= 65535))
+      throw DeviceError(name_ + ": refused zoom counts " + std::to_string(counts));
     send(pelco_d::extended(options_.address, pelco_d::kSetZoom,
                            static_cast<std::uint16_t>(std::lround(counts))));
   }
@@ -101,11 +129,17 @@ void PelcoDDevice::set_velocity(double pan_rate, double tilt_rate, double zoom_r
   const auto& caps = options_.capabilities;
   const auto& c = options_.calibration;
   // The speed byte is linear in the rate here; real heads are not (docs/hardware.md).
-  auto speed_byte = [](double rate, double max) -> std::uint8_t {
-    if (max <= 0 || rate == 0) return 0;
+  // Byte 0x3F is the calibration's full speed. Rounded down, so the head is never faster than
+  // asked; a rate too slow for byte 1 still moves at byte 1 (the slowest the protocol has).
+  auto speed_byte = [&](double rate, double full) -> std::uint8_t {
+    if (!std::isfinite(rate) || !(full > 0))
+      throw DeviceError(name_ + ": refused a rate of " + std::to_string(rate) +
+                        " (the calibration's full_speed is " + std::to_string(full) + ")");
+    if (rate == 0) return 0;
     return static_cast<std::uint8_t>(
-        std::clamp(std::lround(std::abs(rate) / max * 0x3F), 1L, 0x3FL));
+        std::clamp(static_cast<long>(std::floor(std::abs(rate) / full * 0x3F)), 1L, 0x3FL));
   };
+  (void)caps;
   std::uint8_t dirs = 0;
   // Directions in device terms: the calibration's sign decides which way is "right"/"down".
   const double pan_dev = c.pan.sign * pan_rate, tilt_dev = c.tilt.sign * tilt_rate;
@@ -115,8 +149,9 @@ void PelcoDDevice::set_velocity(double pan_rate, double tilt_rate, double zoom_r
   if (tilt_dev < 0) dirs |= pelco_d::kTiltUp;
   if (zoom_rate > 0) dirs |= pelco_d::kZoomTele;
   if (zoom_rate < 0) dirs |= pelco_d::kZoomWide;
-  send(pelco_d::motion(options_.address, dirs, speed_byte(pan_rate, caps.max_speed[0]),
-                       speed_byte(tilt_rate, caps.max_speed[1])));
+  if (!std::isfinite(zoom_rate)) throw DeviceError(name_ + ": refused a non-finite zoom rate");
+  send(pelco_d::motion(options_.address, dirs, speed_byte(pan_rate, c.pan.full_speed),
+                       speed_byte(tilt_rate, c.tilt.full_speed)));
 }
 
 void PelcoDDevice::stop() {
@@ -152,6 +187,16 @@ PelcoDSimulator::~PelcoDSimulator() {
 void PelcoDSimulator::stop() {
   running_ = false;
   if (thread_.joinable()) thread_.join();
+}
+
+std::vector<pelco_d::Frame> PelcoDSimulator::frames() const {
+  std::lock_guard lock(frames_mutex_);
+  return received_;
+}
+
+void PelcoDSimulator::on_frame(std::function<void(const pelco_d::Frame&)> f) {
+  std::lock_guard lock(frames_mutex_);
+  on_frame_ = std::move(f);
 }
 
 PtzState PelcoDSimulator::state() {
@@ -192,6 +237,11 @@ void PelcoDSimulator::serve() {
       bad_bytes_ = static_cast<long>(parser.discarded());
       if (f->address != options_.address) continue;
       ++frames_;
+      {
+        std::lock_guard lock(frames_mutex_);
+        received_.push_back(*f);
+        if (on_frame_) on_frame_(*f);
+      }
       if (options_.hang_up_after_frames > 0 && frames_ > options_.hang_up_after_frames) {
         running_ = false;
         stream_.reset();  // the client sees a hang-up

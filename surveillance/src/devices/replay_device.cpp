@@ -11,7 +11,7 @@ namespace reach::surveillance {
 ReplayPtzDevice::ReplayPtzDevice(const std::string& path, PtzCapabilities capabilities)
     : path_(path), capabilities_(capabilities) {
   std::ifstream in(path);
-  if (!in) throw IoError("cannot read the replay log " + path);
+  if (!in) throw DeviceError("replay: cannot read the log " + path);
   std::string line;
   for (long n = 1; std::getline(in, line); ++n) {
     if (line.empty()) continue;

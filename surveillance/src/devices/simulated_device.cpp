@@ -59,6 +59,11 @@ void SimulatedPtzDevice::close() {
   open_ = false;
 }
 
+void SimulatedPtzDevice::release() {
+  std::lock_guard lock(mutex_);
+  open_ = false;  // the head keeps its motion
+}
+
 void SimulatedPtzDevice::advance() {
   const double now = options_.clock();
   const double dt = std::max(0.0, now - time_);
@@ -85,6 +90,11 @@ PtzState SimulatedPtzDevice::read_state() {
 }
 
 void SimulatedPtzDevice::move_to(double pan, double tilt, double zoom, double speed) {
+  move_to_at(pan, tilt, zoom, {speed, speed, speed});
+}
+
+void SimulatedPtzDevice::move_to_at(double pan, double tilt, double zoom,
+                                    std::array<double, 3> speed) {
   std::lock_guard lock(mutex_);
   count_call();
   advance();
@@ -97,7 +107,7 @@ void SimulatedPtzDevice::move_to(double pan, double tilt, double zoom, double sp
       t += std::normal_distribution<double>(0, options_.noise_sd[i])(rng_);
     target_[i] = std::clamp(t, c.min[i], c.max[i]);
     velocity_mode_[i] = false;
-    rate_[i] = speed > 0 ? std::min(speed, c.max_speed[i]) : c.max_speed[i];
+    rate_[i] = speed[i] > 0 ? std::min(speed[i], c.max_speed[i]) : c.max_speed[i];
     if (rate_[i] == 0) position_[i] = target_[i];  // no speed limit given: instantaneous
   }
 }

@@ -7,13 +7,16 @@
 //                      latest observations and the horizon N - k, and applies that policy's
 //                      first action at the measured camera state.
 // Each step: read the camera, map it to its grid cell, choose the action, command the device to
-// f(x, u) (the model's dynamics), clamped to the device's limits at a speed of at most its
-// limit, and no more often than min_command_interval. A JSON line per step goes to the log
-// (docs/hardware.md has its fields; the replay device reads it back).
+// f(x, u) (the model's dynamics), kept on the grid and within max_speed * dt of the camera, at a
+// speed of at most max_speed, and no more often than min_command_interval. Every command and
+// reading passes the safety layer (safe_device.h): the grid's range inside the device's
+// calibrated one, finite values only, readings at most half a cell off the grid. A JSON line
+// per step goes to the log (docs/hardware.md has its fields; the replay device reads it back).
 //
-// Safety: on a device error, a lost connection, or an interruption (SIGINT through
-// `interrupted`), the camera is told to stop and run() returns with the reason; it never throws
-// a DeviceError out of a run. A step that overruns its deadline is logged and counted.
+// Safety: on a device error, a refusal of the safety layer, a lost connection, an interruption
+// (`interrupted`: the tools poll SIGINT, SIGTERM and SIGHUP), or any exception, the camera is
+// told to stop, the summary is written, and run() returns with the reason; it never throws out
+// of a run. A step that overruns its deadline is logged and counted.
 //
 // Success is judged from the observations (with simulated evaders, the ground truth): the paper's
 // events on the camera's measured state, with the evaders' discs at their observed positions.
@@ -54,6 +57,9 @@ struct ControllerOptions {
   /// millimetre and one that centres it; the camera's own noise then loses it (measured in
   /// docs/hardware.md: track_1 0.80 with exact starts, 1.00 with these defaults).
   std::array<double, 2> observation_sd{0.03, 0.2};
+  /// Observations older than this (seconds, by their "t" on the run's clock) are stale: the
+  /// step acts on the initial solve's policy (open loop), and the log says so. < 0: two steps.
+  double max_observation_age = -1;
   /// Stop when the objective's outcome is decided (Monte Carlo), instead of running N steps.
   bool stop_at_verdict = false;
   std::ostream* log = nullptr;  ///< JSON lines

@@ -53,6 +53,9 @@ class DeviceRegistry {
   std::map<std::string, Entry> entries_;
 };
 
+/// The device string with any user:password@ replaced by ***@, for messages.
+std::string redact_device(const std::string& device);
+
 /// A registry with the built-in device types.
 DeviceRegistry builtin_device_registry();
 

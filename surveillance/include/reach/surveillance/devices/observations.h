@@ -22,12 +22,18 @@
 namespace reach::surveillance {
 
 struct Observation {
-  double t = 0;
+  /// When it was observed, in seconds on the run's clock (the log's "t": from the run's start, or
+  /// virtual); empty if the line had none (its age cannot be judged then).
+  std::optional<double> t;
   std::map<std::string, EvaderState> evaders;
 };
 
-/// Parses one line; throws SpecError-like std::invalid_argument naming what was expected.
+/// Parses one line; throws SpecError-like std::invalid_argument naming what was expected (its
+/// message is printable ASCII: invalid UTF-8 and control bytes are escaped as \xNN). Positions
+/// beyond 10^6 m and headings beyond 10^3 rad are refused as absurd.
 Observation parse_observation(const std::string& line);
+/// `text` with bytes outside printable ASCII as \xNN, at most `max` characters (then "...").
+std::string escape_bytes(const std::string& text, std::size_t max = 200);
 
 class ObservationSource {
  public:

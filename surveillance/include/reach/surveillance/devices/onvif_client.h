@@ -10,6 +10,7 @@
 // PasswordDigest; a 401 with a Digest challenge is answered by libcurl (MD5 or SHA-256).
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <memory>
 #include <optional>
@@ -45,8 +46,9 @@ class Client {
   std::vector<Profile> get_profiles();
   std::vector<PtzNode> get_nodes();
   std::vector<PtzConfiguration> get_configurations();
+  /// `speed`: generic speeds (pan x, tilt y, zoom), each in [0, 1].
   void absolute_move(const std::string& profile, double pan, double tilt, double zoom,
-                     std::optional<double> speed = std::nullopt);
+                     std::optional<std::array<double, 3>> speed = std::nullopt);
   void relative_move(const std::string& profile, double pan, double tilt, double zoom);
   /// Velocities in the generic velocity space; the device stops after `timeout_s` by itself.
   void continuous_move(const std::string& profile, double pan, double tilt, double zoom,
@@ -91,6 +93,7 @@ class OnvifPtzDevice final : public PtzDevice {
   std::string name() const override;
   void open() override;
   void close() override;
+  void release() override;
   bool is_open() const override { return client_ != nullptr; }
   PtzCapabilities capabilities() const override { return options_.capabilities; }
   PtzState read_state() override;

@@ -63,12 +63,14 @@ class Simulator {
   long requests() const { return requests_; }
   long refused() const { return refused_; }
   long moves() const { return moves_; }
-
- private:
-  struct Impl;
+  /// One request, as the HTTP server hands it over (public for tests and tests/fuzz/): the
+  /// reply body, its HTTP `status`, and a WWW-Authenticate challenge if one is due.
   std::string handle(const std::string& body, const std::string& authorization,
                      const std::string& method, const std::string& path, int& status,
                      std::string& www_authenticate);
+
+ private:
+  struct Impl;
   // The parts of handle(): authentication, the moves, the status.
   void check_http_digest(const std::string& authorization, const std::string& method,
                          const std::string& path, double now, std::string& www);
@@ -80,7 +82,14 @@ class Simulator {
   SimulatedPtzDevice head_;
   std::mutex mutex_;
   std::map<std::string, double> seen_nonces_;  // nonce -> time seen (device clock)
-  std::map<std::string, double> digest_nonces_;
+  struct DigestNonce {
+    double issued = 0;  // device clock
+    long last_nc = 0;   // the highest nonce count accepted
+  };
+  static constexpr double kDigestNonceLife = 300;
+  static constexpr std::size_t kMaxDigestNonces = 1024;
+  void issue_digest_nonce(const std::string& nonce, double now);
+  std::map<std::string, DigestNonce> digest_nonces_;
   std::atomic<long> requests_{0}, refused_{0}, moves_{0};
   std::atomic<bool> running_{false};
   double velocity_deadline_ = -1;  // steady seconds; < 0: none

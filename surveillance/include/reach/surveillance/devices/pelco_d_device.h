@@ -11,8 +11,11 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <thread>
+#include <vector>
 
 #include "reach/surveillance/devices/byte_stream.h"
 #include "reach/surveillance/devices/pelco_d.h"
@@ -37,8 +40,9 @@ class PelcoDDevice final : public PtzDevice {
   std::string name() const override { return name_; }
   void open() override;
   void close() override;
+  void release() override;
   bool is_open() const override { return stream_ != nullptr; }
-  PtzCapabilities capabilities() const override { return options_.capabilities; }
+  PtzCapabilities capabilities() const override;
   PtzState read_state() override;
   void move_to(double pan, double tilt, double zoom, double speed = 0) override;
   void set_velocity(double pan_rate, double tilt_rate, double zoom_rate) override;
@@ -78,6 +82,10 @@ class PelcoDSimulator {
   PelcoDSimulator& operator=(const PelcoDSimulator&) = delete;
   void stop();
   long frames_received() const { return frames_; }
+  /// Every frame received for this address, in order (tests and `serve --log-frames` read it).
+  std::vector<pelco_d::Frame> frames() const;
+  /// Called with each frame received for this address, on the simulator's thread.
+  void on_frame(std::function<void(const pelco_d::Frame&)> f);
   long bad_bytes() const { return bad_bytes_; }
   /// The head's position now (degrees, counts).
   PtzState state();
@@ -92,6 +100,9 @@ class PelcoDSimulator {
   std::atomic<long> frames_{0}, bad_bytes_{0};
   long queries_ = 0;
   std::array<double, 3> target_{};  // per-axis targets of absolute moves
+  mutable std::mutex frames_mutex_;
+  std::vector<pelco_d::Frame> received_;
+  std::function<void(const pelco_d::Frame&)> on_frame_;
   std::thread thread_;
 };
 

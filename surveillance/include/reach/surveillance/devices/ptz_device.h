@@ -34,12 +34,19 @@ struct PtzCapabilities {
   std::array<double, 3> max_speed{1.0, 1.0, 0};
   bool absolute_moves = true;     ///< move_to is supported
   bool position_feedback = true;  ///< read_state measures (false: it estimates)
+  /// move_to's speed reaches the wire (false: Pelco-D, whose absolute moves run at the head's
+  /// own speed; the safety layer then runs them as velocity moves).
+  bool speed_on_wire = true;
   double clamp(PtzAxis a, double v) const;
 };
 
 /// device = zero + sign * scale * model, per axis (so model = (device - zero) / (sign * scale)).
+/// `full_speed` is the axis' speed in model units per second at the protocol's full-speed
+/// command (ONVIF generic speed 1, Pelco-D speed byte 0x3F): what a speed on the wire is a
+/// fraction of. Measure it on your camera; 0: unknown (speeds cannot be sent).
 struct AxisCalibration {
   double zero = 0, sign = 1, scale = 1;
+  double full_speed = 0;
   double to_device(double model) const { return zero + sign * scale * model; }
   double to_model(double device) const { return (device - zero) / (sign * scale); }
 };
@@ -62,6 +69,9 @@ class PtzDevice {
   virtual void open() = 0;
   /// Stops the camera (best effort) and releases the connection. Idempotent.
   virtual void close() = 0;
+  /// Releases the connection and leaves the camera as it is (moving, if it was): for tools that
+  /// only read (`reach-ptz status` while a patrol runs). The default closes.
+  virtual void release() { close(); }
   virtual bool is_open() const = 0;
   virtual PtzCapabilities capabilities() const = 0;
   virtual PtzState read_state() = 0;

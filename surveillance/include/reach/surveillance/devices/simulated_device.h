@@ -38,12 +38,15 @@ class SimulatedPtzDevice final : public PtzDevice {
   std::string name() const override { return "sim"; }
   void open() override;
   void close() override;
+  void release() override;
   bool is_open() const override { return open_; }
   PtzCapabilities capabilities() const override { return options_.capabilities; }
   PtzState read_state() override;
   void move_to(double pan, double tilt, double zoom, double speed = 0) override;
   void set_velocity(double pan_rate, double tilt_rate, double zoom_rate) override;
   void stop() override;
+  /// An absolute move with a speed per axis (0: that axis' maximum).
+  void move_to_at(double pan, double tilt, double zoom, std::array<double, 3> speed);
   /// Commands received (move_to, set_velocity, stop), for tests.
   long commands() const { return commands_; }
 

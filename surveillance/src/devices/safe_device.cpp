@@ -1,0 +1,240 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "reach/surveillance/devices/safe_device.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <thread>
+
+namespace reach::surveillance {
+
+namespace {
+constexpr const char* kAxis[3] = {"pan", "tilt", "zoom"};
+
+std::string number(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+}  // namespace
+
+SafetyLimits safety_limits(const PtzCapabilities& caps, double min_command_interval) {
+  SafetyLimits l;
+  l.min = caps.min;
+  l.max = caps.max;
+  l.max_speed = caps.max_speed;
+  l.min_command_interval = min_command_interval;
+  return l;
+}
+
+SafetyLimits intersect(const SafetyLimits& a, const SafetyLimits& b) {
+  SafetyLimits l = a;
+  for (std::size_t i = 0; i < 3; ++i) {
+    l.min[i] = std::max(a.min[i], b.min[i]);
+    l.max[i] = std::min(a.max[i], b.max[i]);
+    l.max_speed[i] = std::min(a.max_speed[i], b.max_speed[i]);
+    l.reading_tolerance[i] = std::min(a.reading_tolerance[i], b.reading_tolerance[i]);
+    if (!(l.min[i] <= l.max[i]))
+      throw SafetyError("the " + std::string(kAxis[i]) + " ranges [" + number(a.min[i]) + ", " +
+                        number(a.max[i]) + "] and [" + number(b.min[i]) + ", " + number(b.max[i]) +
+                        "] do not overlap: the calibration does not fit the device");
+  }
+  l.min_command_interval = std::max(a.min_command_interval, b.min_command_interval);
+  return l;
+}
+
+SafePtzDevice::SafePtzDevice(PtzDevice& inner, SafetyLimits limits, SafetyHooks hooks)
+    : inner_(inner),
+      limits_(limits),
+      hooks_(std::move(hooks)),
+      speed_on_wire_(inner.capabilities().speed_on_wire) {
+  if (!hooks_.clock) hooks_.clock = steady_clock_seconds();
+  if (!hooks_.sleep)
+    hooks_.sleep = [](double s) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(std::max(0.0, s)));
+    };
+  for (std::size_t i = 0; i < 3; ++i)
+    if (!(std::isfinite(limits_.min[i]) && std::isfinite(limits_.max[i]) &&
+          limits_.min[i] <= limits_.max[i] && std::isfinite(limits_.max_speed[i]) &&
+          limits_.max_speed[i] >= 0 && limits_.reading_tolerance[i] >= 0))
+      throw SafetyError(std::string("safety limits: the ") + kAxis[i] +
+                        " axis needs finite min <= max and a finite max_speed >= 0");
+  if (!(limits_.min_command_interval >= 0 && std::isfinite(limits_.min_command_interval)))
+    throw SafetyError("safety limits: min_command_interval must be a finite time >= 0");
+}
+
+SafePtzDevice::~SafePtzDevice() = default;
+
+void SafePtzDevice::refuse(const std::string& what) {
+  ++refused_;
+  throw SafetyError(inner_.name() + ": refused: " + what);
+}
+
+void SafePtzDevice::check_position(const char* axis, std::size_t i, double v) {
+  if (!std::isfinite(v)) refuse(std::string(axis) + " = " + number(v) + " is not a finite number");
+  if (v < limits_.min[i] || v > limits_.max[i])
+    refuse(std::string(axis) + " = " + number(v) + " is outside the limits [" +
+           number(limits_.min[i]) + ", " + number(limits_.max[i]) + "]");
+}
+
+PtzCapabilities SafePtzDevice::capabilities() const {
+  PtzCapabilities c = inner_.capabilities();
+  for (std::size_t i = 0; i < 3; ++i) {
+    c.min[i] = std::max(c.min[i], limits_.min[i]);
+    c.max[i] = std::min(c.max[i], limits_.max[i]);
+    c.max_speed[i] = std::min(c.max_speed[i], limits_.max_speed[i]);
+  }
+  return c;
+}
+
+void SafePtzDevice::close() {
+  stop_due_ = -1;
+  inner_.close();  // stops the camera
+}
+
+void SafePtzDevice::release() {
+  // A velocity-run move must not outlive us: it has no speed limit of its own.
+  if (stop_due_ >= 0) stop();
+  inner_.release();
+}
+
+PtzState SafePtzDevice::read_state() {
+  service();
+  const PtzState s = inner_.read_state();
+  const double v[3] = {s.pan, s.tilt, s.zoom};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const bool finite = std::isfinite(v[i]);
+    if (finite && v[i] >= limits_.min[i] - limits_.reading_tolerance[i] &&
+        v[i] <= limits_.max[i] + limits_.reading_tolerance[i])
+      continue;
+    try {
+      inner_.stop();
+    } catch (const DeviceError&) {  // the refusal below is the news
+    }
+    ++refused_;
+    throw SafetyError(inner_.name() + ": the camera reported " + kAxis[i] + " = " + number(v[i]) +
+                      (finite ? ", outside the limits [" + number(limits_.min[i]) + ", " +
+                                    number(limits_.max[i]) + "] (tolerance " +
+                                    number(limits_.reading_tolerance[i]) +
+                                    "): a calibration that does not fit the device?"
+                              : ", not a finite number") +
+                      "; the camera was told to stop");
+  }
+  if (!std::isfinite(s.time)) refuse("the camera's clock reads " + number(s.time));
+  last_ = s;
+  have_last_ = true;
+  last_read_ = hooks_.clock();
+  return s;
+}
+
+void SafePtzDevice::hold_interval() {
+  const double since = hooks_.clock() - last_command_;
+  if (since < limits_.min_command_interval) hooks_.sleep(limits_.min_command_interval - since);
+  last_command_ = hooks_.clock();
+}
+
+void SafePtzDevice::move_to(double pan, double tilt, double zoom, double speed) {
+  service();
+  check_position("pan", 0, pan);
+  check_position("tilt", 1, tilt);
+  check_position("zoom", 2, zoom);
+  if (std::isnan(speed) || speed < 0) refuse("speed = " + number(speed));
+  const double limit = std::min(limits_.max_speed[0], limits_.max_speed[1]);
+  // 0 (or more than the limit) asks for the fastest allowed: the limit.
+  const double wire = speed > 0 ? std::min(speed, limit) : limit;
+  if (!speed_on_wire_) return velocity_move({pan, tilt, zoom});
+  hold_interval();
+  inner_.move_to(pan, tilt, zoom, wire);
+  ++sent_;
+}
+
+void SafePtzDevice::velocity_move(const std::array<double, 3>& target) {
+  // The rates come from where the head is now: a reading older than a second is renewed.
+  if (!have_last_ || hooks_.clock() - last_read_ > 1.0) read_state();
+  const double from[3] = {last_.pan, last_.tilt, last_.zoom};
+  // The slowest axis at its limit sets the time; all axes arrive together.
+  double duration = 0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double gap = std::abs(target[i] - from[i]);
+    if (gap == 0) continue;
+    if (!(limits_.max_speed[i] > 0))
+      refuse(std::string(kAxis[i]) + " must move by " + number(gap) + " but its max_speed is 0");
+    duration = std::max(duration, gap / limits_.max_speed[i]);
+  }
+  hold_interval();
+  if (duration == 0) {
+    inner_.stop();
+    ++sent_;
+    return;
+  }
+  std::array<double, 3> rate{};
+  for (std::size_t i = 0; i < 3; ++i)
+    rate[i] =
+        std::clamp((target[i] - from[i]) / duration, -limits_.max_speed[i], limits_.max_speed[i]);
+  inner_.set_velocity(rate[0], rate[1], rate[2]);
+  ++sent_;
+  stop_due_ = hooks_.clock() + duration;
+}
+
+void SafePtzDevice::set_velocity(double pan_rate, double tilt_rate, double zoom_rate) {
+  service();
+  const double r[3] = {pan_rate, tilt_rate, zoom_rate};
+  for (std::size_t i = 0; i < 3; ++i) {
+    if (!std::isfinite(r[i])) refuse(std::string(kAxis[i]) + " rate = " + number(r[i]));
+    if (std::abs(r[i]) > limits_.max_speed[i])
+      refuse(std::string(kAxis[i]) + " rate = " + number(r[i]) + " exceeds max_speed " +
+             number(limits_.max_speed[i]));
+  }
+  hold_interval();
+  stop_due_ = -1;  // a velocity command replaces a velocity-run move
+  inner_.set_velocity(pan_rate, tilt_rate, zoom_rate);
+  ++sent_;
+}
+
+void SafePtzDevice::stop() {
+  stop_due_ = -1;
+  inner_.stop();
+  ++sent_;
+}
+
+void SafePtzDevice::service() {
+  if (stop_due_ >= 0 && hooks_.clock() >= stop_due_) stop();
+}
+
+void SafePtzDevice::settle(double pan, double tilt, double zoom) {
+  if (speed_on_wire_) return;
+  check_position("pan", 0, pan);
+  check_position("tilt", 1, tilt);
+  check_position("zoom", 2, zoom);
+  finish_motion();
+  const PtzState s = read_state();
+  const double want[3] = {pan, tilt, zoom}, at[3] = {s.pan, s.tilt, s.zoom};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double gap = std::abs(want[i] - at[i]), allowed = limits_.max_speed[i] * 0.1;
+    if (gap > allowed + 1e-12)
+      refuse(std::string("settling ") + kAxis[i] + " by " + number(gap) +
+             ", more than max_speed * 0.1 s = " + number(allowed) + "; move there first");
+  }
+  hold_interval();
+  inner_.move_to(pan, tilt, zoom, 0);
+  ++sent_;
+}
+
+double SafePtzDevice::stop_due_in() const {
+  return stop_due_ < 0 ? std::numeric_limits<double>::infinity()
+                       : std::max(0.0, stop_due_ - hooks_.clock());
+}
+
+void SafePtzDevice::finish_motion() {
+  while (stop_due_ >= 0) {
+    if (hooks_.interrupted && hooks_.interrupted()) return stop();
+    const double left = stop_due_ - hooks_.clock();
+    if (left <= 0) return stop();
+    hooks_.sleep(std::min(left, 0.01));
+  }
+}
+
+}  // namespace reach::surveillance
