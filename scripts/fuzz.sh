@@ -62,6 +62,8 @@ ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stac
 if [ "$devices" = 1 ] && [ -x "$build"/tests/fuzz/fuzz_devices ]; then
   mkdir -p "$build"/corpus-devices "$build"/seeds-devices
   printf '\000\377\001\000\010\000\077\110\377\001\000\113\043\050\227' > "$build"/seeds-devices/pelco
+  # Earlier findings (their regression tests are in tests/devices/test_onvif_messages.cpp).
+  cp tests/devices/fuzz_findings/* "$build"/seeds-devices/ 2>/dev/null || true
   i=0
   for f in tests/devices/onvif_captures/*; do
     i=$((i + 1))

@@ -13,6 +13,7 @@ add_executable(reach_tests
   solve/test_hand_models.cpp
   solve/test_fused_sweep.cpp
   solve/test_properties.cpp
+  solve/test_thread_limits.cpp
   sim/test_monte_carlo.cpp
   spec/test_spec_errors.cpp
   examples/test_examples.cpp
@@ -28,6 +29,7 @@ add_executable(reach_tests
   examples/test_example_pins.cpp
   spec/test_schema.cpp
   assemble/test_memory_estimate.cpp
+  assemble/test_random_sources.cpp
   plugin/test_loader.cpp
   examples/test_regressions.cpp
   fuzz/test_fuzz_regressions.cpp

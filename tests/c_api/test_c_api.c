@@ -96,6 +96,10 @@ static void hand_model(void) {
   CHECK_OK(reach_problem_num_states(problem, &n));
   CHECK(n == 3);
   CHECK_OK(reach_settings_create(&settings));
+  /* Issue 29: a thread count beyond the one bound (1024) is refused here, not passed to OpenMP
+     (100000 crashed in GOMP). */
+  CHECK(reach_settings_set_threads(settings, 100000) != REACH_OK);
+  CHECK(reach_settings_set_threads(settings, -1) != REACH_OK);
   CHECK_OK(reach_settings_set_threads(settings, 2));
   CHECK_OK(reach_settings_set_progress(settings, count_stages, &stages_seen));
   CHECK_OK(reach_solve(problem, settings, &result));

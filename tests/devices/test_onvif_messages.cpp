@@ -112,3 +112,26 @@ TEST_CASE("ONVIF: a written envelope reads back, its digest verifies", "[devices
   CHECK(token.find({"Created"}).ns() == kWsuNs);
   CHECK(token.find({"Nonce"}).attribute("EncodingType").value() == kBase64Type);
 }
+
+TEST_CASE("ONVIF: dates out of the clock's range are refused, not overflowed",
+          "[devices][onvif][regression]") {
+  // Fuzzer finding (tests/fuzz/fuzz_devices.cpp): the capture with a year of 10^9 overflowed
+  // system_clock's nanoseconds (undefined behaviour) in parse_system_date_and_time.
+  std::ifstream in(std::string(REACH_SOURCE_DIR) +
+                   "/tests/devices/onvif_captures/GetSystemDateAndTime.xml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string good = ss.str();
+  CHECK_NOTHROW(parse_system_date_and_time(XmlDocument::parse(good, "good")));
+  for (const char* year : {"1000000000", "-30000", "2263", "1e300", "2014.5"}) {
+    INFO(year);
+    std::string bad = good;
+    bad.replace(bad.find("2014"), 4, year);
+    CHECK_THROWS_AS(parse_system_date_and_time(XmlDocument::parse(bad, "bad")),
+                    reach::surveillance::DeviceError);
+  }
+  CHECK_THROWS_AS(parse_xsd_datetime("-999-01-01T00:00:00Z"), reach::surveillance::DeviceError);
+  CHECK_THROWS_AS(parse_xsd_datetime("9999-01-01T00:00:00Z"), reach::surveillance::DeviceError);
+  CHECK_THROWS_AS(parse_xsd_datetime("2026-13-01T00:00:00Z"), reach::surveillance::DeviceError);
+  CHECK_NOTHROW(parse_xsd_datetime("2026-12-22T08:00:00.5+01:30"));
+}

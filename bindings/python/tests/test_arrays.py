@@ -156,3 +156,11 @@ def test_negative_columns_are_refused():
     raw[3][0] = -1
     with pytest.raises(reach.ModelError, match="out of range"):
         reach.Problem.from_arrays(raw, TARGET, SAFE, horizon=2)
+
+
+def test_a_thread_count_beyond_the_bound_is_refused():
+    # Issue 29: threads=100000 crashed in GOMP; the bound (1024) is the spec path's.
+    p = hand_problem()
+    with pytest.raises(ValueError, match="1024"):
+        p.solve(threads=100000)
+    assert p.solve(threads=1024).values.shape[0] >= 1

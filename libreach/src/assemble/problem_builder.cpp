@@ -55,10 +55,27 @@ class SpecBuildContext final : public BuildContext {
   }
   StateSetPtr set(const JsonNode& node) override {
     const TypeEntry& e = entry(TypeKind::Set, node);
+    const std::size_t asked_before = handed_out_.size();
     StateSetPtr s = std::get<SetFactory>(e.factory)(node, *this);
     REACH_THROW_UNLESS(s != nullptr, PluginError,
                        "set type '" << e.name << "' (" << e.provider << ") built no set");
+    check_random_leaves(e, *s, asked_before);
     return s;
+  }
+  // Every random source handed out while a set was built must come back among its leaves, and
+  // the set must say it is random: otherwise a random set used twice goes unseen and solves to a
+  // wrong value, and a simulation never draws it (issue 29).
+  void check_random_leaves(const TypeEntry& e, const StateSet& s, std::size_t asked_before) const {
+    if (handed_out_.size() == asked_before) return;
+    std::vector<Index> leaves;
+    s.collect_random_leaves(leaves);
+    for (std::size_t i = asked_before; i < handed_out_.size(); ++i)
+      if (std::find(leaves.begin(), leaves.end(), handed_out_[i]) == leaves.end() || !s.is_random())
+        throw PluginError("set type '" + e.name + "' (" + e.provider +
+                          ") asked for a random source with random_source() but does not report "
+                          "it: override is_random() (true) and collect_random_leaves() (push the "
+                          "id random_source() returned), so that a random set used twice is "
+                          "refused and simulations draw it");
   }
   StateSetPtr named_set(const std::string& name, const JsonNode& where) override {
     if (auto it = named_.find(name); it != named_.end()) return it->second;
@@ -73,7 +90,9 @@ class SpecBuildContext final : public BuildContext {
     return s;
   }
   Index random_source(const std::string& key) override {
-    return sources_.emplace(key, static_cast<Index>(sources_.size())).first->second;
+    const Index id = sources_.emplace(key, static_cast<Index>(sources_.size())).first->second;
+    handed_out_.push_back(id);
+    return id;
   }
   SectionInstance& section(const std::string& name, const JsonNode& where) override {
     auto it = sections_.find(name);
@@ -122,6 +141,7 @@ class SpecBuildContext final : public BuildContext {
   std::map<std::string, StateSetPtr> named_;
   std::set<std::string> resolving_;
   std::map<std::string, Index> sources_;
+  std::vector<Index> handed_out_;  // every id random_source() returned, in order
   std::map<std::string, std::shared_ptr<SectionInstance>> sections_;
 };
 

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "reach/core/threads.h"
 
+#include "reach/core/error.h"
+
 #ifdef REACH_HAVE_OPENMP
 #include <omp.h>
 #endif
@@ -8,6 +10,11 @@
 namespace reach {
 
 int worker_threads(int requested) {
+  // The one bound of every front end (spec, CLI, C, Python, C++): more is refused here, not
+  // handed to OpenMP (threads = 100000 crashed in GOMP; issue 29).
+  REACH_THROW_UNLESS(requested <= kMaxWorkerThreads, ArgumentError,
+                     "threads = " << requested << ": at most " << kMaxWorkerThreads
+                                  << " (0: all hardware threads)");
 #ifdef REACH_HAVE_OPENMP
   return requested > 0 ? requested : omp_get_max_threads();
 #else

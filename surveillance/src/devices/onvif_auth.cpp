@@ -94,6 +94,12 @@ std::chrono::system_clock::time_point parse_xsd_datetime(const std::string& text
   if (std::sscanf(text.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%n", &tm.tm_year, &tm.tm_mon, &tm.tm_mday,
                   &tm.tm_hour, &tm.tm_min, &tm.tm_sec, &consumed) != 6)
     throw DeviceError("not an xsd:dateTime: '" + text + "'");
+  // In range before the arithmetic: system_clock counts nanoseconds, so years past 2262 (or
+  // before 1677) overflow it (the fuzzer found a year of 10^9 in GetSystemDateAndTime).
+  if (tm.tm_year < 1970 || tm.tm_year > 2200 || tm.tm_mon < 1 || tm.tm_mon > 12 || tm.tm_mday < 1 ||
+      tm.tm_mday > 31 || tm.tm_hour < 0 || tm.tm_hour > 23 || tm.tm_min < 0 || tm.tm_min > 59 ||
+      tm.tm_sec < 0 || tm.tm_sec > 60)
+    throw DeviceError("xsd:dateTime out of range: '" + text.substr(0, 40) + "'");
   tm.tm_year -= 1900;
   tm.tm_mon -= 1;
   auto t = std::chrono::system_clock::from_time_t(timegm(&tm));
@@ -109,7 +115,8 @@ std::chrono::system_clock::time_point parse_xsd_datetime(const std::string& text
   }
   if (i < text.size() && (text[i] == '+' || text[i] == '-')) {
     int hh = 0, mm = 0;
-    if (std::sscanf(text.c_str() + i + 1, "%2d:%2d", &hh, &mm) != 2)
+    if (std::sscanf(text.c_str() + i + 1, "%2d:%2d", &hh, &mm) != 2 || hh < 0 || hh > 23 ||
+        mm < 0 || mm > 59)
       throw DeviceError("bad time zone in xsd:dateTime '" + text + "'");
     const auto offset = std::chrono::hours(hh) + std::chrono::minutes(mm);
     t += text[i] == '+' ? -offset : offset;

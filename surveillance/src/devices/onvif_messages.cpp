@@ -87,6 +87,15 @@ double to_number(const std::string& s, const std::string& what) {
   return v;
 }
 
+// An integer in [lo, hi], checked before the cast (a double beyond int is undefined behaviour).
+int to_integer(const std::string& s, const std::string& what, int lo, int hi) {
+  const double v = to_number(s, what);
+  if (!(v >= lo && v <= hi) || v != std::floor(v))
+    throw DeviceError("ONVIF: " + what + " must be an integer in [" + std::to_string(lo) + ", " +
+                      std::to_string(hi) + "], got '" + s.substr(0, 40) + "'");
+  return static_cast<int>(v);
+}
+
 }  // namespace
 
 std::string soap_envelope(const XmlElement& body, const std::optional<UsernameToken>& token) {
@@ -242,16 +251,18 @@ std::optional<SoapFault> parse_fault(const XmlDocument& doc) {
 std::chrono::system_clock::time_point parse_system_date_and_time(const XmlDocument& doc) {
   auto utc = doc.root().find({"UTCDateTime"});
   if (!utc) throw DeviceError("ONVIF: GetSystemDateAndTime reply without UTCDateTime");
-  auto num = [&](const char* n) {
-    return static_cast<int>(to_number(utc.find({n}).text(), std::string("UTCDateTime/") + n));
+  // Each field in its calendar range before any arithmetic: a year of 10^9 overflowed the
+  // conversion to a time point (fuzzer finding, tests/fuzz/fuzz_devices.cpp).
+  auto num = [&](const char* n, int lo, int hi) {
+    return to_integer(utc.find({n}).text(), std::string("UTCDateTime/") + n, lo, hi);
   };
   std::tm tm{};
-  tm.tm_year = num("Year") - 1900;
-  tm.tm_mon = num("Month") - 1;
-  tm.tm_mday = num("Day");
-  tm.tm_hour = num("Hour");
-  tm.tm_min = num("Minute");
-  tm.tm_sec = num("Second");
+  tm.tm_year = num("Year", 1970, 2200) - 1900;  // system_clock's nanoseconds end in 2262
+  tm.tm_mon = num("Month", 1, 12) - 1;
+  tm.tm_mday = num("Day", 1, 31);
+  tm.tm_hour = num("Hour", 0, 23);
+  tm.tm_min = num("Minute", 0, 59);
+  tm.tm_sec = num("Second", 0, 60);
   return std::chrono::system_clock::from_time_t(timegm(&tm));
 }
 
@@ -318,7 +329,7 @@ std::vector<PtzNode> parse_nodes(const XmlDocument& doc) {
     p.pan_tilt_speed = read_space(spaces, "PanTiltSpeedSpace");
     p.zoom_speed = read_space(spaces, "ZoomSpeedSpace");
     if (auto m = n.find({"MaximumNumberOfPresets"}))
-      p.max_presets = static_cast<int>(to_number(m.text(), "MaximumNumberOfPresets"));
+      p.max_presets = to_integer(m.text(), "MaximumNumberOfPresets", 0, 65535);
     p.home_supported = n.find({"HomeSupported"}).text() == "true";
     out.push_back(p);
   }

@@ -4,8 +4,11 @@
 
 namespace reach {
 
+/// The most worker threads anything may ask for (SolverSettings::kMaxThreads is this).
+inline constexpr int kMaxWorkerThreads = 1024;
+
 /// Threads for `requested` (0 or less: all hardware threads); 1 when libreach was built without
-/// OpenMP.
+/// OpenMP. ArgumentError if `requested` exceeds kMaxWorkerThreads.
 int worker_threads(int requested);
 
 /// The calling thread's number inside a parallel region (0 outside one, or without OpenMP).

@@ -17,6 +17,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "reach/core/threads.h"
 #include "reach/core/types.h"
 
 namespace reach {
@@ -108,7 +109,7 @@ struct SolverSettings {
 
   /// The most worker threads any front end accepts (a larger request is refused, not passed
   /// to OpenMP).
-  static constexpr int kMaxThreads = 1024;
+  static constexpr int kMaxThreads = kMaxWorkerThreads;
 };
 
 /// The parameter table of the settings at `place`, restricted to `names` (all if empty), with
