@@ -107,7 +107,9 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/reachConfig.cmake
 # pkg-config: `pkg-config --cflags --libs reach` (the C API and the C++ library).
 file(RELATIVE_PATH REACH_PC_PREFIX_FROM_PCDIR "/p/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/p")
 configure_file(cmake/reach.pc.in ${CMAKE_CURRENT_BINARY_DIR}/reach.pc @ONLY)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/reach.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+configure_file(cmake/reach-cpp.pc.in ${CMAKE_CURRENT_BINARY_DIR}/reach-cpp.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/reach.pc ${CMAKE_CURRENT_BINARY_DIR}/reach-cpp.pc
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 # The shipped examples (reach.examples_dir() in Python finds them here).
 install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/reach/examples
         FILES_MATCHING PATTERN "*.json" PATTERN "*.py" PATTERN "*.tra" PATTERN "*.lab"

@@ -118,6 +118,9 @@ passed=$((passed + 1))
 stage "the C API from C99 through pkg-config, and the Python module, installed"
 export PKG_CONFIG_PATH="$prefix/lib/pkgconfig"
 pkg-config --cflags --libs reach
+# A C user needs no other package (issue 29: Requires: eigen3 made C users install Eigen's .pc).
+[ -z "$(pkg-config --print-requires reach)" ] || { echo "reach.pc requires packages" >&2; exit 1; }
+pkg-config --exists reach-cpp || { echo "no reach-cpp.pc" >&2; exit 1; }
 c_dir=$(mktemp -d)
 gcc -std=c99 -Wall -Wextra -Werror tests/c_api/test_c_api.c -o "$c_dir/test_c_api" \
     $(pkg-config --cflags --libs reach) -lm

@@ -64,6 +64,13 @@ TEST_CASE("Base64 and xsd:dateTime round trips", "[devices][onvif]") {
   }
   CHECK(base64_encode(std::vector<std::uint8_t>{'M', 'a'}) == "TWE=");
   CHECK_THROWS_AS(base64_decode("abc"), reach::surveillance::DeviceError);
+  // More padding than data: "====" took the length below 0 and asked for 2^64 bytes (a
+  // WS-Security Nonce is attacker-controlled input to the simulator).
+  for (const char* bad : {"====", "A===", "QQ====", "========"}) {
+    INFO(bad);
+    CHECK_THROWS_AS(base64_decode(bad), reach::surveillance::DeviceError);
+  }
+  CHECK(base64_decode("QQ==") == std::vector<std::uint8_t>{'A'});
   const auto t = parse_xsd_datetime("2014-12-24T19:14:37.017Z");
   CHECK(xsd_datetime(t) == "2014-12-24T19:14:37.017Z");
   CHECK(xsd_datetime(t, false) == "2014-12-24T19:14:37Z");

@@ -73,8 +73,10 @@ void def_errors(py::module_& m) {
           PyErr_SetObject(spec_error.ptr(), exc.ptr());
           return;
         }
+        case ErrorCode::OutOfMemory:  // what Python users catch for memory
+          type = PyExc_MemoryError;
+          break;
         case ErrorCode::Internal:
-        case ErrorCode::OutOfMemory:
           break;
       }
       PyErr_SetString(type, e.what());

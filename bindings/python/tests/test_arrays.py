@@ -164,3 +164,11 @@ def test_a_thread_count_beyond_the_bound_is_refused():
     with pytest.raises(ValueError, match="1024"):
         p.solve(threads=100000)
     assert p.solve(threads=1024).values.shape[0] >= 1
+
+
+def test_a_horizon_beyond_memory_is_a_clear_memory_error():
+    # Issue 29: horizon=2**32 raised a bare std::bad_alloc from the result's allocation.
+    p = reach.Problem.from_arrays(sp.csr_matrix(ROWS), TARGET, SAFE, horizon=2**32,
+                                  row_group_start=GROUPS)
+    with pytest.raises(MemoryError, match="GiB"):
+        p.solve()

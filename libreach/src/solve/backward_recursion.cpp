@@ -3,12 +3,15 @@
 
 #include <algorithm>
 #include <chrono>
+#include <iomanip>
 #include <memory>
+#include <sstream>
 #include <utility>
 #include <vector>
 
 #include "../core/stopwatch.h"
 #include "reach/core/error.h"
+#include "reach/core/memory.h"
 #include "reach/core/probability.h"
 #include "reach/core/threads.h"
 #include "reach/model/factored_kernel.h"
@@ -50,6 +53,26 @@ SolveResult BackwardRecursion::solve(const ReachAvoidProblem& problem,
   const int threads = sweep_threads(settings.threads);
   const bool all_stages = settings.stored_values == StoredValues::AllStages;
 
+  // What the result will hold, checked before it is allocated: a horizon of 2^32 otherwise ended
+  // in a bare std::bad_alloc (issue 29).
+  {
+    const double stages = all_stages ? static_cast<double>(N) + 1 : 3;
+    const double bytes =
+        stages * static_cast<double>(n) * sizeof(Real) +
+        (settings.store_policy ? static_cast<double>(N) * static_cast<double>(n) * sizeof(ActionId)
+                               : 0) +
+        (all_stages ? (static_cast<double>(N) + 1) * sizeof(double) : 0);
+    const double available = available_memory_bytes();
+    if (bytes > available) {
+      std::ostringstream m;
+      m << std::setprecision(3) << "the result of N = " << N << " stages over " << n
+        << " states needs about " << bytes / (1 << 30) << " GiB (values"
+        << (settings.store_policy ? " and policy" : "") << "), more than the "
+        << available / (1 << 30) << " GiB available; keep only the first stage's values "
+        << "(values first_stage) and no policy, or shorten the horizon";
+      throw Error(ErrorCode::OutOfMemory, m.str());
+    }
+  }
   SolveResult result;
   result.solver = name();
   result.value = ValueFunction(n, N, all_stages);

@@ -35,10 +35,13 @@ std::vector<std::uint8_t> base64_decode(const std::string& text) {
                                 static_cast<int>(t.size()));
   if (n < 0) throw DeviceError("malformed Base64");
   std::size_t len = static_cast<std::size_t>(n);
-  // EVP_DecodeBlock keeps the padding's zero bytes.
+  // EVP_DecodeBlock keeps the padding's zero bytes. At most two '=' end a Base64 text; more
+  // would have taken len below 0 ("====" asked for 2^64 bytes).
+  std::size_t padding = 0;
   for (std::size_t i = t.size(); i > 0 && t[i - 1] == '='; --i)
-    --len;
-  out.resize(len);
+    ++padding;
+  if (padding > 2 || padding > len) throw DeviceError("malformed Base64 (padding)");
+  out.resize(len - padding);
   return out;
 }
 
