@@ -80,6 +80,24 @@ def _default_row_actions(row_group_start: np.ndarray) -> np.ndarray:
     return (np.arange(int(row_group_start[-1])) - starts).astype(np.uint32)
 
 
+def _check_row_groups(row_group_start: np.ndarray, row_action, rows: int) -> None:
+    # Named errors for what NumPy or the engine would report as something else (issue 29).
+    if row_group_start.ndim != 1 or len(row_group_start) < 2:
+        raise ValueError("row_group_start: expected n+1 >= 2 offsets (n states)")
+    if not np.issubdtype(row_group_start.dtype, np.integer):
+        raise TypeError(f"row_group_start: expected integers, got {row_group_start.dtype} "
+                        "(offsets are not truncated)")
+    if row_group_start[0] != 0:
+        raise ValueError(f"row_group_start must start at 0, not {row_group_start[0]}")
+    if np.any(np.diff(row_group_start) < 0):
+        at = int(np.argmax(np.diff(row_group_start) < 0))
+        raise ValueError(f"row_group_start must be non-decreasing: entry {at + 1} "
+                         f"({row_group_start[at + 1]}) is below entry {at} ({row_group_start[at]})")
+    if row_action is not None and len(np.asarray(row_action)) != rows:
+        raise ValueError(f"row_action: expected one action id per row ({rows}), got "
+                         f"{len(np.asarray(row_action))}")
+
+
 def _from_arrays(kernel, target=None, safe=None, *, horizon: int, objective: str = "reach_avoid",
                  direction: str = "sup", row_group_start=None, row_action=None,
                  num_actions: int | None = None, copy: bool = False) -> Problem:
@@ -101,6 +119,8 @@ def _from_arrays(kernel, target=None, safe=None, *, horizon: int, objective: str
     marks those arrays read-only, since changing them would bypass the validation; other
     arrays are converted once. copy=True copies everything and leaves your arrays writable.
     """
+    if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)):
+        raise TypeError(f"horizon: expected an integer >= 0, got {type(horizon).__name__}")
     if isinstance(kernel, tuple):
         if len(kernel) != 5:
             raise ValueError("a raw kernel is (row_group_start, row_action, row_start, column, value)")
@@ -117,6 +137,8 @@ def _from_arrays(kernel, target=None, safe=None, *, horizon: int, objective: str
             m = m.copy()
             m.sum_duplicates()  # also sorts the columns
         n = m.shape[1]
+        if n == 0:
+            raise ValueError("kernel: the matrix has no states (0 columns)")
         row_start, column, value = m.indptr, m.indices, m.data
         originals = (m.indptr, m.indices, m.data)
         if row_group_start is None:
@@ -128,6 +150,7 @@ def _from_arrays(kernel, target=None, safe=None, *, horizon: int, objective: str
         if len(row_group_start) != n + 1 or row_group_start[-1] != m.shape[0]:
             raise ValueError(f"row_group_start must have n+1 = {n + 1} entries ending at the "
                              f"kernel's {m.shape[0]} rows")
+    _check_row_groups(np.asarray(row_group_start), row_action, len(row_start) - 1)
     if row_action is None:
         row_action = _default_row_actions(np.asarray(row_group_start, dtype=np.int64))
     row_action = np.asarray(row_action)
@@ -157,3 +180,22 @@ def _values_on_grid(self: Result, problem: Problem, stage: int = 0) -> np.ndarra
 
 
 Result.values_on_grid = _values_on_grid
+
+
+def _result_repr(self: Result) -> str:
+    """What a result holds, in one line (issue 29: the default repr said nothing)."""
+    values = self.values
+    stages = values.shape[0] if values.ndim == 2 else 1
+    states = values.shape[-1]
+    parts = [f"solver={self.solver!r}", f"horizon={self.horizon}", f"states={states}",
+             f"value_stages={stages}",
+             f"policy={'none' if self.policy is None else 'x'.join(map(str, self.policy.shape))}",
+             f"V0 in [{float(values.reshape(stages, states)[0].min()):.6g}, "
+             f"{float(values.reshape(stages, states)[0].max()):.6g}]",
+             f"solve_seconds={self.solve_seconds:.3g}"]
+    if self.values_lower is not None:
+        parts.append("bounds=lower,upper")
+    return "reach.Result(" + ", ".join(parts) + ")"
+
+
+Result.__repr__ = _result_repr

@@ -172,3 +172,37 @@ def test_a_horizon_beyond_memory_is_a_clear_memory_error():
                                   row_group_start=GROUPS)
     with pytest.raises(MemoryError, match="GiB"):
         p.solve()
+
+
+@pytest.mark.parametrize("kwargs, error, message", [
+    # Issue 29, item 9: each of these leaked an internal error (ZeroDivisionError, a NumPy
+    # repeat or broadcasting error, a TypeError naming the private _problem_from_csr) or was
+    # truncated silently; each must name the argument and what was expected.
+    ({"kernel": sp.csr_matrix((0, 0))}, ValueError, "no states"),
+    ({"row_group_start": [0, 3, 2, 4]}, ValueError, "non-decreasing"),
+    ({"row_group_start": [1, 2, 3, 4]}, ValueError, "start at 0"),
+    ({"row_group_start": [0.0, 2.0, 3.0, 4.0]}, TypeError, "integers"),
+    ({"row_action": [0, 1, 0]}, ValueError, "row_action"),
+    ({"horizon": "2"}, TypeError, "horizon"),
+    ({"horizon": -1}, ValueError, "horizon"),
+])
+def test_bad_arrays_are_named_in_the_message(kwargs, error, message):
+    args = {"kernel": sp.csr_matrix(ROWS), "target": TARGET, "safe": SAFE, "horizon": 2,
+            "row_group_start": GROUPS}
+    args.update(kwargs)
+    kernel = args.pop("kernel")
+    if kernel.shape == (0, 0):
+        args.pop("row_group_start")
+        args["target"] = args["safe"] = None
+    with pytest.raises(error, match=message) as info:
+        reach.Problem.from_arrays(kernel, **args)
+    assert "_problem_from_csr" not in str(info.value)
+
+
+def test_a_result_says_what_it_holds():
+    # Issue 29, item 11: an informative repr. V_0 of the hand model is [0.9, 1, 0] (by hand,
+    # above), so V0 lies in [0, 1].
+    r = hand_problem().solve()
+    text = repr(r)
+    assert text.startswith("reach.Result(") and "horizon=2" in text and "states=3" in text
+    assert "value_stages=3" in text and "policy=2x3" in text and "V0 in [0, 1]" in text
