@@ -38,6 +38,7 @@ add_library(reach
   src/model/contraction_layout.cpp
   src/model/factored_kernel.cpp
   src/model/factored_operator.cpp
+  src/sets/composite_set.cpp
   src/sets/covering_function.cpp
   src/sets/covering_sequence.cpp
   src/sets/state_set.cpp

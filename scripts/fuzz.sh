@@ -51,6 +51,9 @@ for tra in tests/interchange/fixtures/*.tra tests/interchange/bad/*.tra; do
   } > "$build/seeds-explicit/$(basename "$base")"
 done
 printf 'Pmax=? [ "safe" U<=9 "target" ]\n' > "$build"/seeds-explicit/property
+# Earlier findings, already in the target's format (tests/fuzz/explicit_regressions/README.md).
+find tests/fuzz/explicit_regressions -type f ! -name '*.expected' ! -name README.md \
+  -exec cp {} "$build"/seeds-explicit/ \;
 ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1 \
   "$build"/tests/fuzz/fuzz_explicit "$build"/corpus-explicit "$build"/seeds-explicit \
   -max_total_time="$(( (seconds + 2) / 3 ))" -timeout=20 -rss_limit_mb=4096 -max_len=16384 \

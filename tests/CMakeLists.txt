@@ -26,6 +26,7 @@ add_executable(reach_tests
   model/test_axis_cache.cpp
   model/test_axis_list_table.cpp
   sets/test_state_set.cpp
+  sets/test_named_sets.cpp
   examples/test_example_pins.cpp
   spec/test_schema.cpp
   assemble/test_memory_estimate.cpp
@@ -35,6 +36,7 @@ add_executable(reach_tests
   plugin/test_conformance.cpp
   examples/test_regressions.cpp
   fuzz/test_fuzz_regressions.cpp
+  fuzz/test_explicit_regressions.cpp
   solve/test_unbounded.cpp
   interchange/test_prism_files.cpp
   interchange/test_export.cpp
@@ -229,6 +231,11 @@ if(TARGET reach_cli)
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;check;${PROJECT_SOURCE_DIR}/plugins/example/example.json"
             "-DENV=REACH_PLUGIN_PATH=/nonexistent" -DEXPECT_CODE=7
             "-DEXPECT_STDERR=reach: plugin error: plugin 'example' not found: no reach-plugin-example.so in /nonexistent" -P ${run})
+  # Issue 30: a truncated plugin library and a plugin name with '/' or '..' are exit 7.
+  add_test(NAME cli.plugin_truncated_and_names
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/plugin_truncated_and_names.sh $<TARGET_FILE:reach_cli>
+                   $<TARGET_FILE:test_plugin_example> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/plugin-truncated)
   add_test(NAME cli.plugin_bad_abi_exit_code
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;--plugin;${CMAKE_CURRENT_BINARY_DIR}/plugins/reach-plugin-bad-abi.so;describe"
             -DEXPECT_CODE=7 "-DEXPECT_STDERR=was built for plugin ABI version 999" -P ${run})
@@ -283,14 +290,86 @@ if(TARGET reach_cli)
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/tiny.tra;${fx}/tiny.lab;--property;Pmax=? [ F<=3 goal ]"
             -DEXPECT_CODE=3 "-DEXPECT_STDERR=--property:1:15: expected a state formula"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  # P>=p: the states where Pmin meets it (PRISM's meaning; Pmin F<=9 is [0.56953279, 0.2, 1,
+  # 0.959646393, 0] in docs' reference, Pmax [0.96922287, 1 - 0.5^9, 1, 1 - 0.7^9, 0] by hand).
+  add_test(NAME cli.prism_bound_satisfying_states
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/tiny.tra;${fx}/tiny.lab;--property;P>=0.5 [ F<=9 \"target\" ]"
+            -DEXPECT_CODE=0 "-DEXPECT_STDOUT=optimize min.*V_0.0. = 0\\.5695327900.*holds \\(Pmin >=0\\.5\\) in 3 of 5 states: 0 2 3\n"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.prism_upper_bound_parenthesised_path
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/tiny.tra;${fx}/tiny.lab;--property;P<=0.97 [ (F<=9 \"target\") ]"
+            -DEXPECT_CODE=0 "-DEXPECT_STDOUT=optimize max.*holds \\(Pmax <=0\\.97\\) in 3 of 5 states: 0 3 4\n"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.interval_iteration_states_precision
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/tiny.tra;${fx}/tiny.lab;--property;Pmin=? [ \"safe\" U \"target\" ];--solver;interval_iteration"
+            -DEXPECT_CODE=0 "-DEXPECT_STDOUT=interval iteration stops at precision 1e-06 \\(the default; --precision sets it\\)"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  # X: the mass moving into "safe" = {0, 1, 4} in one step, by hand: max 0.9 (b), min 0.5 (a);
+  # as Pmin: 0.5, 0.5, 0, 0, 1.
+  add_test(NAME cli.prism_next_operator
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/tiny.tra;${fx}/tiny.lab;--property;Pmax=? [ X \"safe\" ]"
+            -DEXPECT_CODE=0 "-DEXPECT_STDOUT=V_0.0. = 0\\.9000000000   mu_0 = b"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.prism_next_bound
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/tiny.tra;${fx}/tiny.lab;--property;P>=0.5 [ X \"safe\" ]"
+            -DEXPECT_CODE=0 "-DEXPECT_STDOUT=V_0.0. = 0\\.5000000000.*holds \\(Pmin >=0\\.5\\) in 3 of 5 states: 0 1 4\n"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.property_reward_refused
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/tiny.tra;${fx}/tiny.lab;--property;R=? [ F \"target\" ]"
+            -DEXPECT_CODE=3 "-DEXPECT_STDERR=--property:1:1: reward properties (R=? [ ... ]) are not supported"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
   add_test(NAME cli.prism_unknown_label
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/tiny.tra;${fx}/tiny.lab;--property;Pmax=? [ F \"goal\" ]"
             -DEXPECT_CODE=3 "-DEXPECT_STDERR=unknown label 'goal' (the model declares: init, safe, target)"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  # PRISM users' files (issue 30): header counts against the file size, PRISM's sum tolerance,
+  # deficits on unbounded properties, check without a property, label names that are not text.
+  set(bad ${PROJECT_SOURCE_DIR}/tests/interchange/bad)
+  add_test(NAME cli.prism_header_exceeds_file
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;check;--prism;${bad}/header_exceeds_file.tra"
+            -DEXPECT_CODE=3 "-DEXPECT_STDERR=header_exceeds_file.tra:1:23: the header declares 1000000000 transitions"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.prism_header_limits
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/prism_header_limits.sh $<TARGET_FILE:reach_cli>
+            ${CMAKE_CURRENT_BINARY_DIR}/prism-header-limits)
+  add_test(NAME cli.prism_default_sum_tolerance
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/thirds.tra;${fx}/thirds.lab;--property;Pmax=? [ F<=1 \"safe\" ]"
+            -DEXPECT_CODE=0 "-DEXPECT_STDOUT=V_0.0. = 1\\.0000000000" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.prism_sum_tolerance_flag
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/thirds.tra;${fx}/thirds.lab;--property;Pmax=? [ F<=1 \"safe\" ];--sum-tolerance;1e-6"
+            -DEXPECT_CODE=3 "-DEXPECT_STDERR=thirds.tra:2: the probabilities of state 0, choice 0 (lines 2-4) sum to 0.999999, expected 1 (within 1e-06"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.prism_deficit_warning
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/leaky.tra;${fx}/leaky.lab;--property;Pmax=? [ G \"safe\" ]"
+            -DEXPECT_CODE=0 "-DEXPECT_STDOUT=V_0.0. = 0\\.0000000000" "-DEXPECT_STDERR=use --normalize"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.prism_deficit_normalized
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/leaky.tra;${fx}/leaky.lab;--property;Pmax=? [ G \"safe\" ];--normalize"
+            -DEXPECT_CODE=0 "-DEXPECT_STDOUT=V_0.0. = 1\\.0000000000" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.prism_deficit_summary
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/prism_deficit_summary.sh $<TARGET_FILE:reach_cli>
+            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/prism-deficit-summary)
+  add_test(NAME cli.check_prism_without_property
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;check;--prism;${fx}/tiny.tra;${fx}/tiny.lab"
+            -DEXPECT_CODE=0 "-DEXPECT_STDOUT=the model alone \\(no --property given.*5 states.*spec is valid"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.prism_label_invalid_utf8
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${bad}/label_invalid_utf8.tra;${bad}/label_invalid_utf8.lab;--property;Pmax=? [ F<=1 \"init\" ];-q;-o;${CMAKE_CURRENT_BINARY_DIR}/prism-label-utf8"
+            -DEXPECT_CODE=3 "-DEXPECT_STDERR=label_invalid_utf8.lab:1:10: the label name is not valid UTF-8"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
   add_test(NAME cli.export_corridor
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;export;${ex}/corridor.json;-o;${CMAKE_CURRENT_BINARY_DIR}/export/corridor"
             -DEXPECT_CODE=0 "-DEXPECT_STDOUT=labels encoding: 4 states, 6 choices, 8 transitions.*property: Pmax=\\? \\[ \"safe\" U<=2 \"target\" \\]"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  # Matrix Market exports read back to the same V_0; exports killed at any moment leave whole
+  # files only (issue 30; the second takes about 10 s: heavy).
+  add_test(NAME cli.export_matrix_market_round_trip
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mm_round_trip.sh $<TARGET_FILE:reach_cli>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/mm-round-trip)
+  add_test(NAME cli.export_killed
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/export_killed.sh $<TARGET_FILE:reach_cli>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/export-killed)
+  set_tests_properties(cli.export_killed PROPERTIES LABELS heavy)
   add_test(NAME cli.spec_error_exit_code
     COMMAND ${CMAKE_COMMAND} -DREACH=$<TARGET_FILE:reach_cli>
             -DSPEC=${PROJECT_SOURCE_DIR}/tests/spec_errors/negative_horizon.json
@@ -314,6 +393,78 @@ if(TARGET reach_cli)
     COMMAND ${CMAKE_COMMAND} -DREACH=$<TARGET_FILE:reach_cli> -DSPEC=${PROJECT_SOURCE_DIR}/examples
             -DEXPECT_CODE=6 "-DEXPECT_TEXT=cannot read ${PROJECT_SOURCE_DIR}/examples: it is a directory, not a spec file"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_failure.cmake)
+  # Only regular files are specs, checked before open(): a FIFO blocked in open(), /dev/zero was
+  # read without bound (issue 30). The size cap is 64 MiB unless --max-spec-size says otherwise.
+  add_test(NAME cli.spec_fifo_refused
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=bash;-c;rm -f ${CMAKE_CURRENT_BINARY_DIR}/spec-fifo.json && mkfifo ${CMAKE_CURRENT_BINARY_DIR}/spec-fifo.json && exec timeout 60 $<TARGET_FILE:reach_cli> check ${CMAKE_CURRENT_BINARY_DIR}/spec-fifo.json"
+            -DEXPECT_CODE=6 "-DEXPECT_STDERR=spec-fifo.json: it is a FIFO (named pipe), not a regular file"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.spec_device_refused
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;/dev/zero"
+            -DEXPECT_CODE=6 "-DEXPECT_STDERR=cannot read /dev/zero: it is a character device, not a regular file"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.spec_size_limit
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;check;--max-spec-size;1kb;${PROJECT_SOURCE_DIR}/examples/grid/thermostat.json"
+            -DEXPECT_CODE=6 "-DEXPECT_STDERR=over the limit of 1000 bytes for a spec file"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  add_test(NAME cli.spec_size_limit_raised
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;check;--max-spec-size;2KiB;${PROJECT_SOURCE_DIR}/examples/grid/thermostat.json"
+            -DEXPECT_CODE=0 "-DEXPECT_STDOUT=spec is valid"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  # Issue 30: the memory guard sees RLIMIT_AS (the 14.5 GB factored kernel passed it under a
+  # 2 GB cap, then aborted in an OpenMP region), and threads are capped by it (1000 aborted in
+  # libgomp; V_0 as examples/grid/double_integrator.json solves it on any thread count). Not
+  # under the sanitizers, whose shadow memory needs the address space.
+  find_program(REACH_PRLIMIT prlimit)
+  if(REACH_PRLIMIT AND NOT REACH_SANITIZE AND NOT REACH_FUZZ)
+    add_test(NAME cli.memory_guard_rlimit_as
+      COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${REACH_PRLIMIT};--as=2000000000;$<TARGET_FILE:reach_cli>;solve;${CMAKE_CURRENT_SOURCE_DIR}/cli/memory/factored_many_inputs.json"
+              -DEXPECT_CODE=3 "-DEXPECT_STDERR=factored_many_inputs.json: at /model: this problem needs about 14."
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+    add_test(NAME cli.memory_guard_names_rlimit_as
+      COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${REACH_PRLIMIT};--as=2000000000;$<TARGET_FILE:reach_cli>;check;${CMAKE_CURRENT_SOURCE_DIR}/cli/memory/factored_many_inputs.json"
+              -DEXPECT_CODE=3 "-DEXPECT_STDERR=GiB available (limited by RLIMIT_AS (ulimit -v))"
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+    add_test(NAME cli.threads_capped_by_rlimit_as
+      COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${REACH_PRLIMIT};--as=3000000000;$<TARGET_FILE:reach_cli>;solve;${CMAKE_CURRENT_SOURCE_DIR}/cli/memory/threads_1000.json"
+              -DEXPECT_CODE=0 "-DEXPECT_STDOUT=V_0\\(\\(x1 = -0.7, x2 = 0\\)\\) = 0.47493213"
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+    # The estimate counts what --values and --no-policy keep (issue 30: a --prism solve kept,
+    # and was refused for, every value row and the policy): 100001 x 1000 x 8 B of values and
+    # 100000 x 1000 x 4 B of policy are 1.12 GiB, over the 0.65 GiB an 800 MB cap leaves; the
+    # first stage alone fits. V_0 = 1: 999 advances of probability 1/2 in 10^5 steps fail with
+    # probability below 1e-1000 (a binomial tail, by hand).
+    set(chain ${CMAKE_CURRENT_SOURCE_DIR}/cli/memory/chain1000)
+    add_test(NAME cli.prism_estimate_counts_kept_values
+      COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${REACH_PRLIMIT};--as=800000000;$<TARGET_FILE:reach_cli>;solve;--prism;${chain}.tra;${chain}.lab;--property;Pmax=? [ F<=100000 \"goal\" ];--values;first_stage;--no-policy"
+              -DEXPECT_CODE=0 "-DEXPECT_STDOUT=V_0\\(0\\) = 1.0000000000"
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+    # A factored kernel multiplied out (export, unbounded solvers) passes the guard first
+    # (issue 30: bad_alloc, cube3d_factored.json's rows are 2.3e9 entries untruncated).
+    add_test(NAME cli.export_factored_guarded
+      COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${REACH_PRLIMIT};--as=4000000000;$<TARGET_FILE:reach_cli>;export;${PROJECT_SOURCE_DIR}/examples/grid/cube3d_factored.json;--to;prism;-o;${CMAKE_CURRENT_BINARY_DIR}/export/cube3d_factored"
+              -DEXPECT_CODE=4 "-DEXPECT_STDERR=export (labels encoding, factored kernel multiplied out) needs about"
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+    add_test(NAME cli.unbounded_factored_guarded
+      COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${REACH_PRLIMIT};--as=4000000000;$<TARGET_FILE:reach_cli>;check;${CMAKE_CURRENT_SOURCE_DIR}/cli/memory/cube3d_factored_unbounded.json"
+              -DEXPECT_CODE=3 "-DEXPECT_STDERR=the unbounded solvers multiply the factored kernel out"
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+    # simulate --finite samples a factored kernel's rows factor by factor (nothing stored); the
+    # V_0 it prints is the backward recursion's, as `reach solve` gives it for the example.
+    add_test(NAME cli.simulate_finite_factored
+      COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${REACH_PRLIMIT};--as=4000000000;$<TARGET_FILE:reach_cli>;simulate;--finite;--episodes;2000;${PROJECT_SOURCE_DIR}/examples/grid/cube3d_factored.json"
+              -DEXPECT_CODE=0 "-DEXPECT_STDOUT=on the finite model.*V_0 = 0.765216"
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+    # reach check takes the same two options, so that it estimates the solve that will run.
+    add_test(NAME cli.check_estimate_counts_kept_values
+      COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${REACH_PRLIMIT};--as=800000000;$<TARGET_FILE:reach_cli>;check;--prism;${chain}.tra;${chain}.lab;--property;Pmax=? [ F<=100000 \"goal\" ];--values;first_stage;--no-policy"
+              -DEXPECT_CODE=0 "-DEXPECT_STDOUT=policy 0.0 MiB.*spec is valid"
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+    add_test(NAME cli.prism_estimate_all_values_refused
+      COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${REACH_PRLIMIT};--as=800000000;$<TARGET_FILE:reach_cli>;solve;--prism;${chain}.tra;${chain}.lab;--property;Pmax=? [ F<=100000 \"goal\" ]"
+              -DEXPECT_CODE=3 "-DEXPECT_STDERR=needs about 1.12 GiB (1000 states"
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+  endif()
   add_test(NAME cli.usage_exit_code
     COMMAND ${CMAKE_COMMAND} -DREACH=$<TARGET_FILE:reach_cli> -DSPEC=--no-such-flag
             -DEXPECT_CODE=2 "-DEXPECT_TEXT=" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_failure.cmake)
@@ -322,6 +473,19 @@ if(TARGET reach_cli)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/keeps_old_results.sh $<TARGET_FILE:reach_cli>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/keeps-old-results)
   set_tests_properties(cli.keeps_old_results PROPERTIES LABELS heavy)
+  # Issue 30: reach replaces only directories its marker describes; a spec writes only below the
+  # current directory; a full stdout is exit 6; long and non-UTF-8 names are written.
+  add_test(NAME cli.output_directory_rule
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/output_directory_rule.sh $<TARGET_FILE:reach_cli>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/output-directory-rule)
+  add_test(NAME cli.stdout_and_names
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stdout_and_names.sh $<TARGET_FILE:reach_cli>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/stdout-and-names)
+  # A run in another PID namespace keeps its staging directory (skipped without user namespaces).
+  add_test(NAME cli.staging_other_namespace
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/staging_other_namespace.sh $<TARGET_FILE:reach_cli>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/staging-other-namespace)
+  set_tests_properties(cli.staging_other_namespace PROPERTIES SKIP_RETURN_CODE 77)
   # A failed solve leaves no result directory behind.
   add_test(NAME cli.failed_solve_writes_nothing
     COMMAND ${CMAKE_COMMAND} -DREACH=$<TARGET_FILE:reach_cli>

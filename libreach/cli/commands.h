@@ -32,7 +32,9 @@ struct ImportRequest {
   std::vector<std::string> matrix_market;  // MTX GROUPS
   std::string labels, states, format = "auto", property, solver;
   double precision = 0;
+  double sum_tolerance = -1;  // --sum-tolerance (negative: the spec's default)
   bool normalize = false;
+  bool model_only = false;  // reach check: without --property, the model alone is checked
   bool active() const { return !prism.empty() || !matrix_market.empty(); }
 };
 
@@ -40,7 +42,8 @@ struct ImportRequest {
 struct StoreRequest {
   std::string values;  // "", or a StoredValues name
   bool no_policy = false;
-  bool bounds = false;  // --bounds: the interval_bounds solver
+  bool bounds = false;                // --bounds: the interval_bounds solver
+  bool allow_output_outside = false;  // --allow-output-outside: the spec's output.directory
 };
 
 /// Progress on stderr only when it is a terminal and the run is not quiet.
@@ -50,7 +53,8 @@ reach::BuildOptions build_options(bool quiet, bool build_kernel = true);
 reach::LoadedProblem load(Host& host, const std::string& file, const ImportRequest& import,
                           const reach::BuildOptions& options);
 
-int cmd_check(Host& host, const std::string& file, const ImportRequest& import);
+int cmd_check(Host& host, const std::string& file, const ImportRequest& import,
+              const StoreRequest& store);
 int cmd_solve(Host& host, const std::string& file, const ImportRequest& import, std::string out_dir,
               bool quiet, const StoreRequest& store);
 int cmd_simulate(Host& host, const std::string& file, reach::Index episodes, std::uint64_t seed,

@@ -7,7 +7,6 @@
 
 #include "commands.h"
 #include "reach/core/error.h"
-#include "reach/interchange/matrix_market.h"
 #include "reach/interchange/prism_export.h"
 
 namespace reach::cli {
@@ -29,28 +28,20 @@ int cmd_export(Host& host, const std::string& file, const ImportRequest& import,
   }
   const reach::KernelOperator& kernel = b.problem->kernel();
   const reach::RowGroups groups = kernel.row_groups();
-  if (format == "matrix_market") {
-    const std::string matrix = prefix + ".mtx", group_file = prefix + ".groups.mtx";
-    // Matrix Market stores the matrix itself: multiplied out (after the memory check) where the
-    // kernel does not store one, and said so.
-    const auto explicit_kernel = kernel.materialize();
-    if (b.problem->explicit_kernel() == nullptr)
-      std::printf("the %s kernel was multiplied out: %lld nonzeros\n", kernel.storage().c_str(),
-                  static_cast<long long>(explicit_kernel->num_nonzeros()));
-    reach::write_matrix_market(*explicit_kernel, matrix, group_file);
-    std::printf("wrote %s and %s: %lld states, %lld choices, %lld transitions\n", matrix.c_str(),
-                group_file.c_str(), static_cast<long long>(explicit_kernel->num_states()),
-                static_cast<long long>(explicit_kernel->num_rows()),
-                static_cast<long long>(explicit_kernel->num_nonzeros()));
-    return kOk;
-  }
   reach::PrismEncoding enc = reach::PrismEncoding::Auto;
   for (const auto& [name, value] : reach::kPrismEncodingNames)
     if (name == encoding) enc = value;
   std::vector<std::filesystem::path> written;
-  const auto e = reach::export_prism(
-      *b.problem, b.description.action_labels, initial, prefix, enc,
-      format == "storm" ? reach::ExplicitFormat::Storm : reach::ExplicitFormat::Prism, &written);
+  // Matrix Market gets the same encoded model as PRISM (with a sink where rows lose mass), so
+  // it reads back with its labels and property to the same V_0.
+  const auto e =
+      format == "matrix_market"
+          ? reach::export_matrix_market(*b.problem, b.description.action_labels, initial, prefix,
+                                        enc, &written)
+          : reach::export_prism(
+                *b.problem, b.description.action_labels, initial, prefix, enc,
+                format == "storm" ? reach::ExplicitFormat::Storm : reach::ExplicitFormat::Prism,
+                &written);
   const auto& k = *e.model.kernel;
   std::printf("%s encoding: %lld states, %lld choices, %lld transitions (the problem: %lld, %lld",
               std::string(reach::to_string(e.encoding)).c_str(),
@@ -63,14 +54,18 @@ int cmd_export(Host& host, const std::string& file, const ImportRequest& import,
   for (const auto& f : written)
     std::printf("wrote %s\n", f.string().c_str());
   std::printf("property: %s\n", e.property.c_str());
+  const char* pre = prefix.c_str();
   if (format == "storm")
-    std::printf("storm --explicit %s.tra %s.lab --prop '%s'\n", prefix.c_str(), prefix.c_str(),
-                e.property.c_str());
+    std::printf("storm --explicit %s.tra %s.lab --prop '%s'\n", pre, pre, e.property.c_str());
+  else if (format == "matrix_market")
+    std::printf(
+        "reach solve --mm %s.mtx %s.groups.mtx --labels %s.lab --property \"$(cat %s.props)\"\n",
+        pre, pre, pre, pre);
   else
     std::printf(
         "prism -importtrans %s.tra -importlabels %s.lab -importstates %s.sta -mdp "
         "-explicit %s.props\n",
-        prefix.c_str(), prefix.c_str(), prefix.c_str(), prefix.c_str());
+        pre, pre, pre, pre);
   return kOk;
 }
 

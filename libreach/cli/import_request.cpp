@@ -18,11 +18,10 @@ namespace {
 reach::JsonDocument import_document(const ImportRequest& r) {
   namespace fs = std::filesystem;
   auto absolute = [](const std::string& f) { return fs::absolute(f).lexically_normal().string(); };
-  if (r.property.empty())
+  if (r.property.empty() && !r.model_only)
     throw reach::SpecError("--property", "",
                            "an imported model needs a property, e.g. --property 'Pmax=? [ "
                            "\"safe\" U<=9 \"target\" ]'");
-  const reach::Property property = reach::parse_property(r.property, "--property");
   nlohmann::json model;
   std::string source;
   if (!r.prism.empty()) {
@@ -41,10 +40,20 @@ reach::JsonDocument import_document(const ImportRequest& r) {
     source = r.matrix_market[0];
   }
   if (r.normalize) model["normalize"] = true;
-  nlohmann::json spec = {{"name", fs::path(source).stem().string()},
-                         {"description", reach::to_string(property) + " on " + source},
-                         {"model", model},
-                         {"objective", reach::objective_node(property)}};
+  if (r.sum_tolerance >= 0) model["sum_tolerance"] = r.sum_tolerance;
+  nlohmann::json spec = {{"name", fs::path(source).stem().string()}, {"model", model}};
+  std::string what = "the model";
+  if (r.property.empty()) {
+    // reach check without a property: the model alone, under an objective that needs nothing
+    // of it (no labels: a model without a .lab has none).
+    spec["objective"] = {
+        {"type", "reach"}, {"optimize", "max"}, {"horizon", 0}, {"target", {{"type", "nothing"}}}};
+  } else {
+    const reach::Property property = reach::parse_property(r.property, "--property");
+    what = "property '" + reach::to_string(property) + "'";
+    spec["objective"] = reach::objective_node(property);
+  }
+  spec["description"] = what + " on " + source;
   std::string solver = r.solver;
   if (r.precision > 0) {
     // --precision is interval iteration's setting: it chooses that solver if none is named.
@@ -56,19 +65,45 @@ reach::JsonDocument import_document(const ImportRequest& r) {
   }
   if (!solver.empty()) spec["solver"] = {{"type", solver}};
   if (r.precision > 0) spec["solver"]["precision"] = r.precision;
-  return reach::JsonDocument::parse(spec.dump(),
-                                    "property '" + reach::to_string(property) + "' on " + source);
+  return reach::JsonDocument::parse(spec.dump(), what + " on " + source);
+}
+
+// Choices that sum to less than 1 within the tolerance lose that mass at every step, which an
+// unbounded property compounds: G "safe" becomes 0 where PRISM, which takes each choice as
+// summing to 1, says 1 (issue 30). Warned on stderr and in the model's report (summary.json).
+void warn_about_deficits(reach::LoadedProblem& p) {
+  auto& facts = p.built.description.model;
+  if (!p.spec.objective.unbounded || !facts.is_object() || !facts.contains("rows_with_deficit"))
+    return;
+  const auto rows = facts["rows_with_deficit"].get<reach::Index>();
+  if (rows == 0) return;
+  char text[400];
+  std::snprintf(text, sizeof text,
+                "%lld choices sum to less than 1 (by at most %.3g, within the sum tolerance): the "
+                "missing mass counts as failure at every step, which an unbounded property "
+                "compounds (PRISM takes such choices as summing to 1); use --normalize "
+                "(\"normalize\": true) to divide each choice by its sum",
+                static_cast<long long>(rows), facts["max_row_deficit"].get<double>());
+  facts["warnings"].push_back(text);
+  std::fprintf(stderr, "reach: warning: %s\n", text);
 }
 
 }  // namespace
 
 reach::LoadedProblem load(Host& host, const std::string& file, const ImportRequest& import,
                           const reach::BuildOptions& options) {
-  if (import.active())
-    return reach::load_problem(import_document(import), host.registry, &host.loader, options);
-  if (file.empty())
+  if (!import.active() && file.empty())
     throw reach::SpecError("", "", "give a spec file, or --prism / --mm with --property");
-  return reach::load_problem(file, host.registry, &host.loader, options);
+  reach::LoadedProblem p =
+      import.active()
+          ? reach::load_problem(import_document(import), host.registry, &host.loader, options)
+          : reach::load_problem(file, host.registry, &host.loader, options);
+  warn_about_deficits(p);
+  // X f: the spec's one-step reach of f, with the target emptied at step 0 (issue 30).
+  if (import.active() && !import.property.empty())
+    p.built.problem =
+        reach::next_step_problem(reach::parse_property(import.property), p.built.problem);
+  return p;
 }
 
 bool show_progress(bool quiet) {

@@ -3,7 +3,9 @@
 // Schema and the type docs from the registry. Plugins are loaded at run time (plugin/host.h):
 // the spec's "plugin" names, or --plugin FILE. Thin by design: all work is in libreach; this
 // file maps error types to exit codes (docs/cli.md).
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -81,6 +83,7 @@ struct Options {
   std::string export_prefix, export_format = "prism", export_encoding = "auto";
   reach::Index export_initial = -1;
   reach::cli::PluginCheckOptions plugin_check;
+  std::uint64_t max_spec_bytes = reach::JsonDocument::kDefaultMaxLoadBytes;
 };
 
 struct Commands {
@@ -106,7 +109,25 @@ void add_import_options(CLI::App* cmd, ImportRequest& import) {
                   "with --prism or --mm: P{max,min}=? [ a U<=k b ], [ F<=k b ], [ G<=k a ] "
                   "(no bound: unbounded horizon)");
   cmd->add_flag("--normalize", import.normalize,
-                "divide each imported choice by its sum (after the tolerance check)");
+                "divide each imported choice by its sum (before the tolerance check)");
+  cmd->add_option("--sum-tolerance", import.sum_tolerance,
+                  "a choice must have |sum - 1| <= this (default 1e-5, PRISM's)")
+      ->check(CLI::Range(0.0, 0.5));
+  // reach check needs no property: without one it checks the model alone.
+  if (cmd->get_name() == "check")
+    cmd->preparse_callback([&import](std::size_t) { import.model_only = true; });
+}
+
+// What a solve keeps (reach solve), and so what the memory estimate counts (reach check too).
+void add_store_options(CLI::App* cmd, StoreRequest& store) {
+  std::vector<std::string> values;
+  for (const auto& [name, v] : reach::kStoredValuesNames)
+    values.emplace_back(name);
+  cmd->add_option("--values", store.values,
+                  "which value functions to keep: all_stages (V_0..V_N) or first_stage (V_0 "
+                  "only); overrides output.values")
+      ->check(CLI::IsMember(values));
+  cmd->add_flag("--no-policy", store.no_policy, "keep no policy; overrides output.policy");
 }
 
 CLI::App* add_solve(CLI::App& app, Options& o) {
@@ -121,16 +142,11 @@ CLI::App* add_solve(CLI::App& app, Options& o) {
   solve->add_option("-o,--output", o.out_dir,
                     "result directory (summary.json, values.npy, policy.npy); overrides "
                     "output.directory");
+  solve->add_flag("--allow-output-outside", o.store.allow_output_outside,
+                  "let the spec's output.directory lie outside the current directory (-o may "
+                  "always)");
   solve->add_flag("-q,--quiet", o.quiet, "print nothing on success");
-  std::vector<std::string> values;
-  for (const auto& [name, v] : reach::kStoredValuesNames)
-    values.emplace_back(name);
-  solve
-      ->add_option("--values", o.store.values,
-                   "which value functions to keep: all_stages (V_0..V_N) or first_stage (V_0 "
-                   "only); overrides output.values")
-      ->check(CLI::IsMember(values));
-  solve->add_flag("--no-policy", o.store.no_policy, "keep no policy; overrides output.policy");
+  add_store_options(solve, o.store);
   solve->add_flag("--bounds", o.store.bounds,
                   "grid models: also guaranteed lower and upper bounds on the continuous "
                   "system's value (values_lower.npy, values_upper.npy; the policy is the one "
@@ -173,6 +189,7 @@ Commands add_commands(CLI::App& app, Options& o) {
   c.check = app.add_subcommand("check", "Validate a spec; print sizes and a memory estimate");
   c.check->add_option("spec", o.spec_file, "problem spec (JSON)");
   add_import_options(c.check, o.import);
+  add_store_options(c.check, o.store);
   c.exporter = add_export(app, o);
   c.simulate = app.add_subcommand(
       "simulate", "Solve, then Monte Carlo the optimal policy from each initial state");
@@ -193,17 +210,25 @@ Commands add_commands(CLI::App& app, Options& o) {
   c.describe->add_flag("--markdown", o.markdown,
                        "print the reference page of every type (docs/types.md)");
   c.plugin_check = reach::cli::add_plugin_check(app, o.plugin_check);
+  // A spec file is read whole; the cap keeps /dev/zero or a stray log from filling memory.
+  for (CLI::App* cmd : {c.solve, c.check, c.exporter, c.simulate})
+    cmd->add_option("--max-spec-size", o.max_spec_bytes,
+                    "refuse a spec file larger than this (default 64MiB; units b, kb, kib, mb, "
+                    "mib, gb, gib)")
+        ->transform(CLI::AsSizeValue(true))
+        ->type_name("BYTES");
   return c;
 }
 
 int run(const Commands& c, Options& o) {
+  reach::JsonDocument::set_max_load_bytes(o.max_spec_bytes);
   Host host(o.plugin_files);
   if ((*c.solve || *c.check || *c.exporter) && o.import.active() && !o.spec_file.empty()) {
     std::fprintf(stderr, "reach: give a spec file or --prism/--mm, not both\n");
     return kUsage;
   }
   if (*c.solve) return cmd_solve(host, o.spec_file, o.import, o.out_dir, o.quiet, o.store);
-  if (*c.check) return cmd_check(host, o.spec_file, o.import);
+  if (*c.check) return cmd_check(host, o.spec_file, o.import, o.store);
   if (*c.exporter)
     return cmd_export(host, o.spec_file, o.import, o.export_prefix, o.export_format,
                       o.export_encoding, o.export_initial);
@@ -212,6 +237,18 @@ int run(const Commands& c, Options& o) {
   if (*c.describe) return cmd_describe(host, o.all_plugins, o.markdown, o.kind, o.type_name);
   if (*c.plugin_check) return reach::cli::cmd_plugin_check(host.loader, o.plugin_check);
   return kUsage;
+}
+
+// Output lost to a full disk (/dev/full) is an I/O error, not a silent exit 0 (issue 30).
+int checked_stdout(int code) {
+  std::cout.flush();
+  errno = 0;
+  const bool flushed = std::fflush(stdout) == 0;
+  const int err = errno;
+  if (flushed && !std::ferror(stdout) && std::cout.good()) return code;
+  std::fprintf(stderr, "reach: I/O error: writing to standard output failed: %s\n",
+               flushed ? "some output is lost" : std::strerror(err));
+  return code == kOk ? reach::error_code_info(reach::ErrorCode::Io).exit_code : code;
 }
 
 }  // namespace
@@ -226,10 +263,10 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
-    return code == 0 ? kOk : kUsage;
+    return checked_stdout(code == 0 ? kOk : kUsage);
   }
   try {
-    return run(commands, options);
+    return checked_stdout(run(commands, options));
   } catch (const reach::Error& e) {
     // One table maps every error to its label and exit code (core/error.h).
     const std::string_view label = e.label();

@@ -2,10 +2,13 @@
 // reach check, solve and simulate, and what they print.
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "commands.h"
 #include "reach/core/error.h"
 #include "reach/core/memory.h"
+#include "reach/interchange/property.h"
+#include "reach/output/atomic_directory.h"
 #include "reach/sim/continuous_simulation.h"
 #include "reach/sim/monte_carlo.h"
 
@@ -97,6 +100,13 @@ void print_values(const reach::LoadedProblem& p, const reach::SolveResult& resul
     if (u.end_components > 0)
       std::printf(", %lld end components collapsed", static_cast<long long>(u.end_components));
     std::printf("\n");
+    // The stopping precision asked for, so a value near a threshold is read with it (issue 30).
+    if (u.precision_kind == reach::UnboundedReport::Precision::HalfGap)
+      std::printf("interval iteration stops at precision %.3g%s: each V_0 is within it\n",
+                  p.spec.settings.precision,
+                  p.spec.settings.precision == reach::SolverSettings{}.precision
+                      ? " (the default; --precision sets it)"
+                      : "");
   }
   if (const auto& b = result.bounds)
     std::printf(
@@ -109,11 +119,44 @@ void print_values(const reach::LoadedProblem& p, const reach::SolveResult& resul
               reach::peak_memory_mib());
 }
 
+// P>=p [ ... ] and the like from --property: the states that satisfy it, by PRISM's meaning on
+// an MDP (the optimum solved is Pmin for >= and >, Pmax for <= and <).
+void print_satisfying(const ImportRequest& import, const reach::SolveResult& result) {
+  if (import.property.empty()) return;
+  const reach::Property property = reach::parse_property(import.property, "--property");
+  if (!property.threshold) return;
+  const auto v0 = result.value.stage(0);
+  std::vector<std::size_t> states;
+  for (std::size_t x = 0; x < v0.size(); ++x)
+    if (reach::satisfies(*property.threshold, v0[x])) states.push_back(x);
+  std::printf("%s holds (%s %s) in %zu of %zu states:", reach::to_string(property).c_str(),
+              property.direction == reach::Direction::Inf ? "Pmin" : "Pmax",
+              reach::to_string(*property.threshold).c_str(), states.size(), v0.size());
+  constexpr std::size_t kShown = 100;
+  for (std::size_t i = 0; i < states.size() && i < kShown; ++i)
+    std::printf(" %zu", states[i]);
+  std::printf(states.size() > kShown ? " ... (all in values.npy with -o)\n" : "\n");
+}
+
+// The estimate counts what the solve keeps (issue 30: --prism solves were refused for every
+// value row and the policy whatever --values and --no-policy said).
+void keep_what_is_asked(reach::BuildOptions& options, const StoreRequest& store) {
+  if (!store.values.empty()) options.stored_values = reach::parse_stored_values(store.values);
+  if (store.no_policy) options.store_policy = false;
+}
+
 }  // namespace
 
-int cmd_check(Host& host, const std::string& file, const ImportRequest& import) {
-  auto p = load(host, file, import, build_options(true, false));
-  print_header(p);
+int cmd_check(Host& host, const std::string& file, const ImportRequest& import,
+              const StoreRequest& store) {
+  reach::BuildOptions options = build_options(true, false);
+  keep_what_is_asked(options, store);
+  auto p = load(host, file, import, options);
+  if (import.active() && import.property.empty())  // issue 30: check needs no --property
+    std::printf("%s: the model alone (no --property given; no objective is checked)\n",
+                p.spec.name.c_str());
+  else
+    print_header(p);
   const auto& m = p.built.memory;
   std::printf("%lld states, %lld actions, %.0f rows, %s%.3g kernel nonzeros\n",
               static_cast<long long>(p.built.model->num_states()),
@@ -139,7 +182,15 @@ int cmd_solve(Host& host, const std::string& file, const ImportRequest& import, 
               bool quiet, const StoreRequest& store) {
   reach::BuildOptions options = build_options(quiet);
   options.interval_bounds = store.bounds;
+  keep_what_is_asked(options, store);
+  // A directory reach may not replace is refused before any work (issue 30).
+  if (!out_dir.empty()) reach::check_output_directory(out_dir);
   auto p = load(host, file, import, options);
+  if (out_dir.empty() && !p.spec.output_directory.empty()) {
+    out_dir = p.spec.output_directory;
+    reach::check_spec_output_directory(out_dir, p.spec.file, store.allow_output_outside);
+    reach::check_output_directory(out_dir);
+  }
   if (!quiet) {
     print_header(p);
     print_kernel(p);
@@ -149,7 +200,7 @@ int cmd_solve(Host& host, const std::string& file, const ImportRequest& import, 
   if (store.no_policy) settings.store_policy = false;
   auto result = reach::solve(p, settings, observer(quiet));
   if (!quiet) print_values(p, result);
-  if (out_dir.empty()) out_dir = p.spec.output_directory;
+  if (!quiet) print_satisfying(import, result);
   if (!out_dir.empty()) {
     reach::write_result(out_dir, p, result, host.registry);
     if (!quiet) std::printf("results written to %s\n", out_dir.c_str());
@@ -159,7 +210,9 @@ int cmd_solve(Host& host, const std::string& file, const ImportRequest& import, 
 
 int cmd_simulate(Host& host, const std::string& file, reach::Index episodes, std::uint64_t seed,
                  bool finite) {
-  auto p = reach::load_problem(file, host.registry, &host.loader, build_options(true));
+  reach::BuildOptions options = build_options(true);
+  options.store_policy = true;  // simulated below: the estimate counts it
+  auto p = reach::load_problem(file, host.registry, &host.loader, options);
   const auto& b = p.built;
   if (b.description.initial_states.empty())
     throw reach::SpecError(p.spec.file, "/report/initial_states",

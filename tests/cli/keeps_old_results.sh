@@ -38,7 +38,7 @@ for pct in 20 40 55 65 70 75 80 84 88 91 94 97 100 110; do
   sleep "$(awk -v t="$total_ms" -v p="$pct" 'BEGIN { printf "%.3f", t * p / 100000 }')"
   kill -9 "$pid" 2>/dev/null || true
   wait "$pid" 2>/dev/null || true
-  ls -d "$work"/.result.partial-* >/dev/null 2>&1 && during=$((during + 1))
+  ls -d "$work"/.reach-staging-* >/dev/null 2>&1 && during=$((during + 1))
   [ -f "$out/summary.json" ] || { echo "FAIL: killed at ${pct}%: no $out/summary.json"; exit 1; }
   python3 -c "import json,sys; s=json.load(open(sys.argv[1])); assert s['name'] in ('corridor', 'big'), s['name']" "$out/summary.json" \
     || { echo "FAIL: killed at ${pct}%: $out/summary.json is not a complete result"; exit 1; }
@@ -47,7 +47,7 @@ for pct in 20 40 55 65 70 75 80 84 88 91 94 97 100 110; do
 done
 # The next run into the same directory removes what killed runs left behind.
 "$reach" solve "$src/examples/explicit/corridor.json" -q -o "$out"
-if ls -d "$work"/.result.partial-* >/dev/null 2>&1; then
+if ls -d "$work"/.reach-staging-* >/dev/null 2>&1; then
   echo "FAIL: staging directories of killed runs were not removed"; exit 1
 fi
 echo "ok: old results kept after a failed run; 14 kills (run takes ${total_ms} ms), $during were killed while writing (a staging directory was left, and removed by the next run), every one left complete results"

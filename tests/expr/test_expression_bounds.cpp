@@ -129,3 +129,53 @@ TEST_CASE("Expressions without a sound interval form over the box are refused", 
   REQUIRE(std::isinf(a));
   REQUIRE(std::isinf(b));
 }
+
+// Issue 30, item 15: muparser accepts, and this library used to pass on, text that silently means
+// something else: a NUL ends the text, '=' assigns to the variable slot, and "a, b" is two
+// expressions of which only the last is used. Each is refused with its 0-based position.
+TEST_CASE("Expressions refuse NUL characters assignments and the comma operator",
+          "[expr][errors]") {
+  const std::vector<std::string> xy = {"x", "y"};
+  const auto refused_at = [&](const std::string& text, int position, const std::string& says) {
+    INFO(text);
+    try {
+      Expression e(text, xy);
+      FAIL("accepted \"" << text << "\"");
+    } catch (const ExpressionError& e) {
+      CHECK(e.position() == position);
+      CHECK_THAT(e.what(), Catch::Contains(says));
+    }
+  };
+  refused_at(std::string("x\0+zzz", 6), 1, "a NUL character at position 1");
+  refused_at("(x = 0.9) > 0.8", 3, "'=' at position 3 is an assignment");
+  refused_at("x = y = 1", 2, "'=' at position 2 is an assignment");
+  refused_at("x += 1", 2, "'+=' at position 2 is an assignment");
+  refused_at("y*=2", 1, "'*=' at position 1 is an assignment");
+  refused_at("x, y", 1, "the comma at position 1 separates two expressions");
+  refused_at("x < 1 ? x : y, 2", 13, "the comma at position 13");
+  // Comparisons and function arguments are not assignments or comma operators.
+  for (const char* ok : {"x == y", "x <= y", "x >= y", "x != y", "min(x, y)", "max(x, min(y, 1))"})
+    CHECK_NOTHROW(Expression(ok, xy));
+}
+
+// `reach check` does not evaluate the dynamics at every cell, so what is non-finite for every
+// value of the variables is refused when the expression is compiled: a folded constant that is
+// inf or NaN (muparser folds 10^400 to inf, log(-1) to NaN) and a division by the constant 0.
+TEST_CASE("Expressions refuse parts that are non-finite for every value of the variables",
+          "[expr][errors]") {
+  const std::vector<std::string> xy = {"x", "y"};
+  for (const auto& [text, says] : std::vector<std::pair<std::string, std::string>>{
+           {"x/0", "a division by zero"},
+           {"(x + y)/(2 - 2)", "a division by zero"},
+           {"log(-1)", "a constant part is NaN"},
+           {"x + sqrt(-1)", "a constant part is NaN"},
+           {"10^400", "a constant part is inf"},
+           {"x*(1/0)", "a constant part is inf"},
+           {"x < 0 ? 1 : 0/0", "a constant part is NaN"}}) {
+    INFO(text);
+    CHECK_THROWS_WITH(Expression(text, xy), Catch::Contains(says));
+  }
+  // Finite constants, and divisions by what is zero only somewhere, are left to the evaluation.
+  for (const char* ok : {"x/y", "1/(x - 1)", "log(x)", "10^300", "x^-1", "x/1e-300"})
+    CHECK_NOTHROW(Expression(ok, xy));
+}

@@ -4,10 +4,19 @@
 // the exported property is solved, and the labels encoding gives back the very kernel.
 #include <catch2/catch.hpp>
 
-#include <filesystem>
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
+#include <csignal>
+#include <filesystem>
+#include <set>
+
+#include "../../libreach/src/interchange/atomic_file.h"
 #include "../support/files.h"
 #include "../support/load.h"
+#include "reach/interchange/matrix_market.h"
 #include "reach/interchange/prism_export.h"
 #include "reach/interchange/property.h"
 #include "reach/solve/backward_recursion.h"
@@ -28,6 +37,14 @@ SolveResult solve_exported(const fs::path& prefix, const std::string& property) 
                          {"objective", objective_node(p)}};
   auto loaded = test::load_json(spec, "exported");
   return reach::solve(loaded);
+}
+
+// The names in `dir`.
+std::set<std::string> listing(const fs::path& dir) {
+  std::set<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir))
+    out.insert(e.path().filename().string());
+  return out;
 }
 
 // The encodings that can express `p` (encode_for_prism refuses the others).
@@ -129,5 +146,110 @@ TEST_CASE("A random safe set is exported exactly, also where rows lose mass",
     auto e = export_prism(*loaded.built.problem, {"go"}, {0}, dir / "leaky", enc);
     CHECK(solve_exported(dir / "leaky", e.property).value(0, 0) == Approx(0.18225).margin(1e-15));
   }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("A file being exported has no name until it is complete", "[interchange][export]") {
+  // A kill -9 at this moment must leave nothing: the old writer's PREFIX.tra.part stayed.
+  const auto dir = test::temp_dir("export-atomic");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    interchange_detail::AtomicFile f(dir / "k.tra");
+    f.write("3 3 3\n");
+    f.finish();
+    for (const auto& name : listing(dir)) {
+      // Only a hidden name its writer holds locked (no O_TMPFILE) may exist meanwhile.
+      INFO(name);
+      CHECK(name.rfind(".k.tra.reach-tmp-", 0) == 0);
+    }
+    f.commit();
+  }
+  CHECK(listing(dir) == std::set<std::string>{"k.tra"});
+  CHECK(test::read_text(dir / "k.tra") == "3 3 3\n");
+  fs::remove_all(dir);
+}
+
+TEST_CASE("Without O_TMPFILE the hidden file is locked while written and gone if not kept",
+          "[interchange][export]") {
+  const auto dir = test::temp_dir("export-fallback");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    interchange_detail::AtomicFile f(dir / "k.tra", false);
+    f.write("partial");
+    const auto names = listing(dir);
+    REQUIRE(names.size() == 1);
+    const fs::path hidden = dir / *names.begin();
+    CHECK(names.begin()->rfind(".k.tra.reach-tmp-", 0) == 0);
+    // Its writer holds the lock: another writer of k.tra leaves it alone.
+    const int fd = ::open(hidden.c_str(), O_RDONLY);
+    CHECK(::flock(fd, LOCK_EX | LOCK_NB) != 0);
+    ::close(fd);
+    interchange_detail::remove_stale_temporaries(dir / "k.tra");
+    CHECK(fs::exists(hidden));
+  }  // not committed (a failed write): removed
+  CHECK(listing(dir).empty());
+  fs::remove_all(dir);
+}
+
+TEST_CASE("An export removes what killed exports left only once their writer is gone",
+          "[interchange][export]") {
+  const auto dir = test::temp_dir("export-stale");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  test::write_file(dir / ".corridor.tra.reach-tmp-1", "killed");  // its writer is gone
+  test::write_file(dir / ".corridor.tra.reach-tmp-2", "running");
+  const int held = ::open((dir / ".corridor.tra.reach-tmp-2").c_str(), O_RDONLY);
+  REQUIRE(::flock(held, LOCK_EX) == 0);  // as a running writer holds it
+  auto loaded = test::load_file(test::source_path("examples/explicit/corridor.json"));
+  export_prism(*loaded.built.problem, loaded.built.description.action_labels, {1},
+               dir / "corridor");
+  CHECK(listing(dir) == std::set<std::string>{".corridor.tra.reach-tmp-2", "corridor.lab",
+                                              "corridor.props", "corridor.sta", "corridor.tra"});
+  ::close(held);
+  export_prism(*loaded.built.problem, loaded.built.description.action_labels, {1},
+               dir / "corridor");
+  CHECK(listing(dir) ==
+        std::set<std::string>{"corridor.lab", "corridor.props", "corridor.sta", "corridor.tra"});
+  fs::remove_all(dir);
+}
+
+TEST_CASE("A failed export write leaves no new file and the old files intact",
+          "[interchange][export][matrix_market]") {
+  // A file-size limit makes write() fail with EFBIG, as a full disk fails it with ENOSPC.
+  const auto dir = test::temp_dir("export-full");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto loaded = test::load_file(test::source_path("examples/explicit/corridor.json"));
+  const auto& labels = loaded.built.description.action_labels;
+  const auto& kernel = *loaded.built.problem->explicit_kernel();
+  for (const char* f : {"c.tra", "c.lab", "c.sta", "c.props", "k.mtx", "k.groups.mtx"})
+    test::write_file(dir / f, "old");
+  const auto before = listing(dir);
+  struct rlimit old_limit {};
+  REQUIRE(::getrlimit(RLIMIT_FSIZE, &old_limit) == 0);
+  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+  struct rlimit tiny = old_limit;
+  tiny.rlim_cur = 40;  // each file is longer than 40 bytes
+  REQUIRE(::setrlimit(RLIMIT_FSIZE, &tiny) == 0);
+  bool prism_failed = false, mm_failed = false;
+  try {
+    export_prism(*loaded.built.problem, labels, {1}, dir / "c");
+  } catch (const IoError& e) {
+    prism_failed = std::string(e.what()).find("File too large") != std::string::npos;
+  }
+  try {
+    write_matrix_market(kernel, dir / "k.mtx", dir / "k.groups.mtx");
+  } catch (const IoError& e) {
+    mm_failed = std::string(e.what()).find("File too large") != std::string::npos;
+  }
+  ::setrlimit(RLIMIT_FSIZE, &old_limit);
+  std::signal(SIGXFSZ, old_handler);
+  CHECK(prism_failed);
+  CHECK(mm_failed);
+  CHECK(listing(dir) == before);
+  for (const auto& name : before)
+    CHECK(test::read_text(dir / name) == "old");
   fs::remove_all(dir);
 }

@@ -9,6 +9,8 @@
 #include "../support/load.h"
 #include "reach/core/error.h"
 #include "reach/interchange/matrix_market.h"
+#include "reach/interchange/prism_export.h"
+#include "reach/interchange/property.h"
 #include "reach/solve/backward_recursion.h"
 
 namespace fs = std::filesystem;
@@ -92,5 +94,69 @@ TEST_CASE("Malformed Matrix Market files are refused with line and column",
         "%%MatrixMarket matrix array integer general\n3 1\n0\n2\n2\n");
   fails(head + "3 2 3\n1 1 -1\n2 1 1\n3 2 1\n",
         "k.mtx:3:5: expected a probability in [0, 1], got -1");
+  fs::remove_all(dir);
+}
+
+TEST_CASE("A problem exported as Matrix Market reads back with its labels and property",
+          "[interchange][matrix_market][export]") {
+  // Rows that lose mass (a grid's edge) go to a sink, so the files pass the sum check.
+  // a: to b 0.3, stay 0.2, lose 0.5; b is the target. Reach, N = 2, by hand:
+  // V_1(a) = 0.3, V_0(a) = 0.3 + 0.2 * 0.3 = 0.36. Safety with S = {a: 0.9, b: 1} and a
+  // staying with 0.5, losing 0.5 (random S: the absorbing encoding): 0.9 * 0.5 * 0.9 * 0.5 *
+  // 0.9 = 0.18225.
+  const char* reach_spec = R"({
+    "model": {"type": "explicit", "states": ["a", "b"], "actions": ["go"],
+              "transitions": [{"from": "a", "action": "go", "to": {"b": 0.3, "a": 0.2}},
+                              {"from": "b", "action": "go", "to": {"b": 1}}]},
+    "objective": {"type": "reach", "optimize": "max", "horizon": 2,
+                  "target": {"type": "states", "states": ["b"]}},
+    "report": {"initial_states": ["a"]}})";
+  const char* safety_spec = R"({
+    "model": {"type": "explicit", "states": ["a", "b"], "actions": ["go"],
+              "transitions": [{"from": "a", "action": "go", "to": {"a": 0.5}},
+                              {"from": "b", "action": "go", "to": {"b": 1}}]},
+    "objective": {"type": "safety", "optimize": "max", "horizon": 2,
+                  "safe": {"type": "covering", "values": {"a": 0.9, "b": 1}}},
+    "report": {"initial_states": ["a"]}})";
+  const auto dir = test::temp_dir("mm-export");
+  for (auto [text, expected] : {std::pair{reach_spec, 0.36}, std::pair{safety_spec, 0.18225}}) {
+    auto loaded = test::load_json(nlohmann::json::parse(text), "leaky");
+    REQUIRE(reach::solve(loaded).value(0, 0) == Approx(expected).margin(1e-15));
+    std::vector<fs::path> written;
+    const auto e = export_matrix_market(*loaded.built.problem, {"go"}, {0}, dir / "m",
+                                        PrismEncoding::Auto, &written);
+    CHECK(written.size() == 4);
+    CHECK(test::read_text(dir / "m.props") == e.property + "\n");
+    auto m = read_matrix_market_model(dir / "m.mtx", dir / "m.groups.mtx", dir / "m.lab");
+    CHECK(m.initial_states == std::vector<StateId>{0});
+    nlohmann::json spec = {{"model",
+                            {{"type", "matrix_market"},
+                             {"matrix", (dir / "m.mtx").string()},
+                             {"row_groups", (dir / "m.groups.mtx").string()},
+                             {"labels", (dir / "m.lab").string()}}},
+                           {"objective", objective_node(parse_property(e.property))}};
+    CHECK(reach::solve(test::load_json(spec, "mm-back")).value(0, 0) ==
+          Approx(expected).margin(1e-15));
+  }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("Matrix Market rows are normalised before the sum check as PRISM files are",
+          "[interchange][matrix_market]") {
+  const auto dir = test::temp_dir("mm-normalize");
+  test::write_file(dir / "g.mtx", "%%MatrixMarket matrix array integer general\n3 1\n0\n1\n2\n");
+  // Row 1 sums to 0.9 (outside any tolerance unless normalised: then 0.5 + 0.5); row 2 to
+  // 1.000002 (within PRISM's 1e-5: divided by its sum, so 1/2 each, by hand).
+  test::write_file(dir / "k.mtx",
+                   "%%MatrixMarket matrix coordinate real general\n2 2 4\n1 1 0.45\n1 2 0.45\n"
+                   "2 1 0.500001\n2 2 0.500001\n");
+  CHECK_THROWS_WITH(read_matrix_market_model(dir / "k.mtx", dir / "g.mtx"),
+                    Contains("sums to 0.9, expected 1"));
+  ExplicitImportOptions o;
+  o.normalize = true;
+  auto m = read_matrix_market_model(dir / "k.mtx", dir / "g.mtx", {}, o);
+  CHECK(m.kernel->values()[0] == Approx(0.5).margin(1e-15));
+  CHECK(m.kernel->row_sum(1) == Approx(1).margin(1e-15));
+  CHECK(m.kernel->values()[2] == Approx(0.5).margin(1e-15));
   fs::remove_all(dir);
 }

@@ -286,7 +286,7 @@ TEST_CASE("Written files read back to the same model, bit for bit", "[interchang
     CHECK(back.valuations.size() == 500);
   }
   // No partial files are left when writing fails (a directory where the .lab should go).
-  fs::create_directories(dir / "blocked.lab.part");
+  fs::create_directories(dir / "blocked.lab");
   CHECK_THROWS_AS(write_explicit_model(m, dir / "blocked"), IoError);
   CHECK(!fs::exists(dir / "blocked.tra"));
   CHECK(!fs::exists(dir / "blocked.tra.part"));
@@ -317,4 +317,167 @@ TEST_CASE("The interchange examples give their values by hand and closed form",
   for (std::size_t i = 0; i < at.size(); ++i)
     CHECK(gambler.at(i) == Approx((1 - std::pow(q, at[i])) / (1 - std::pow(q, 10))).margin(1e-10));
   CHECK(g.unbounded.precision <= 1e-10);
+}
+
+// --- issue 30: PRISM users' files load as PRISM loads them --------------------------------
+
+TEST_CASE("A PRISM header whose counts the file cannot hold is refused at line 1",
+          "[interchange][prism][errors]") {
+  const auto dir = test::temp_dir("interchange-header-size");
+  // One line "0 0 0 1\n" is 8 bytes: the file has room for (8 + 1) / 8 = 1 transition (the last
+  // line may lack its newline), so 10^9 are refused before anything is allocated from them.
+  test::write_file(dir / "huge.tra", "1000000000 1000000000 1000000000\n0 0 0 1\n");
+  CHECK_THROWS_WITH(read_explicit_model({dir / "huge.tra"}),
+                    Contains("huge.tra:1:23: the header declares 1000000000 transitions, but the "
+                             "8 bytes after it hold at most 1"));
+  // 10^9 states and one choice: refused at the end of the body, with no more than the file's
+  // one choice allocated for the states (tests/cli/prism_header_limits.sh runs it under ulimit).
+  test::write_file(dir / "states.tra", "1000000000 1 1\n0 0 0 1\n");
+  CHECK_THROWS_WITH(read_explicit_model({dir / "states.tra"}),
+                    Contains("states.tra:2: state 1 has no transitions (the header declares "
+                             "1000000000 states"));
+  // DTMC lines "0 0 1\n" take 6 bytes: (6 + 1) / 6 = 1.
+  test::write_file(dir / "chain.tra", "1000000000 1000000000\n0 0 1\n");
+  CHECK_THROWS_WITH(read_explicit_model({dir / "chain.tra"}),
+                    Contains("chain.tra:1:12: the header declares 1000000000 transitions, but the "
+                             "6 bytes after it hold at most 1"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("Three successors at 0.333333 load with PRISM's default tolerance 1e-5",
+          "[interchange][prism]") {
+  // PRISM refuses a choice when |sum - 1| > 1e-5 (its -sumroundoff default); 3 * 0.333333 =
+  // 0.999999 is off by 1e-6 (1.00000000003e-6 in doubles).
+  CHECK(ExplicitImportOptions{}.sum_tolerance == 1e-5);
+  auto m = read_explicit_model({fixture("thirds.tra"), fixture("thirds.lab")});
+  CHECK(m.kernel->row_sum(0) == Approx(0.999999).margin(1e-15));
+  ExplicitImportOptions tight;
+  tight.sum_tolerance = 1e-6;
+  CHECK_THROWS_WITH(read_explicit_model({fixture("thirds.tra")}, tight),
+                    Contains("thirds.tra:2: the probabilities of state 0, choice 0 (lines 2-4) sum "
+                             "to 0.999999, expected 1 (within 1e-06"));
+  // The spec's "sum_tolerance" is the same setting.
+  nlohmann::json spec = {{"model",
+                          {{"type", "prism"},
+                           {"transitions", fixture("thirds.tra").string()},
+                           {"labels", fixture("thirds.lab").string()}}},
+                         {"objective",
+                          {{"type", "reach"},
+                           {"optimize", "max"},
+                           {"horizon", 1},
+                           {"target", {{"type", "label"}, {"label", "safe"}}}}}};
+  CHECK_NOTHROW(test::load_json(spec, "thirds-spec"));
+  spec["model"]["sum_tolerance"] = 1e-6;
+  CHECK_THROWS_WITH(test::load_json(spec, "thirds-spec"), Contains("within 1e-06"));
+}
+
+TEST_CASE("normalize divides each choice by its sum before the sum check", "[interchange][prism]") {
+  const auto dir = test::temp_dir("interchange-normalize-first");
+  // State 0's choice sums to 0.9: outside any tolerance as read, 0.5 + 0.5 once normalised.
+  test::write_file(dir / "short.tra", "2 2 3\n0 0 0 0.45\n0 0 1 0.45\n1 0 1 1\n");
+  CHECK_THROWS_WITH(read_explicit_model({dir / "short.tra"}), Contains("sum to 0.9, expected 1"));
+  ExplicitImportOptions o;
+  o.normalize = true;
+  ExplicitImportReport report;
+  auto m = read_explicit_model({dir / "short.tra"}, o, &report);
+  CHECK(m.kernel->row_sum(0) == Approx(1).margin(1e-15));
+  CHECK(m.kernel->values()[0] == Approx(0.5).margin(1e-15));
+  CHECK(report.largest_sum_deviation == Approx(0.1).margin(1e-15));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("Deficits within the tolerance: G safe is 0 as read and 1 normalized",
+          "[interchange][prism]") {
+  // leaky.tra: every choice is 3 x 0.3333333 = 0.9999999, all states safe. Kept as read, the
+  // 1e-7 per step leaves for good: the mass staying safe is 0.9999999^k -> 0 (hand). PRISM,
+  // which takes each choice to sum to 1, says 1; so does reach with normalize (1/3 each).
+  auto solve_g = [](bool normalize) {
+    nlohmann::json spec = {{"model",
+                            {{"type", "prism"},
+                             {"transitions", fixture("leaky.tra").string()},
+                             {"labels", fixture("leaky.lab").string()},
+                             {"normalize", normalize}}},
+                           {"objective",
+                            {{"type", "safety"},
+                             {"optimize", "max"},
+                             {"horizon", "unbounded"},
+                             {"safe", {{"type", "label"}, {"label", "safe"}}}}}};
+    auto p = test::load_json(spec, "leaky-spec");
+    return std::make_pair(reach::solve(p).value(0, 0), p.built.description.model);
+  };
+  auto [kept, facts] = solve_g(false);
+  CHECK(kept == Approx(0).margin(1e-9));
+  // The model's report counts the short choices: 1 - 3 * 0.3333333 = 1e-7 each.
+  CHECK(facts.at("rows_with_deficit") == 3);
+  CHECK(facts.at("max_row_deficit").get<double>() == Approx(1e-7).margin(1e-12));
+  auto [normalized, facts_n] = solve_g(true);
+  CHECK(normalized == Approx(1).margin(1e-15));
+  CHECK(facts_n.at("rows_with_deficit") == 0);
+}
+
+TEST_CASE("Files that name some choices' actions and not others load", "[interchange][prism]") {
+  // mixed_actions.tra: state 1 is a deadlock with the unnamed self-loop PRISM adds.
+  auto m = read_explicit_model({fixture("mixed_actions.tra")});
+  const auto& k = *m.kernel;
+  CHECK(m.action_name(k.find_row(0, 0)) == "go");
+  CHECK(m.action_name(k.find_row(0, 1)) == "stay");
+  CHECK(m.action_name(k.find_row(1, 0)).empty());  // unnamed, as in the file
+  CHECK(m.action_name(k.find_row(2, 0)) == "stay");
+  // Reports label a choice index by its name where every state names it alike, and with the
+  // generated "choice k" otherwise (here choice 0 is "go", unnamed and "stay").
+  nlohmann::json spec = {
+      {"model", {{"type", "prism"}, {"transitions", fixture("mixed_actions.tra").string()}}},
+      {"objective",
+       {{"type", "reach"},
+        {"optimize", "max"},
+        {"horizon", 1},
+        {"target", {{"type", "nothing"}}}}}};
+  auto p = test::load_json(spec, "mixed-spec");
+  CHECK(p.built.description.action_labels == std::vector<std::string>{"choice 0", "stay"});
+  // Written back, the unnamed choice stays unnamed.
+  const auto dir = test::temp_dir("interchange-mixed");
+  auto files = write_explicit_model(m, dir / "back");
+  CHECK(read(files[0]).find("1 0 1 1\n") != std::string::npos);
+  auto back = read_explicit_model({files[0], files[1]});
+  for (Index r = 0; r < k.num_rows(); ++r)
+    CHECK(back.action_name(r) == m.action_name(r));
+  // Many chunks: unnamed choices in every chunk, the same names as read in one piece.
+  std::istringstream in(random_tra(3000, 5));
+  std::string text, line;
+  std::getline(in, line);
+  text = line + "\n";
+  while (std::getline(in, line)) {
+    if (std::stoll(line) % 7 == 0) line = line.substr(0, line.rfind(' '));
+    text += line + "\n";
+  }
+  test::write_file(dir / "many.tra", text);
+  ExplicitImportOptions one;
+  one.threads = 1;
+  one.chunk_bytes = Index{1} << 30;
+  auto reference = read_explicit_model({dir / "many.tra"}, one);
+  CHECK(reference.action_name(reference.kernel->find_row(7, 0)).empty());
+  CHECK(reference.action_name(reference.kernel->find_row(8, 0)) == "act0");
+  ExplicitImportOptions o;
+  o.threads = 2;
+  o.chunk_bytes = 1024;
+  auto chunked = read_explicit_model({dir / "many.tra"}, o);
+  CHECK(chunked.action_names == reference.action_names);
+  CHECK(chunked.row_action_name == reference.row_action_name);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("A choice summing above 1 within the tolerance is scaled down to 1 and counted",
+          "[interchange][prism]") {
+  const auto dir = test::temp_dir("interchange-above-one");
+  // 3 * 0.333334 = 1.000002: PRISM accepts it (|sum - 1| = 2e-6 <= 1e-5). A probability cannot
+  // exceed 1 here, so the choice is divided by its sum (each successor 1/3 by hand) and counted.
+  test::write_file(dir / "over.tra",
+                   "3 3 5\n0 0 0 0.333334\n0 0 1 0.333334\n0 0 2 0.333334\n1 0 1 1\n2 0 2 1\n");
+  ExplicitImportReport report;
+  auto m = read_explicit_model({dir / "over.tra"}, {}, &report);
+  CHECK(m.kernel->row_sum(0) == Approx(1).margin(1e-15));
+  CHECK(m.kernel->values()[0] == Approx(1.0 / 3).margin(1e-15));
+  CHECK(report.choices_scaled_down == 1);
+  CHECK(report.largest_sum_deviation == Approx(2e-6).margin(1e-12));
+  fs::remove_all(dir);
 }

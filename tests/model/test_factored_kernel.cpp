@@ -14,6 +14,7 @@
 
 #include "reach/core/error.h"
 #include "reach/model/factored_kernel.h"
+#include "reach/model/row_copies.h"
 #include "reach/problem/reach_avoid_problem.h"
 #include "reach/solve/backward_recursion.h"
 #include "reach/solve/unbounded.h"
@@ -203,8 +204,8 @@ TEST_CASE("a factored problem builds its matrix only when asked", "[model][facto
   // Nothing is multiplied out silently: no explicit rows, and solvers that need them refuse.
   CHECK(p.explicit_kernel() == nullptr);
   CHECK(p.kernel().storage() == "factored");
-  CHECK_THAT(PolicyIteration().explain_unsupported(p.as_unbounded()),
-             Contains("need the kernel's explicit rows") && Contains("factored"));
+  // (The unbounded solvers multiply it out themselves, after their own memory check: below.)
+  CHECK(PolicyIteration().explain_unsupported(p.as_unbounded()).empty());
   const auto sparse = build_grid_kernel(model).kernel;
   // materialize() builds the same matrix (the model's truncation, here 0) on request ...
   const auto built = p.kernel().materialize();
@@ -265,4 +266,46 @@ TEST_CASE("a non-finite mean is reported at its first point and action", "[model
                   {"a", "b", "c"}, {"u"});
   CHECK_THROWS_WITH(FactoredKernel(model), Contains("non-finite a' at (a = 0.25, b = -0.8)") &&
                                                Contains("under action 'left'"));
+}
+
+// Issue 30, item 11: the unbounded solvers refused a factored kernel (and the CLI's unbounded
+// path multiplied one out unchecked, into bad_alloc). They now multiply it out after a memory
+// check; with truncation 0 that is the sparse builder's matrix, so the values are the sparse
+// solve's to rounding (the reference: the same problem on build_grid_kernel's matrix).
+TEST_CASE("an unbounded problem on a factored kernel is solved on its rows multiplied out",
+          "[solve][factored][unbounded][regression]") {
+  for (const GridModel& model : {separable_2d(), hybrid_2d()}) {
+    const auto factored = problem_on(std::make_shared<const FactoredKernel>(model), model, 1);
+    const auto sparse = problem_on(build_grid_kernel(model).kernel, model, 1);
+    SolverSettings s;
+    s.precision = 1e-12;
+    auto compare = [&](const Solver& solver) {
+      const auto a = solver.solve(factored.as_unbounded(), s, {});
+      const auto b = solver.solve(sparse.as_unbounded(), s, {});
+      for (Index x = 0; x < model.num_states(); ++x)
+        CHECK(a.value.stage(0)[static_cast<std::size_t>(x)] ==
+              Approx(b.value.stage(0)[static_cast<std::size_t>(x)]).margin(1e-10));
+    };
+    compare(PolicyIteration());
+    compare(IntervalIteration());
+  }
+}
+
+// The rows export copies out are counted from the factor lengths (every row here: at most 2^16),
+// which must be the entries row() gives (none of these models' factors underflow to 0).
+TEST_CASE("a factored kernel counts the entries its rows multiply out to",
+          "[model][factored][memory][regression]") {
+  for (const GridModel& model : {separable_2d(), coupled_3d(), hybrid_2d()}) {
+    const FactoredKernel factored(model);
+    RowBuffer buffer;
+    double entries = 0;
+    for (Index r = 0; r < factored.row_groups().num_rows(); ++r)
+      entries += static_cast<double>(factored.row(r, buffer).values.size());
+    CHECK(factored.computed_row_nonzeros() == entries);
+    CHECK(computed_rows_bytes(factored) ==
+          12 * entries + 12 * static_cast<double>(factored.row_groups().num_rows()));
+  }
+  CHECK_THROWS_WITH(refuse_above_memory_limit(2e9, "an export", 1e9),
+                    Contains("an export needs about 1.86 GiB, more than the 0.931 GiB available "
+                             "(limited by the memory limit asked for)"));
 }

@@ -3,6 +3,8 @@
 // refusal of plugin/host.h is a PluginError with its message, leaving the registry unchanged.
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 
@@ -98,6 +100,68 @@ TEST_CASE("The loader refuses bad plugins with a clear message", "[plugin][loade
     CHECK(registry.find(TypeKind::Set, "half_registered") == nullptr);
   }
   CHECK(registry.all().size() == before);
+}
+
+namespace {
+
+// A fresh directory under the system's temporary one, removed at the end of the test.
+struct TempDir {
+  TempDir() {
+    path = fs::temp_directory_path() /
+           ("reach-loader-test-" + std::to_string(::getpid()) + "-" + std::to_string(++count));
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  fs::path path;
+  static inline int count = 0;
+};
+
+}  // namespace
+
+// Issue 30, item 5: dlopen maps a truncated library's segments beyond the end of the file, and
+// touching them killed the process with SIGBUS (by --plugin and on REACH_PLUGIN_PATH alike).
+TEST_CASE("A truncated plugin library is refused before it is loaded", "[plugin][loader][errors]") {
+  Registry registry = builtin_registry();
+  const auto before = registry.all().size();
+  TempDir dir;
+  const fs::path copy = dir.path / PluginLoader::file_name("example");
+  const auto size = fs::file_size(module("example"));
+  for (const std::uintmax_t keep :
+       {std::uintmax_t{10}, std::uintmax_t{64}, size / 4, size / 2, size - 1}) {
+    INFO("kept " << keep << " of " << size << " bytes");
+    fs::copy_file(module("example"), copy, fs::copy_options::overwrite_existing);
+    fs::resize_file(copy, keep);
+    PluginLoader loader(registry, {dir.path});
+    CHECK_THROWS_AS(loader.load_file(copy), PluginError);
+    CHECK_THROWS_WITH(loader.load_file(copy),
+                      Contains("cannot load plugin " + copy.string()) &&
+                          (Contains("truncated") || Contains("not an ELF")));
+    CHECK_THROWS_WITH(loader.require("example"), Contains("cannot load plugin " + copy.string()));
+  }
+  CHECK(registry.all().size() == before);
+  CHECK(registry.plugin("example") == nullptr);
+}
+
+// Issue 30, item 17: "x/../ctor" was looked up as DIR/reach-plugin-x/../ctor.so, which loaded
+// DIR/ctor.so (running its constructors) before the name was compared.
+TEST_CASE("A plugin name that is not a plain name is refused before any file is looked up",
+          "[plugin][loader][errors]") {
+  Registry registry = builtin_registry();
+  TempDir dir;
+  fs::create_directories(dir.path / "reach-plugin-x");
+  fs::copy_file(module("example"), dir.path / "ctor.so");
+  PluginLoader loader(registry, {dir.path});
+  for (const std::string name : {"x/../ctor", "..", "a/b", "", "-x", "x.so", "x\\y"}) {
+    INFO(name);
+    CHECK_THROWS_AS(loader.require(name), PluginError);
+    CHECK_THROWS_WITH(loader.require(name), Contains("invalid plugin name"));
+    CHECK_THROWS_WITH(PluginLoader::file_name(name), Contains("invalid plugin name"));
+  }
+  CHECK(registry.plugin("example") == nullptr);  // ctor.so was never loaded
+  CHECK(PluginLoader::file_name("bad-no-entry_2") == "reach-plugin-bad-no-entry_2.so");
 }
 
 TEST_CASE("Registry refuses inconsistent entries", "[plugin][registry][errors]") {

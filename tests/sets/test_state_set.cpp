@@ -92,3 +92,16 @@ TEST_CASE("Set algebra of independent random sets", "[sets][random-sets]") {
   make_union({a, make_complement(b)})->collect_random_leaves(leaves);
   CHECK(leaves == std::vector<Index>{0, 1});
 }
+
+TEST_CASE("A random ball whose sigma is negligible beside its radius covers as a fixed ball",
+          "[sets][random-sets][regression]") {
+  // Issue 30: r^2 / sigma^2 = 1e200 / 1e-600 overflows, and Boost's CDF threw on the infinite
+  // argument. The limit sigma -> 0 is the fixed ball |x - m| <= r (by hand).
+  RandomCenter c;
+  c.mean = {{0.0}};
+  c.sigma = {1e-300};
+  auto ball = make_random_ball(0, {0}, c, 1e100);
+  const Real inside[1] = {5e99}, outside[1] = {2e100};
+  CHECK(ball->covering(inside, 0, 0) == 1.0);
+  CHECK(ball->covering(outside, 0, 0) == 0.0);
+}

@@ -89,3 +89,25 @@ TEST_CASE("HybridSpace lays modes one after the other", "[space]") {
                                  Mode{"a", Grid({Axis::cells("T", 0, 1, 1)})}}),
                     Contains("mode name 'a' is used twice"));
 }
+
+// Issue 30, item 18: an axis from -1e308 to 1e308 has the width inf, so its cells' width and
+// centres were inf or NaN, found only later as non-finite means. An axis is refused unless its
+// width, its ends and its neighbouring centres are finite and distinct doubles.
+TEST_CASE("Axis refuses widths and cells that doubles cannot represent", "[space][errors]") {
+  // 1e308 - (-1e308) = 2e308 > DBL_MAX ~ 1.8e308: inf.
+  CHECK_THROWS_WITH(Axis::cells("x", -1e308, 1e308, 10),
+                    Contains("axis 'x'") && Contains("the width hi - lo is not a finite double"));
+  CHECK_THROWS_AS(Axis::nodes("x", -1e308, 1e308, 1e300), ModelError);
+  // Within range: 2e307 is finite, cells of 2e306.
+  CHECK(Axis::cells("x", -1e307, 1e307, 10).center(9) == Approx(0.9e307));
+  // [1, 1 + 4e-16] is two ulps wide (ulp(1) = 2^-52 ~ 2.2e-16): 100 cells would share centres.
+  CHECK_THROWS_WITH(Axis::cells("x", 1.0, 1.0 + 4e-16, 100),
+                    Contains("neighbouring cell centres are the same double"));
+  // ulp(1e16) = 2, so nodes 0.5 apart from 1e16 collapse onto each other.
+  CHECK_THROWS_WITH(Axis::nodes("x", 1e16, 1e16 + 4, 0.5),
+                    Contains("neighbouring cell centres are the same double"));
+  // A step of 1e-12 over [0, 1]: 1e12 + 1 nodes, over the limit of 2^32 - 1.
+  CHECK_THROWS_WITH(Axis::nodes("x", 0.0, 1.0, 1e-12),
+                    Contains("a step of 1e-12 over [0, 1] gives 1e+12 nodes, more than the "
+                             "limit 4294967295"));
+}

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
 #include <iomanip>
 #include <set>
 #include <sstream>
@@ -81,15 +82,75 @@ class SpecBuildContext final : public BuildContext {
   }
   StateSetPtr named_set(const std::string& name, const JsonNode& where) override {
     if (auto it = named_.find(name); it != named_.end()) return it->second;
-    auto def = std::find_if(spec_.named_sets.begin(), spec_.named_sets.end(),
-                            [&](const auto& p) { return p.first == name; });
-    if (def == spec_.named_sets.end())
-      where.fail("unknown set '" + name + "' (define it under /sets)");
+    const JsonNode& def = definition(name, where);
+    // The sets it names first, deepest first, so that no build nests through refs: a chain of
+    // 20 000 refs overflowed the stack (issue 30).
+    if (resolving_.empty())
+      for (const JsonNode* ref : unbuilt_dependencies(name))
+        named_set(ref->as_string(), *ref);
     if (!resolving_.insert(name).second) where.fail("set '" + name + "' refers to itself");
-    StateSetPtr s = set(def->second);
+    StateSetPtr s = set(def);
     resolving_.erase(name);
     named_[name] = s;
     return s;
+  }
+  const JsonNode& definition(const std::string& name, const JsonNode& where) {
+    if (index_.empty())
+      for (std::size_t i = 0; i < spec_.named_sets.size(); ++i)
+        index_.emplace(spec_.named_sets[i].first, i);
+    auto it = index_.find(name);
+    if (it == index_.end()) where.fail("unknown set '" + name + "' (define it under /sets)");
+    return spec_.named_sets[it->second].second;
+  }
+  // The refs' "name" nodes anywhere in a set's JSON (a plugin's set may nest sets too).
+  std::vector<JsonNode> refs_in(const JsonNode& def) const {
+    std::vector<JsonNode> found, stack{def};
+    while (!stack.empty()) {
+      const JsonNode n = std::move(stack.back());
+      stack.pop_back();
+      if (n.is_array()) {
+        for (std::size_t i = n.array_size(); i-- > 0;)
+          if (n.raw()[i].is_structured()) stack.push_back(n.at(i));
+      } else if (n.is_object()) {
+        if (auto t = n.find("type"); t && t->is_string() && t->as_string() == "ref")
+          if (auto r = n.find("name"); r && r->is_string()) found.push_back(*r);
+        for (const auto& [key, v] : n.raw().items())
+          if (v.is_structured()) stack.push_back(n.at(key));
+      }
+    }
+    return found;
+  }
+  // The refs to named sets `root` needs that are not built yet, each after the refs its set
+  // makes (the post-order of an iterative depth-first search); a cycle is refused at the ref that
+  // closes it. The nodes live in `ref_nodes_` (deque: stable addresses).
+  std::vector<const JsonNode*> unbuilt_dependencies(const std::string& root) {
+    struct Frame {
+      std::string name;
+      std::vector<JsonNode> refs;
+      std::size_t next = 0;
+      const JsonNode* via = nullptr;
+    };
+    std::vector<const JsonNode*> order;
+    std::set<std::string> on_path, seen{root};
+    std::vector<Frame> path;
+    path.push_back({root, refs_in(spec_.named_sets[index_.at(root)].second)});
+    on_path.insert(root);
+    while (!path.empty()) {
+      if (path.back().next == path.back().refs.size()) {
+        on_path.erase(path.back().name);
+        if (path.back().via) order.push_back(path.back().via);
+        path.pop_back();
+        continue;
+      }
+      const JsonNode& ref = path.back().refs[path.back().next++];
+      const std::string n = ref.as_string();
+      if (on_path.count(n)) ref.fail("set '" + n + "' refers to itself");
+      if (named_.count(n) || !index_.count(n) || !seen.insert(n).second) continue;
+      ref_nodes_.push_back(ref);
+      path.push_back({n, refs_in(spec_.named_sets[index_.at(n)].second), 0, &ref_nodes_.back()});
+      on_path.insert(n);
+    }
+    return order;
   }
   Index random_source(const std::string& key) override {
     const Index id = sources_.emplace(key, static_cast<Index>(sources_.size())).first->second;
@@ -143,6 +204,8 @@ class SpecBuildContext final : public BuildContext {
   std::shared_ptr<const ModelDefinition> model_;
   std::map<std::string, StateSetPtr> named_;
   std::set<std::string> resolving_;
+  std::map<std::string, std::size_t> index_;  // named set -> its place in spec_.named_sets
+  std::deque<JsonNode> ref_nodes_;
   std::map<std::string, Index> sources_;
   std::vector<Index> handed_out_;  // every id random_source() returned, in order
   std::map<std::string, std::shared_ptr<SectionInstance>> sections_;
@@ -199,20 +262,33 @@ SpecBuildContext& build_model_and_sets(SpecBuildContext& ctx, const Spec& spec, 
 }
 
 // The memory guard, before anything large is allocated.
-void check_memory(const Spec& spec, double limit, BuiltProblem& out) {
+void check_memory(const Spec& spec, const BuildOptions& options, const MemoryBudget& limit,
+                  BuiltProblem& out) {
   const ModelDefinition& model = *out.model;
+  SolverSettings kept = spec.settings;
+  if (options.stored_values) kept.stored_values = *options.stored_values;
+  if (options.store_policy) kept.store_policy = *options.store_policy;
   const Index N = out.horizon;
   const Index steps = (out.safe_set->depends_on_step() ? N + 1 : 1) +
                       (out.target_set->depends_on_step() ? N + 1 : 1);
-  out.memory =
-      estimate_memory(model.estimate_nonzeros(), model.num_states(), N, spec.settings, steps);
-  if (out.memory.total_bytes() <= limit) return;
+  out.memory = estimate_memory(model.estimate_nonzeros(), model.num_states(), N, kept, steps);
+  // The unbounded solvers multiply a factored kernel out: the matrix, its reverse graph and a
+  // copy (solve/unbounded.cpp; issue 30: 75 MiB by this estimate, 19 GB in fact).
+  const NonzeroEstimate& nz = out.memory.nonzeros;
+  if (spec.objective.unbounded && nz.factored)
+    out.memory.kernel_bytes += 3 * 12 * (nz.nonzeros + nz.rows);
+  if (out.memory.total_bytes() <= limit.bytes) return;
   std::ostringstream msg;
   msg << std::setprecision(3) << "this problem needs about " << out.memory.total_bytes() / (1 << 30)
       << " GiB (" << model.num_states() << " states, about " << out.memory.nonzeros.nonzeros
-      << " kernel nonzeros), more than the " << limit / (1 << 30)
-      << " GiB available; use fewer cells, a larger /model/truncation, or \"output\": "
-         "{\"values\": \"first_stage\", \"policy\": false}";
+      << " kernel nonzeros), more than the " << describe_memory_limit(limit)
+      << (spec.objective.unbounded && nz.factored
+              ? "; the unbounded solvers multiply the factored kernel out (with its reverse graph "
+                "and a copy)"
+              : "")
+      << "; use fewer cells, a larger /model/truncation, or \"output\": "
+         "{\"values\": \"first_stage\", \"policy\": false} (reach solve --values first_stage "
+         "--no-policy)";
   spec.model.fail(msg.str());
 }
 
@@ -326,7 +402,7 @@ void check_bounds_supported(const Spec& spec, double memory_limit, const BuiltPr
   const double bytes = IntervalAbstraction::estimate_bytes(*grid);
   if (bytes > memory_limit)
     blame.fail("the interval abstraction needs about " + std::to_string(bytes / (1 << 30)) +
-               " GiB, more than the memory available");
+               " GiB, more than the " + describe_memory_limit(reach::memory_limit(memory_limit)));
   const Grid& g = grid->grid;
   std::vector<Real> lo(static_cast<std::size_t>(g.dimension())), hi(lo);
   for (Index j = 0; j < g.dimension(); ++j) {
@@ -372,11 +448,11 @@ BuiltProblem build_problem(const Spec& spec, const Registry& registry,
   out.objective = spec.objective.kind;
   out.horizon = spec.objective.horizon;
   out.direction = spec.objective.direction;
-  const double memory_limit =
-      options.memory_limit_bytes > 0 ? options.memory_limit_bytes : 0.9 * available_memory_bytes();
+  const MemoryBudget limit = reach::memory_limit(options.memory_limit_bytes);
+  const double memory_limit = limit.bytes;
   SpecBuildContext ctx(spec, registry, memory_limit);
   build_model_and_sets(ctx, spec, out);
-  check_memory(spec, memory_limit, out);
+  check_memory(spec, options, limit, out);
   const bool bounds = spec.solver != nullptr && spec.solver->name == "interval_bounds";
   if (!options.build_kernel) {
     // `reach check`: every refusal that needs no kernel (issue 29: check passed specs that

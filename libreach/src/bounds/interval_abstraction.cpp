@@ -12,6 +12,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "../core/first_error.h"
 #include "interval_tables.h"
 #include "reach/core/error.h"
 #include "reach/core/threads.h"
@@ -228,19 +229,26 @@ void IntervalAbstraction::build_level(detail::IntervalModeTables& t, Index q, st
   level.per_action.resize(static_cast<std::size_t>(m));
   // Actions in parallel, each thread with its own copy of the dynamics (expressions are not
   // thread-safe); the first error in action order is the one reported.
-  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(m));
+  // Nothing may leave the OpenMP region, and one exception is kept, not one per action (issue
+  // 30: 100 000 kept bad_allocs exhausted the emergency pool, and std::terminate followed).
+  detail::FirstError error;
 #ifdef REACH_HAVE_OPENMP
 #pragma omp parallel num_threads(worker_threads(options_.threads)) if (m > 1)
 #endif
   {
-    const std::unique_ptr<Dynamics> f = mm.dynamics->clone();
-    std::vector<Real> lo(d), hi(d), mlo(d), mhi(d);
+    std::unique_ptr<Dynamics> f;
+    std::vector<Real> lo, hi, mlo, mhi;
     IntervalFactor factor;
+    error.run(-1, [&] {
+      f = mm.dynamics->clone();
+      for (auto* v : {&lo, &hi, &mlo, &mhi})
+        v->resize(d);
+    });
 #ifdef REACH_HAVE_OPENMP
 #pragma omp for schedule(dynamic)
 #endif
     for (ActionId a = 0; a < static_cast<ActionId>(m); ++a) {
-      try {
+      error.run(a, [&] {
         const Eigen::VectorXd u = model_.actions.input(a);
         detail::IntervalTable& tb = level.per_action[a];
         // Room for the rows up front: the band is about the noise's support plus a cell or two.
@@ -270,13 +278,10 @@ void IntervalAbstraction::build_level(detail::IntervalModeTables& t, Index q, st
                           options_.truncation, factor);
           append_row(tb, factor);
         }
-      } catch (...) {
-        errors[a] = std::current_exception();
-      }
+      });
     }
   }
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  error.rethrow();
   for (const detail::IntervalTable& tb : level.per_action) {
     report_.table_bytes +=
         static_cast<double>(tb.lo.size()) * 16 + static_cast<double>(tb.first.size()) * 8 * 8;

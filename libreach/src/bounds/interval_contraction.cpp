@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <numeric>
 
+#include "../core/first_error.h"
 #include "interval_tables.h"
 #include "reach/core/error.h"
 #include "reach/core/threads.h"
@@ -73,15 +74,18 @@ void sort_columns(const ContractionStep& L, const Real* in, Real* columns, std::
     Real v;
     std::int32_t y;
   };
+  detail::FirstError error;  // nothing may leave the OpenMP region (issue 30)
 #ifdef REACH_HAVE_OPENMP
 #pragma omp parallel num_threads(worker_threads(threads)) if (count > 16)
 #endif
   {
-    std::vector<Entry> entries(static_cast<std::size_t>(n));
+    std::vector<Entry> entries;
+    error.run(-1, [&] { entries.resize(static_cast<std::size_t>(n)); });  // the one allocation
 #ifdef REACH_HAVE_OPENMP
 #pragma omp for schedule(static)
 #endif
     for (Index col = 0; col < count; ++col) {
+      if (static_cast<Index>(entries.size()) != n) continue;  // it failed: rethrown below
       const Index p = col / R, r = col % R;
       Real* v = columns + col * n;
       for (Index y = 0; y < n; ++y) {
@@ -99,6 +103,7 @@ void sort_columns(const ContractionStep& L, const Real* in, Real* columns, std::
       }
     }
   }
+  error.rethrow();
 }
 
 // The O-maximisation of one small interval set (the modes), by insertion order of values.

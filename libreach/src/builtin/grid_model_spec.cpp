@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <set>
 #include <sstream>
 
@@ -43,6 +44,13 @@ void check_name(const JsonNode& node, const std::string& name, std::set<std::str
   if (!used.insert(name).second) node.fail("name '" + name + "' is used twice");
 }
 
+// -1e308 to 1e308 is 2e308 wide, beyond a double: the cells' width and centres would be inf.
+void require_finite_width(const JsonNode& hi_node, Real lo, Real hi) {
+  if (!std::isfinite(hi - lo))
+    hi_node.fail("expected hi - lo to be a finite double, got hi - lo = " + round_trip(hi - lo) +
+                 " (lo = " + round_trip(lo) + ", hi = " + round_trip(hi) + ")");
+}
+
 Axis parse_axis(const JsonNode& node, std::set<std::string>& names, Boundary& boundary) {
   JsonNode name_node = node.at("name");
   std::string name = name_node.as_string();
@@ -54,18 +62,33 @@ Axis parse_axis(const JsonNode& node, std::set<std::string>& names, Boundary& bo
   if (node.contains("step") ? !(lo <= hi) : !(lo < hi))
     hi_node.fail("expected hi " + std::string(node.contains("step") ? ">=" : ">") +
                  " lo = " + round_trip(lo) + ", got " + round_trip(hi));
+  require_finite_width(hi_node, lo, hi);
   boundary = Boundary::Absorb;
   if (auto b = node.find("boundary")) boundary = b->as_enum(kBoundaryNames);
   const bool has_cells = node.contains("cells"), has_step = node.contains("step");
   if (has_cells == has_step)
     node.fail("give exactly one of \"cells\" (a number of cells) or \"step\" (a node spacing)");
-  if (has_cells) return Axis::cells(name, lo, hi, node.at("cells").as_integer(1, 100'000'000));
+  // Axis refuses what doubles cannot represent (too many nodes, coinciding centres); the
+  // message is placed at the number of cells or the step.
+  if (has_cells) {
+    JsonNode cells = node.at("cells");
+    const Index n = cells.as_integer(1, 100'000'000);
+    try {
+      return Axis::cells(name, lo, hi, n);
+    } catch (const ModelError& e) {
+      cells.fail(e.what());
+    }
+  }
   JsonNode step = node.at("step");
   const Real h = step.as_real();
   if (!(h > 0)) step.fail_expected("a step > 0");
   if (boundary == Boundary::Periodic)
     node.at("boundary").fail("a periodic axis must be tiled by \"cells\" (the period is hi - lo)");
-  return Axis::nodes(name, lo, hi, h);
+  try {
+    return Axis::nodes(name, lo, hi, h);
+  } catch (const ModelError& e) {
+    step.fail(e.what());
+  }
 }
 
 ActionSpace parse_inputs(const JsonNode* node, std::set<std::string>& names) {
@@ -85,6 +108,7 @@ ActionSpace parse_inputs(const JsonNode* node, std::set<std::string>& names) {
       ia.hi = a.at("hi").as_real();
       if (ia.hi < ia.lo)
         a.at("hi").fail("expected hi >= lo = " + round_trip(ia.lo) + ", got " + round_trip(ia.hi));
+      require_finite_width(a.at("hi"), ia.lo, ia.hi);
       ia.n = a.at("points").as_integer(1, 100'000);
       if (ia.n == 1 && ia.lo != ia.hi) a.at("points").fail("1 point needs lo == hi");
       list.push_back(ia);

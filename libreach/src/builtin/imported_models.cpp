@@ -26,7 +26,8 @@ std::filesystem::path spec_relative(const JsonNode& node) {
   return p;
 }
 
-// The action labels: a choice index's name where every state names it alike, else "choice k".
+// The action labels: a choice index's name where every state names it alike, else the generated
+// "choice k" (also where a state leaves it unnamed: its name is "").
 ActionSpace choice_labels(const LabelledModel& m) {
   const auto& k = *m.kernel;
   std::vector<std::string> labels;
@@ -46,7 +47,8 @@ ActionSpace choice_labels(const LabelledModel& m) {
     std::vector<std::string> named = labels;
     bool distinct = true;
     for (std::size_t a = 0; a < named.size(); ++a)
-      if (!mixed[a] && name_of[a] >= 0)
+      if (!mixed[a] && name_of[a] >= 0 &&
+          !m.action_names[static_cast<std::size_t>(name_of[a])].empty())
         named[a] = m.action_names[static_cast<std::size_t>(name_of[a])];
     for (std::size_t a = 0; a < named.size() && distinct; ++a)
       for (std::size_t b = a + 1; b < named.size(); ++b)
@@ -104,6 +106,13 @@ class ImportedModelDefinition final : public IndexedModelDefinition {
   nlohmann::json facts_;
 };
 
+// Choices summing to less than 1 (within the tolerance) as read: the missing mass counts as
+// failure, which an unbounded property compounds (the CLI warns; issue 30).
+void add_deficit_facts(const TransitionKernel& k, nlohmann::json& facts) {
+  facts["rows_with_deficit"] = k.deficit().rows_with_deficit;
+  facts["max_row_deficit"] = k.deficit().max_row_deficit;
+}
+
 ExplicitImportOptions import_options(const JsonNode& node) {
   ExplicitImportOptions o;
   if (auto t = node.find("sum_tolerance")) o.sum_tolerance = t->as_real();
@@ -122,13 +131,15 @@ Parameter path_parameter(std::string name, std::string doc, bool required) {
 std::vector<Parameter> import_parameters() {
   return {{.name = "sum_tolerance",
            .type = ParamType::Number,
-           .doc = "a choice must sum to 1 within this (a shortfall counts as failure)",
-           .default_value = 1e-6,
+           .doc = "a choice must have |sum - 1| <= this (PRISM's default; a shortfall counts as "
+                  "failure)",
+           .default_value = 1e-5,
            .minimum = 0,
            .maximum = 0.5},
           {.name = "normalize",
            .type = ParamType::Boolean,
-           .doc = "divide each choice by its sum (after the tolerance check)",
+           .doc = "divide each choice by its sum (before the tolerance check: any sum is "
+                  "accepted)",
            .default_value = false},
           {.name = "threads",
            .type = ParamType::Integer,
@@ -169,7 +180,9 @@ void register_builtin_imported_models(Registry& r) {
                nlohmann::json facts = {
                    {"transitions_file", files.transitions.string()},
                    {"format", report.format == ExplicitFormat::Storm ? "storm" : "prism"},
-                   {"largest_sum_deviation", report.largest_sum_deviation}};
+                   {"largest_sum_deviation", report.largest_sum_deviation},
+                   {"choices_scaled_down", report.choices_scaled_down}};
+               add_deficit_facts(*m.kernel, facts);
                return std::make_shared<ImportedModelDefinition>("prism", std::move(m), facts);
              })});
   std::vector<Parameter> mm = {
@@ -191,6 +204,7 @@ void register_builtin_imported_models(Registry& r) {
            LabelledModel m = read_matrix_market_model(matrix, spec_relative(node.at("row_groups")),
                                                       labels, import_options(node));
            nlohmann::json facts = {{"matrix_file", matrix.string()}};
+           add_deficit_facts(*m.kernel, facts);
            return std::make_shared<ImportedModelDefinition>("matrix_market", std::move(m), facts);
          })});
 }

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // The built-in set types. Each factory receives a node the reader has checked against the
 // parameters declared here, and builds a StateSet (sets/state_set.h).
+#include <cmath>
 #include <iomanip>
 #include <sstream>
 
@@ -76,10 +77,47 @@ Index state_named(BuildContext& ctx, const JsonNode& n) {
   return *s;
 }
 
+// Squares of a random ball's lengths must be finite: Boost's chi-square CDF throws on an
+// infinite argument (issue 30: a radius of 1e160, a drift of 1e308 were internal errors).
+constexpr Real kMaxLength = 1e154;
+
+void check_coordinates(const JsonNode& where, const std::vector<Real>& v) {
+  for (Real x : v)
+    if (!(std::abs(x) <= kMaxLength))
+      where.fail("expected coordinates of magnitude at most " + round_trip(kMaxLength) + ", got " +
+                 round_trip(x));
+}
+
+void check_sigma(const JsonNode& where, Real sigma) {
+  if (!(sigma <= kMaxLength))
+    where.fail("expected a standard deviation whose square is finite (at most " +
+               round_trip(kMaxLength) + "), got " + round_trip(sigma));
+}
+
+// A random walk's means start + k drift and standard deviations sigma sqrt(k), k = 0..N.
+void check_random_walk(const JsonNode& c, const RandomCenter& center, Index horizon) {
+  for (std::size_t k = 0; k < center.mean.size(); ++k)
+    for (Real m : center.mean[k])
+      if (!(std::abs(m) <= kMaxLength))
+        c.at(c.contains("drift") && k > 0 ? "drift" : "start")
+            .fail("expected a drift with start + k drift of magnitude at most " +
+                  round_trip(kMaxLength) + " for every step k <= " + std::to_string(horizon) +
+                  ", got " + round_trip(m) + " at step " + std::to_string(k));
+  if (!(center.sigma.back() <= kMaxLength))
+    c.at("sigma").fail(
+        "expected a standard deviation whose square is finite at every step (sigma sqrt(k) at "
+        "most " +
+        round_trip(kMaxLength) + " for k <= " + std::to_string(horizon) + "), got " +
+        round_trip(c.at("sigma").as_real()));
+}
+
 StateSetPtr random_ball(const JsonNode& node, BuildContext& ctx) {
   std::vector<Index> axes = axes_of(ctx, node.at("axes"));
   const auto d = static_cast<Index>(axes.size());
   const Real radius = read_positive(node.at("radius"), "a radius");
+  if (!(radius <= kMaxLength))
+    node.at("radius").fail("expected a radius whose square is finite (at most " +
+                           round_trip(kMaxLength) + "), got " + round_trip(radius));
   JsonNode c = node.at("center");
   enum class CenterType { Gaussian, RandomWalk };
   static constexpr std::pair<std::string_view, CenterType> kCenters[] = {
@@ -95,19 +133,25 @@ StateSetPtr random_ball(const JsonNode& node, BuildContext& ctx) {
         c.fail("give exactly one of \"sigma\" and \"sigma_per_step\"");
       if (auto m = c.find("mean")) {
         center.mean.push_back(read_vector(*m, d, "the center's mean"));
+        check_coordinates(*m, center.mean.back());
       } else {
         JsonNode mp = c.at("mean_per_step");
         if (mp.array_size() == 0) mp.fail_expected("a non-empty array of means");
-        for (std::size_t k = 0; k < mp.array_size(); ++k)
+        for (std::size_t k = 0; k < mp.array_size(); ++k) {
           center.mean.push_back(read_vector(mp.at(k), d, "a mean"));
+          check_coordinates(mp.at(k), center.mean.back());
+        }
       }
       if (auto s = c.find("sigma")) {
         center.sigma.push_back(read_nonnegative(*s, "a standard deviation"));
+        check_sigma(*s, center.sigma.back());
       } else {
         JsonNode sp = c.at("sigma_per_step");
         if (sp.array_size() == 0) sp.fail_expected("a non-empty array of standard deviations");
-        for (std::size_t k = 0; k < sp.array_size(); ++k)
+        for (std::size_t k = 0; k < sp.array_size(); ++k) {
           center.sigma.push_back(read_nonnegative(sp.at(k), "a standard deviation"));
+          check_sigma(sp.at(k), center.sigma.back());
+        }
       }
       break;
     }
@@ -118,6 +162,7 @@ StateSetPtr random_ball(const JsonNode& node, BuildContext& ctx) {
       if (auto dr = c.find("drift")) drift = read_vector(*dr, d, "the drift per step");
       const Real sigma = read_nonnegative(c.at("sigma"), "a standard deviation");
       center = RandomCenter::random_walk(start, drift, sigma, ctx.horizon());
+      check_random_walk(c, center, ctx.horizon());
       break;
     }
   }
@@ -128,6 +173,16 @@ StateSetPtr random_ball(const JsonNode& node, BuildContext& ctx) {
   // Each random_ball node is its own random object (a named set shares it through refs).
   return make_random_ball(ctx.random_source("random_ball@" + node.pointer()), axes, center, radius,
                           samples, seed);
+}
+
+// The nesting a JSON value may have (spec/reader.cpp), counted through refs too: queries recurse
+// once per level, and 20 000 levels of union(ref ...) overflowed the stack (issue 30).
+constexpr Index kMaxSetDepth = 200;
+StateSetPtr within_depth(const JsonNode& node, StateSetPtr s) {
+  if (nesting_depth(*s) > kMaxSetDepth + 1)
+    node.fail("nested more than " + std::to_string(kMaxSetDepth) +
+              " levels deep, counting the sets that refs name");
+  return s;
 }
 
 std::vector<StateSetPtr> children(const JsonNode& of, BuildContext& ctx) {
@@ -374,7 +429,7 @@ void register_set_union(Registry& r) {
          .summary = "the union; covering 1 - prod(1 - p_i) (independent random parts)",
          .parameters = {set_list("of", "the sets")},
          .factory = SetFactory([](const JsonNode& node, BuildContext& ctx) {
-           return make_union(children(node.at("of"), ctx));
+           return within_depth(node, make_union(children(node.at("of"), ctx)));
          })});
 }
 
@@ -384,7 +439,7 @@ void register_set_intersection(Registry& r) {
          .summary = "the intersection; covering prod p_i (independent random parts)",
          .parameters = {set_list("of", "the sets")},
          .factory = SetFactory([](const JsonNode& node, BuildContext& ctx) {
-           return make_intersection(children(node.at("of"), ctx));
+           return within_depth(node, make_intersection(children(node.at("of"), ctx)));
          })});
 }
 
@@ -394,7 +449,7 @@ void register_set_complement(Registry& r) {
          .summary = "the complement; covering 1 - p",
          .parameters = {{.name = "of", .type = ParamType::Set, .required = true, .doc = "the set"}},
          .factory = SetFactory([](const JsonNode& node, BuildContext& ctx) {
-           return make_complement(ctx.set(node.at("of")));
+           return within_depth(node, make_complement(ctx.set(node.at("of"))));
          })});
 }
 
@@ -412,7 +467,7 @@ void register_set_time_indexed(Registry& r) {
            std::vector<StateSetPtr> per_step;
            for (std::size_t k = 0; k < steps.array_size(); ++k)
              per_step.push_back(ctx.set(steps.at(k)));
-           return make_time_indexed(per_step);
+           return within_depth(node, make_time_indexed(per_step));
          })});
 }
 
@@ -426,7 +481,7 @@ void register_set_terminal(Registry& r) {
        .factory = SetFactory([](const JsonNode& node, BuildContext& ctx) -> StateSetPtr {
          std::vector<StateSetPtr> per_step(static_cast<std::size_t>(ctx.horizon()), make_nothing());
          per_step.push_back(ctx.set(node.at("set")));
-         return make_time_indexed(per_step);
+         return within_depth(node, make_time_indexed(per_step));
        })});
 }
 

@@ -1,6 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "reach/core/threads.h"
 
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <string>
+
 #include "reach/core/error.h"
 
 #ifdef REACH_HAVE_OPENMP
@@ -9,6 +16,39 @@
 
 namespace reach {
 
+namespace {
+
+// The stack libgomp gives a worker: OMP_STACKSIZE (a number, K by default, or B/K/M/G), else the
+// pthread default, which glibc takes from RLIMIT_STACK (8 MiB when unlimited).
+double worker_stack_bytes() {
+  if (const char* env = std::getenv("OMP_STACKSIZE")) {
+    char* end = nullptr;
+    const double v = std::strtod(env, &end);
+    if (end != env && v > 0) {
+      const std::string unit(end);
+      const char u = unit.empty() ? 'K' : static_cast<char>(std::toupper(unit[0]));
+      return v * (u == 'B' ? 1 : u == 'M' ? 1 << 20 : u == 'G' ? 1 << 30 : 1 << 10);
+    }
+  }
+  rlimit r{};
+  if (getrlimit(RLIMIT_STACK, &r) == 0 && r.rlim_cur != RLIM_INFINITY)
+    return static_cast<double>(r.rlim_cur);
+  return 8.0 * (1 << 20);
+}
+
+}  // namespace
+
+int address_space_thread_cap() {
+  rlimit r{};
+  if (getrlimit(RLIMIT_AS, &r) != 0 || r.rlim_cur == RLIM_INFINITY) return kMaxWorkerThreads;
+  // Each worker reserves its stack, and may get a malloc arena (64 MiB of address space); a
+  // quarter of the limit for them leaves the rest to the data (issue 30: "threads": 1000 failed
+  // in libgomp under a 6 GB cap, the stacks exceeding it).
+  const double per_thread = worker_stack_bytes() + 64.0 * (1 << 20);
+  const double cap = 0.25 * static_cast<double>(r.rlim_cur) / per_thread;
+  return static_cast<int>(std::clamp<double>(cap, 1, kMaxWorkerThreads));
+}
+
 int worker_threads(int requested) {
   // The one bound of every front end (spec, CLI, C, Python, C++): more is refused here, not
   // handed to OpenMP (threads = 100000 crashed in GOMP; issue 29).
@@ -16,7 +56,9 @@ int worker_threads(int requested) {
                      "threads = " << requested << ": at most " << kMaxWorkerThreads
                                   << " (0: all hardware threads)");
 #ifdef REACH_HAVE_OPENMP
-  return requested > 0 ? requested : omp_get_max_threads();
+  // Fewer threads than asked under an address-space limit: the result does not depend on the
+  // count, and a thread libgomp cannot create aborts the process.
+  return std::min(requested > 0 ? requested : omp_get_max_threads(), address_space_thread_cap());
 #else
   (void)requested;
   return 1;

@@ -9,8 +9,10 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <sstream>
 
+#include "atomic_file.h"
 #include "reach/core/error.h"
 #include "reach/core/format.h"
 #include "text_parsing.h"
@@ -146,7 +148,8 @@ std::vector<Triplet> read_triplets(LineReader& reader, Line& line, const std::st
   return entries;
 }
 
-// The entries as CSR rows, each checked to sum to 1 (within the tolerance; normalised if asked).
+// The entries as CSR rows, each checked to sum to 1 (within the tolerance; normalised first if
+// asked).
 struct CsrRows {
   std::vector<Index> row_start;
   std::vector<StateId> column;
@@ -182,8 +185,9 @@ CsrRows to_rows(std::vector<Triplet> entries, Index rows, const std::vector<Inde
   for (Index r = 0; r < rows; ++r) {
     row_start[static_cast<std::size_t>(r) + 1] += row_start[static_cast<std::size_t>(r)];
     const Real sum = sums[static_cast<std::size_t>(r)];
-    if (!(std::abs(sum - 1) <= options.sum_tolerance) ||
-        (!options.normalize && sum > 1 + kRowSumTolerance)) {
+    // As for PRISM files (prism_transitions.cpp): normalize divides first, so any positive sum
+    // passes; a sum above 1 within the tolerance is divided by itself below.
+    if (!(options.normalize ? sum > 0 : std::abs(sum - 1) <= options.sum_tolerance)) {
       std::ostringstream msg;
       msg << "row " << r + 1 << " (a choice of state "
           << (std::upper_bound(groups.begin(), groups.end(), r) - groups.begin() - 1)
@@ -193,11 +197,13 @@ CsrRows to_rows(std::vector<Triplet> entries, Index rows, const std::vector<Inde
                             msg.str());
     }
   }
-  if (options.normalize)
-    for (Index r = 0; r < rows; ++r)
-      for (Index e = row_start[static_cast<std::size_t>(r)];
-           e < row_start[static_cast<std::size_t>(r) + 1]; ++e)
-        value[static_cast<std::size_t>(e)] /= sums[static_cast<std::size_t>(r)];
+  for (Index r = 0; r < rows; ++r) {
+    const Real sum = sums[static_cast<std::size_t>(r)];
+    if (!options.normalize && !(sum > 1 + kRowSumTolerance)) continue;
+    for (Index e = row_start[static_cast<std::size_t>(r)];
+         e < row_start[static_cast<std::size_t>(r) + 1]; ++e)
+      value[static_cast<std::size_t>(e)] /= sum;
+  }
   return {std::move(row_start), std::move(column), std::move(value)};
 }
 
@@ -254,15 +260,10 @@ LabelledModel read_matrix_market_model(const std::filesystem::path& kernel_path,
 
 void write_matrix_market(const TransitionKernel& k, const std::filesystem::path& matrix,
                          const std::filesystem::path& row_groups) {
-  auto write = [](const std::filesystem::path& path, const std::string& text) {
+  // Both files are written in full before either is named (atomic_file.h).
+  auto create = [](const std::filesystem::path& path) {
     if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-    const auto temp = path.string() + ".part";
-    {
-      std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-      out << text;
-      if (!out) throw IoError("cannot write " + temp);
-    }
-    std::filesystem::rename(temp, path);
+    return std::make_unique<interchange_detail::AtomicFile>(path);
   };
   std::string m =
       "%%MatrixMarket matrix coordinate real general\n"
@@ -288,8 +289,13 @@ void write_matrix_market(const TransitionKernel& k, const std::filesystem::path&
   g += std::to_string(k.num_states() + 1) + " 1\n";
   for (Index v : k.row_group_start())
     g += std::to_string(v) + "\n";
-  write(row_groups, g);
-  write(matrix, m);
+  auto groups_file = create(row_groups), matrix_file = create(matrix);
+  groups_file->write(g);
+  groups_file->finish();
+  matrix_file->write(m);
+  matrix_file->finish();
+  groups_file->commit();
+  matrix_file->commit();
 }
 
 }  // namespace reach

@@ -19,7 +19,23 @@ bool is_space(char c) {
   return c == ' ' || c == '\t' || c == '\r';
 }
 
-// Reads the first line and tells PRISM (counts) from Storm (a model type word).
+// The header's count of transitions against the file's size, before any work (issue 30:
+// "1000000000 1000000000 1000000000" and one line). A transition line takes at least 8 bytes
+// ("0 0 0 1\n"; 6 for a DTMC's "0 0 1\n"), the last one 1 less without its newline. (The
+// header's state count allocates nothing beyond the choices the file has: prism_transitions.)
+void check_header_fits(const InputFile& file, const TraLayout& h) {
+  const Index body = file.size() - h.body_begin;
+  const bool mdp = h.kind == LabelledModelKind::Mdp;
+  const Index line_bytes = mdp ? 8 : 6;
+  const Index fit = (body + 1) / line_bytes;
+  if (fit == 0 || h.header_entries <= fit) return;  // no line at all: "found none" later
+  throw FileFormatError(
+      file.path(), 1, h.col_entries,
+      "the header declares " + std::to_string(h.header_entries) + " transitions, but the " +
+          std::to_string(body) + " bytes after it hold at most " + std::to_string(fit) +
+          " (a line " + (mdp ? "\"i k j p\"" : "\"i j p\"") + " takes at least " +
+          std::to_string(line_bytes) + " bytes: a wrong count, or lines cut short)");
+}
 }  // namespace
 
 TraLayout read_header(const InputFile& file, ExplicitFormat requested) {
@@ -83,6 +99,7 @@ TraLayout read_header(const InputFile& file, ExplicitFormat requested) {
   }
   out.body_begin = static_cast<Index>(line.next - buf.data());  // just past the newline
   out.body_line = 2;
+  if (!storm) check_header_fits(file, out);
   return out;
 }
 

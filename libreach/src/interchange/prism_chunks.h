@@ -32,10 +32,10 @@ struct Chunk {
   // Pass 2:
   Index max_choice = -1;
   Real largest_deviation = 0;
-  std::vector<std::string> names;       // action names met, in order
-  std::vector<std::uint32_t> row_name;  // per row of the chunk, index into names (or -1)
-  bool any_name = false, any_unnamed = false;
-  text::Line first_unnamed_line{}, first_named_line{};
+  Index scaled_down = 0;           // choices above 1 within the tolerance, divided by their sum
+  std::vector<std::string> names;  // action names met, in order
+  std::vector<std::uint32_t> row_name;  // per row of the chunk, index into names (-1: Storm)
+  bool any_name = false;                // a line names its action
   std::exception_ptr error;
 };
 

@@ -104,6 +104,8 @@ class LabelReader {
  private:
   void declare(std::string name, Index index, const Line& where, Index col) {
     if (name.empty()) throw FileFormatError(file_, where.number, col, "expected a label name");
+    if (auto why = text::name_problem(name, "label name"); !why.empty())
+      throw FileFormatError(file_, where.number, col, why);
     if (!by_name_.emplace(name, t_.names.size()).second)
       throw FileFormatError(file_, where.number, col, "label \"" + name + "\" is declared twice");
     if (index >= 0 && !by_index_.emplace(index, t_.names.size()).second)
@@ -235,6 +237,9 @@ void read_states(const std::filesystem::path& path, Index n, LabelledModel& m) {
   if (head.size() < 2 || head.front() != '(' || head.back() != ')')
     throw FileFormatError(file, line.number, 1,
                           "expected the variable names in parentheses, e.g. (x,y)");
+  if (auto at = text::invalid_utf8_at(head); at != std::string_view::npos)
+    throw FileFormatError(file, line.number, static_cast<Index>(at) + 1,
+                          "the variable names are not valid UTF-8");
   std::string_view vars = head.substr(1, head.size() - 2);
   while (!vars.empty()) {
     auto comma = vars.find(',');
@@ -265,6 +270,9 @@ void read_states(const std::filesystem::path& path, Index n, LabelledModel& m) {
       throw FileFormatError(file, line.number, tok.column(),
                             "expected " + std::to_string(m.variables.size()) +
                                 " values in parentheses, got '" + rest + "'");
+    if (auto at = text::invalid_utf8_at(rest); at != std::string_view::npos)
+      throw FileFormatError(file, line.number, tok.column() + static_cast<Index>(at),
+                            "the values are not valid UTF-8");
     m.valuations.push_back(std::move(rest));
   }
   if (static_cast<Index>(m.valuations.size()) != n)

@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <cctype>
-#include <fstream>
 #include <map>
 
+#include "atomic_file.h"
 #include "reach/core/error.h"
+#include "reach/interchange/matrix_market.h"
+#include "reach/model/row_copies.h"
 
 namespace reach {
 
@@ -261,6 +263,15 @@ PrismEncoded encode_for_prism(const ReachAvoidProblem& p,
                               const std::vector<std::string>& action_labels,
                               const std::vector<Index>& initial_states, PrismEncoding encoding) {
   encoding = choose_encoding(p, encoding);
+  // Every row is copied out (N + 1 times time-expanded) into the assembler and the model it
+  // builds, and the writers format the file in memory (about 30 bytes an entry, up to three
+  // times that while the string grows: 8 x the 12 bytes an entry): refused first (issue 30: a
+  // factored kernel's export ended in bad_alloc).
+  refuse_above_memory_limit(
+      (encoding == PrismEncoding::TimeExpanded ? static_cast<double>(p.horizon()) + 1 : 1) *
+          (2 + 8) * computed_rows_bytes(p.kernel()),
+      "export (" + std::string(to_string(encoding)) + " encoding, " + p.kernel().storage() +
+          " kernel multiplied out)");
   const Index m = p.num_actions();
   REACH_THROW_UNLESS(
       static_cast<Index>(action_labels.size()) >= m, ModelError,
@@ -289,6 +300,26 @@ PrismEncoded encode_for_prism(const ReachAvoidProblem& p,
   return out;
 }
 
+namespace {
+
+std::filesystem::path with_extension(const std::filesystem::path& prefix, const char* ext) {
+  auto p = prefix;
+  p += ext;
+  return p;
+}
+
+std::filesystem::path write_property(const std::filesystem::path& prefix,
+                                     const std::string& property) {
+  const auto props = with_extension(prefix, ".props");
+  interchange_detail::AtomicFile out(props);
+  out.write(property + "\n");
+  out.finish();
+  out.commit();
+  return props;
+}
+
+}  // namespace
+
 PrismEncoded export_prism(const ReachAvoidProblem& problem,
                           const std::vector<std::string>& action_labels,
                           const std::vector<Index>& initial_states,
@@ -296,17 +327,23 @@ PrismEncoded export_prism(const ReachAvoidProblem& problem,
                           ExplicitFormat format, std::vector<std::filesystem::path>* written) {
   PrismEncoded e = encode_for_prism(problem, action_labels, initial_states, encoding);
   auto files = write_explicit_model(e.model, prefix, format, true);
-  auto props = prefix;
-  props += ".props";
-  {
-    const auto temp = props.string() + ".part";
-    std::ofstream out(temp, std::ios::trunc);
-    out << e.property << "\n";
-    if (!out) throw IoError("cannot write " + temp);
-    out.close();
-    std::filesystem::rename(temp, props);
-  }
-  files.push_back(props);
+  files.push_back(write_property(prefix, e.property));
+  if (written) *written = std::move(files);
+  return e;
+}
+
+PrismEncoded export_matrix_market(const ReachAvoidProblem& problem,
+                                  const std::vector<std::string>& action_labels,
+                                  const std::vector<Index>& initial_states,
+                                  const std::filesystem::path& prefix, PrismEncoding encoding,
+                                  std::vector<std::filesystem::path>* written) {
+  PrismEncoded e = encode_for_prism(problem, action_labels, initial_states, encoding);
+  std::vector<std::filesystem::path> files = {with_extension(prefix, ".mtx"),
+                                              with_extension(prefix, ".groups.mtx"),
+                                              with_extension(prefix, ".lab")};
+  write_matrix_market(*e.model.kernel, files[0], files[1]);
+  write_explicit_labels(e.model, files[2]);
+  files.push_back(write_property(prefix, e.property));
   if (written) *written = std::move(files);
   return e;
 }

@@ -109,6 +109,10 @@ struct Buffer {
 
 struct KernelArrays {
   Index num_states = 0;
+  // Entries of row_group_start but the last: min(num_states, rows), so that a header claiming
+  // 10^9 states allocates no more than the file's choices (issue 30); a file with fewer choices
+  // than states is refused ("state N has no transitions") before the array is used whole.
+  Index group_capacity = 0;
   Buffer<Index> row_group_start;
   Buffer<ActionId> row_action;
   Buffer<Index> row_start;
@@ -211,6 +215,10 @@ class ChunkParser {
   void start_row(const Line& line, const Key& key, std::optional<std::string_view> name,
                  Index name_col) {
     ++r;
+    // Never true when earlier lines are in order (each state before has a choice); a chunk
+    // after a bad one may get here, and that earlier error is the one reported.
+    if (key.state >= k.group_capacity)
+      throw FileFormatError(file.path(), line.number, 0, "more states than the file's choices");
     if (key.choice == 0) k.row_group_start[static_cast<std::size_t>(key.state)] = r;
     k.row_start[static_cast<std::size_t>(r)] = e;
     k.row_action[static_cast<std::size_t>(r)] = static_cast<ActionId>(key.choice);
@@ -220,16 +228,23 @@ class ChunkParser {
     row_name = name;
     row_name_col = name_col;
     std::uint32_t id = static_cast<std::uint32_t>(-1);
-    if (name && !storm) {
-      auto [it, inserted] =
-          name_ids.try_emplace(std::string(*name), static_cast<std::uint32_t>(c.names.size()));
-      if (inserted) c.names.emplace_back(*name);
-      id = it->second;
-      if (!c.any_name) c.first_named_line = line;
-      c.any_name = true;
+    if (!storm && !name && unnamed_id != id) {
+      id = unnamed_id;  // the common case of files that name nothing: no lookup per row
     } else if (!storm) {
-      if (!c.any_unnamed) c.first_unnamed_line = line;
-      c.any_unnamed = true;
+      // An unnamed choice (PRISM writes none on the self-loops it adds to deadlocks) is kept as
+      // the name "", which no token can be: action_name() is "" and the writer writes none.
+      const std::string_view word = name.value_or(std::string_view{});
+      auto [it, inserted] =
+          name_ids.try_emplace(std::string(word), static_cast<std::uint32_t>(c.names.size()));
+      if (inserted) {
+        // Checked once per distinct name: action names end up in summary.json.
+        if (auto why = text::name_problem(word, "action name"); !why.empty())
+          throw FileFormatError(file.path(), line.number, name_col, why);
+        c.names.emplace_back(word);
+      }
+      id = it->second;
+      if (!name) unnamed_id = id;
+      c.any_name |= name.has_value();
     }
     c.row_name.push_back(id);
   }
@@ -258,26 +273,25 @@ class ChunkParser {
       }
       sum += row[i].value;
     }
+    // PRISM's check: |sum - 1| against an absolute tolerance (its -sumroundoff, 1e-5). With
+    // normalize, each choice is divided by its sum first, so the check cannot refuse it.
     const Real deviation = std::abs(sum - 1);
-    if (!(deviation <= opt.sum_tolerance)) {
+    if (!opt.normalize && !(deviation <= opt.sum_tolerance)) {
       std::ostringstream msg;
       msg << "the probabilities of state " << key_now.state;
       if (mdp) msg << ", choice " << key_now.choice;
       msg << " (lines " << row_line << "-" << row_line + static_cast<Index>(row.size()) - 1
           << ") sum to " << round_trip(sum) << ", expected 1 (within "
-          << round_trip(opt.sum_tolerance) << "; set sum_tolerance or normalize)";
+          << round_trip(opt.sum_tolerance) << "; set sum_tolerance, or normalize to divide "
+          << "each choice by its sum)";
       throw FileFormatError(file.path(), row_line, 0, msg.str());
     }
-    if (!(sum <= 1 + kRowSumTolerance) && !opt.normalize) {
-      std::ostringstream msg;
-      msg << "the probabilities of state " << key_now.state;
-      if (mdp) msg << ", choice " << key_now.choice;
-      msg << " sum to " << round_trip(sum) << ", more than 1 + " << round_trip(kRowSumTolerance)
-          << " (within the tolerance, but a probability cannot exceed 1: use normalize)";
-      throw FileFormatError(file.path(), row_line, 0, msg.str());
-    }
+    // PRISM keeps a choice summing above 1 within the tolerance as it is; here a row may not
+    // exceed 1 (the solvers' values stay probabilities), so it is divided by its sum, and counted.
+    const bool above_one = !(sum <= 1 + kRowSumTolerance);
+    if (above_one && !opt.normalize) ++c.scaled_down;
     c.largest_deviation = std::max(c.largest_deviation, deviation);
-    const Real scale = opt.normalize ? 1 / sum : 1;
+    const Real scale = opt.normalize || above_one ? 1 / sum : 1;
     for (const auto& x : row) {
       k.column[static_cast<std::size_t>(e)] = x.column;
       k.value[static_cast<std::size_t>(e)] = x.value * scale;
@@ -338,6 +352,7 @@ class ChunkParser {
   Index row_line = 0;      // first line of the current row
   std::vector<Entry> row;  // entries of the current row (sorted at its end)
   std::map<std::string, std::uint32_t, std::less<>> name_ids;
+  std::uint32_t unnamed_id = static_cast<std::uint32_t>(-1);  // id of "" once met
   std::optional<std::string_view> row_name;  // name of the current row's first line
   Index row_name_col = 0;
 };
@@ -379,26 +394,12 @@ void check_counts(const InputFile& file, const TraLayout& layout, const Key& las
   }
 }
 
-// Action names: merge the chunks' tables (PRISM's dialect; Storm ignores the text).
-void merge_action_names(const InputFile& file, const std::vector<Chunk>& chunks, Index rows,
-                        LabelledModel& model) {
-  bool any_name = false, any_unnamed = false;
-  const Chunk* named = nullptr;
-  const Chunk* unnamed = nullptr;
-  for (const auto& c : chunks) {
-    if (c.any_name && !named) named = &c;
-    if (c.any_unnamed && !unnamed) unnamed = &c;
+// Action names: merge the chunks' tables (PRISM's dialect; Storm ignores the text). Files that
+// name some choices and not others are PRISM's own output (issue 30): the unnamed ones are "".
+void merge_action_names(const std::vector<Chunk>& chunks, Index rows, LabelledModel& model) {
+  bool any_name = false;
+  for (const auto& c : chunks)
     any_name |= c.any_name;
-    any_unnamed |= c.any_unnamed;
-  }
-  if (any_name && any_unnamed) {
-    // Either every choice names its action or none does (an unnamed one would need a name).
-    const Line& l = unnamed->first_unnamed_line;
-    throw FileFormatError(file.path(), l.number, 0,
-                          "this choice has no action name, but line " +
-                              std::to_string(named->first_named_line.number) +
-                              " names one: name every choice's action or none");
-  }
   if (any_name) {
     std::map<std::string, std::uint32_t, std::less<>> global;
     model.row_action_name.resize(static_cast<std::size_t>(rows));
@@ -451,7 +452,8 @@ KernelArrays read_transitions(const InputFile& file, const TraLayout& layout,
   if (k.num_states < 1 || k.num_states > kMaxStates)
     throw FileFormatError(file.path(), lines - 1, 0,
                           "the last line's source state is not a valid state index");
-  k.row_group_start.allocate(static_cast<std::size_t>(k.num_states) + 1);
+  k.group_capacity = std::min(k.num_states, rows);
+  k.row_group_start.allocate(static_cast<std::size_t>(k.group_capacity) + 1);
   k.row_action.allocate(static_cast<std::size_t>(rows));
   k.row_start.allocate(static_cast<std::size_t>(rows) + 1);
   k.column.allocate(static_cast<std::size_t>(entries));
@@ -473,9 +475,11 @@ KernelArrays read_transitions(const InputFile& file, const TraLayout& layout,
   k.row_group_start.back() = rows;
   k.row_start.back() = entries;
 
-  merge_action_names(file, chunks, rows, model);
-  for (const auto& c : chunks)
+  merge_action_names(chunks, rows, model);
+  for (const auto& c : chunks) {
     report.largest_sum_deviation = std::max(report.largest_sum_deviation, c.largest_deviation);
+    report.choices_scaled_down += c.scaled_down;
+  }
   return k;
 }
 

@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 // Writing PRISM's and Storm's explicit model files (io/prism_explicit.h).
 #include <charconv>
-#include <cstring>
-#include <fstream>
 #include <limits>
 #include <memory>
 
+#include "atomic_file.h"
 #include "reach/core/error.h"
 #include "reach/interchange/prism_explicit.h"
+#include "reach/interchange/prism_export.h"
 
 namespace reach {
 
@@ -26,47 +26,31 @@ void append_index(std::string& out, Index v) {
   out.append(buf, r.ptr);
 }
 
-// Writes a file through a temporary name, in blocks.
+// Writes a file in blocks, named only when the whole set is written (atomic_file.h).
 class OutputFile {
  public:
-  explicit OutputFile(std::filesystem::path path)
-      : path_(std::move(path)), temp_(path_.string() + ".part") {
-    out_.open(temp_, std::ios::binary | std::ios::trunc);
-    if (!out_) throw IoError("cannot write " + temp_.string() + ": " + std::strerror(errno));
+  explicit OutputFile(std::filesystem::path path) : file_(std::move(path)) {
     buffer_.reserve(1 << 20);
-  }
-  ~OutputFile() {
-    if (!committed_) {
-      out_.close();
-      std::error_code ec;
-      std::filesystem::remove(temp_, ec);
-    }
   }
   std::string& buffer() { return buffer_; }
   void flush_if_full() {
     if (buffer_.size() >= (1u << 20)) flush();
   }
   void flush() {
-    out_.write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+    file_.write(buffer_);
     buffer_.clear();
   }
-  // The caller renames once every file of the set is written.
+  // The caller commits once every file of the set is written.
   void close() {
     flush();
-    out_.close();
-    if (!out_) throw IoError("cannot write " + temp_.string());
+    file_.finish();
   }
-  void commit() {
-    std::filesystem::rename(temp_, path_);
-    committed_ = true;
-  }
-  const std::filesystem::path& path() const { return path_; }
+  void commit() { file_.commit(); }
+  const std::filesystem::path& path() const { return file_.path(); }
 
  private:
-  std::filesystem::path path_, temp_;
-  std::ofstream out_;
+  interchange_detail::AtomicFile file_;
   std::string buffer_;
-  bool committed_ = false;
 };
 
 void write_transitions(OutputFile& f, const LabelledModel& m, bool storm) {
@@ -189,6 +173,14 @@ void write_states(OutputFile& f, const LabelledModel& m) {
 }
 
 }  // namespace
+
+void write_explicit_labels(const LabelledModel& m, const std::filesystem::path& file,
+                           ExplicitFormat format) {
+  if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
+  OutputFile f(file);
+  write_labels(f, m, format == ExplicitFormat::Storm);
+  f.commit();
+}
 
 std::vector<std::filesystem::path> write_explicit_model(const LabelledModel& m,
                                                         const std::filesystem::path& prefix,

@@ -20,35 +20,24 @@ class Parser {
     skip();
     const std::size_t at = i_;
     std::string word = identifier();
-    if (word == "Pmax")
-      p.direction = Direction::Sup;
-    else if (word == "Pmin")
-      p.direction = Direction::Inf;
-    else
-      fail(at, "expected Pmax=? or Pmin=?, got '" + (word.empty() ? rest_word() : word) + "'");
-    expect('=', "'=' after " + word);
-    expect('?', "'?' (only queries P{max,min}=? are supported, not bounds like P>=0.5)");
-    expect('[', "'[' opening the path formula");
-    skip();
-    const std::size_t path_at = i_;
-    std::string op = peek_identifier();
-    if (op == "F" || op == "G") {
-      identifier();
-      p.path = op == "F" ? Property::Path::Eventually : Property::Path::Globally;
-      p.bound = bound();
-      p.right = formula();
-    } else if (op == "X") {
-      fail(path_at, "the next operator X is not supported (U, F and G are)");
+    refuse_other_queries(word, at);
+    if (word == "Pmax" || word == "Pmin") {
+      p.direction = word == "Pmax" ? Direction::Sup : Direction::Inf;
+      expect('=', "'=' after " + word);
+      expect('?', "'?' after " + word + "=");
+    } else if (word == "P") {
+      p.threshold = threshold();
+      // PRISM on an MDP: P>=p holds where Pmin >= p, P<=p where Pmax <= p.
+      const auto op = p.threshold->op;
+      p.direction = op == ProbabilityBound::Op::AtLeast || op == ProbabilityBound::Op::Above
+                        ? Direction::Inf
+                        : Direction::Sup;
     } else {
-      p.left = formula();
-      skip();
-      const std::size_t u_at = i_;
-      if (identifier() != "U")
-        fail(u_at, "expected U (until) after the first state formula, or F or G before it");
-      p.path = Property::Path::Until;
-      p.bound = bound();
-      p.right = formula();
+      fail(at, "expected Pmax=?, Pmin=? or P with a bound, got '" +
+                   (word.empty() ? rest_word() : word) + "'");
     }
+    expect('[', "'[' opening the path formula");
+    path(p);
     expect(']', "']' closing the path formula");
     skip();
     if (i_ < s_.size()) fail(i_, "unexpected '" + rest_word() + "' after the property");
@@ -86,6 +75,111 @@ class Parser {
     if (i_ >= s_.size() || s_[i_] != c)
       fail(i_, "expected " + what + ", got '" + rest_word() + "'");
     ++i_;
+  }
+  void refuse_other_queries(const std::string& word, std::size_t at) const {
+    if (word == "R")
+      fail(at,
+           "reward properties (R=? [ ... ]) are not supported: libreach computes "
+           "probabilities (Pmax=?, Pmin=?, P>=p)");
+    if (word == "filter")
+      fail(at,
+           "filter(...) is not supported: give the P property alone (V_0 is printed at the "
+           "states labelled init)");
+    if (word == "multi")
+      fail(at, "multi-objective queries (multi(...)) are not supported: give one P property");
+    if (word == "S") fail(at, "steady-state properties (S=? [ ... ]) are not supported");
+  }
+  ProbabilityBound threshold() {
+    skip();
+    if (i_ < s_.size() && s_[i_] == '=')
+      fail(i_, "P=? needs Pmax=? or Pmin=? on an MDP (PRISM refuses it too), or a bound P>=p");
+    ProbabilityBound b;
+    const auto take = [&](const char* op) {
+      const std::size_t n = std::char_traits<char>::length(op);
+      if (s_.substr(i_, n) != op) return false;
+      i_ += n;
+      return true;
+    };
+    if (take(">="))
+      b.op = ProbabilityBound::Op::AtLeast;
+    else if (take(">"))
+      b.op = ProbabilityBound::Op::Above;
+    else if (take("<="))
+      b.op = ProbabilityBound::Op::AtMost;
+    else if (take("<"))
+      b.op = ProbabilityBound::Op::Below;
+    else
+      fail(i_, "expected =?, >=, >, <= or < after P, got '" + rest_word() + "'");
+    skip();
+    const std::size_t at = i_;
+    auto r = std::from_chars(s_.data() + i_, s_.data() + s_.size(), b.p);
+    if (r.ec != std::errc() || !(b.p >= 0 && b.p <= 1))
+      fail(at, "expected a probability in [0, 1], got '" + rest_word() + "'");
+    i_ = static_cast<std::size_t>(r.ptr - s_.data());
+    return b;
+  }
+  // One level of '(' or '!' more: each is a few stack frames, and 10^4 of them overflowed the
+  // stack (issue 30).
+  void enter() {
+    if (depth_ == kMaxNesting)
+      fail(i_, "more than " + std::to_string(kMaxNesting) +
+                   " levels of nesting ('(' and '!'); write the formula flatter");
+    ++depth_;
+  }
+  // Whether the '(' at i_ opens a path formula: a bare F, G, X or U stands in its group. A
+  // state formula has none (labels are quoted), so this tells (F "a") from ("a" | "b") U "c".
+  bool parenthesized_path() const {
+    int depth = 0;
+    for (std::size_t j = i_; j < s_.size(); ++j) {
+      const char c = s_[j];
+      if (c == '"') {
+        j = s_.find('"', j + 1);
+        if (j == std::string_view::npos) return false;
+      } else if (c == '(') {
+        ++depth;
+      } else if (c == ')') {
+        if (--depth == 0) return false;
+      } else if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
+        std::size_t e = j;
+        while (e < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[e])) || s_[e] == '_'))
+          ++e;
+        const std::string_view w = s_.substr(j, e - j);
+        if (w == "F" || w == "G" || w == "X" || w == "U") return true;
+        j = e - 1;
+      }
+    }
+    return false;
+  }
+  void path(Property& p) {
+    skip();
+    if (i_ < s_.size() && s_[i_] == '(' && parenthesized_path()) {
+      enter();
+      ++i_;
+      path(p);
+      expect(')', "')' closing the path formula");
+      --depth_;
+      return;
+    }
+    const std::string op = peek_identifier();
+    if (op == "F" || op == "G") {
+      identifier();
+      p.path = op == "F" ? Property::Path::Eventually : Property::Path::Globally;
+      p.bound = bound();
+      p.right = formula();
+    } else if (op == "X") {
+      identifier();
+      p.path = Property::Path::Next;
+      p.right = formula();
+    } else {
+      p.left = formula();
+      skip();
+      const std::size_t u_at = i_;
+      if (identifier() != "U")
+        fail(u_at, "expected U (until) after the first state formula, or F, G or X before it");
+      p.path = Property::Path::Until;
+      p.bound = bound();
+      p.right = formula();
+    }
   }
   std::optional<Index> bound() {
     skip();
@@ -138,14 +232,12 @@ class Parser {
     skip();
     if (i_ >= s_.size()) fail(i_, "expected a state formula, got the end");
     const char c = s_[i_];
-    if (c == '!') {
+    if (c == '!' || c == '(') {
+      enter();
       ++i_;
-      return StateFormula{StateFormula::Kind::Not, {}, {unary()}};
-    }
-    if (c == '(') {
-      ++i_;
-      StateFormula f = formula();
-      expect(')', "')'");
+      StateFormula f = c == '!' ? StateFormula{StateFormula::Kind::Not, {}, {unary()}} : formula();
+      if (c == '(') expect(')', "')'");
+      --depth_;
       return f;
     }
     if (c == '"') {
@@ -166,9 +258,11 @@ class Parser {
                  (w.empty() ? "" : " (labels are written in double quotes)"));
   }
 
+  static constexpr int kMaxNesting = 100;
   std::string_view s_;
   std::string source_;
   std::size_t i_ = 0;
+  int depth_ = 0;
 };
 
 }  // namespace
@@ -204,8 +298,31 @@ std::string to_string(const StateFormula& f) {
   return {};
 }
 
+bool satisfies(const ProbabilityBound& b, Real value) {
+  switch (b.op) {
+    case ProbabilityBound::Op::AtLeast:
+      return value >= b.p;
+    case ProbabilityBound::Op::Above:
+      return value > b.p;
+    case ProbabilityBound::Op::AtMost:
+      return value <= b.p;
+    case ProbabilityBound::Op::Below:
+      return value < b.p;
+  }
+  return false;
+}
+
+std::string to_string(const ProbabilityBound& b) {
+  static constexpr const char* kOps[] = {">=", ">", "<=", "<"};
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, b.p);
+  return kOps[static_cast<int>(b.op)] + std::string(buf, r.ptr);
+}
+
 std::string to_string(const Property& p) {
-  std::string out = p.direction == Direction::Sup ? "Pmax=? [ " : "Pmin=? [ ";
+  std::string out = p.threshold                     ? "P" + to_string(*p.threshold) + " [ "
+                    : p.direction == Direction::Sup ? "Pmax=? [ "
+                                                    : "Pmin=? [ ";
   const std::string bound = p.bound ? "<=" + std::to_string(*p.bound) : "";
   switch (p.path) {
     case Property::Path::Until:
@@ -216,6 +333,9 @@ std::string to_string(const Property& p) {
       break;
     case Property::Path::Globally:
       out += "G" + bound + " " + to_string(p.right);
+      break;
+    case Property::Path::Next:
+      out += "X " + to_string(p.right);
       break;
   }
   return out + " ]";
@@ -245,8 +365,8 @@ nlohmann::json set_node(const StateFormula& f) {
 nlohmann::json objective_node(const Property& p) {
   nlohmann::json o;
   o["optimize"] = p.direction == Direction::Sup ? "max" : "min";
-  if (p.bound)
-    o["horizon"] = *p.bound;
+  if (p.bound || p.path == Property::Path::Next)
+    o["horizon"] = p.bound ? *p.bound : 1;
   else
     o["horizon"] = "unbounded";
   switch (p.path) {
@@ -262,6 +382,7 @@ nlohmann::json objective_node(const Property& p) {
       }
       break;
     case Property::Path::Eventually:
+    case Property::Path::Next:  // made X by next_step_problem
       o["type"] = "reach";
       o["target"] = set_node(p.right);
       break;
@@ -271,6 +392,22 @@ nlohmann::json objective_node(const Property& p) {
       break;
   }
   return o;
+}
+
+std::shared_ptr<const ReachAvoidProblem> next_step_problem(
+    const Property& p, std::shared_ptr<const ReachAvoidProblem> problem) {
+  if (p.path != Property::Path::Next || !problem) return problem;
+  // V_1 = 1_f; V_0 = p_K0 + (1 - p_K0) opt sum_y Q V_1 with K_0 empty: the next operator.
+  const CoveringFunction& f = problem->target().at(1);
+  std::vector<Real> values(static_cast<std::size_t>(f.size()));
+  for (Index x = 0; x < f.size(); ++x)
+    values[static_cast<std::size_t>(x)] = f[x];
+  std::vector<CoveringFunction> steps;
+  steps.push_back(CoveringFunction::dense(std::vector<Real>(values.size(), 0)));
+  steps.push_back(CoveringFunction::dense(std::move(values)));
+  return std::make_shared<const ReachAvoidProblem>(ReachAvoidProblem::reach(
+      problem->kernel_ptr(), CoveringSequence::time_indexed(std::move(steps)), 1,
+      problem->direction()));
 }
 
 void collect_labels(const StateFormula& f, std::vector<std::string>& out) {

@@ -47,6 +47,57 @@ class LineReader {
   std::string file_;
 };
 
+/// The index of the first byte of `s` that is not part of valid UTF-8 (overlong forms,
+/// surrogates and code points above U+10FFFF included), or npos. Names read from files end up
+/// in summary.json, which must be UTF-8 (issue 30: a .lab label made the write fail).
+inline std::size_t invalid_utf8_at(std::string_view s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto b = static_cast<unsigned char>(s[i]);
+    std::size_t n = 0;
+    unsigned lo = 0x80, hi = 0xBF;  // the allowed range of the second byte
+    if (b < 0x80) {
+      ++i;
+      continue;
+    } else if (b >= 0xC2 && b <= 0xDF) {
+      n = 1;
+    } else if (b >= 0xE0 && b <= 0xEF) {
+      n = 2;
+      if (b == 0xE0) lo = 0xA0;  // overlong
+      if (b == 0xED) hi = 0x9F;  // surrogates
+    } else if (b >= 0xF0 && b <= 0xF4) {
+      n = 3;
+      if (b == 0xF0) lo = 0x90;  // overlong
+      if (b == 0xF4) hi = 0x8F;  // above U+10FFFF
+    } else {
+      return i;
+    }
+    if (i + n >= s.size()) return i;  // cut short
+    for (std::size_t k = 1; k <= n; ++k) {
+      const auto c = static_cast<unsigned char>(s[i + k]);
+      if (k == 1 ? (c < lo || c > hi) : (c < 0x80 || c > 0xBF)) return i;
+    }
+    i += n + 1;
+  }
+  return std::string_view::npos;
+}
+
+/// Why `name` (a label or action name from a file) cannot be used, or "" if it can: it must be
+/// UTF-8 text without control characters or double quotes (properties quote label names).
+inline std::string name_problem(std::string_view name, const char* what) {
+  if (const auto at = invalid_utf8_at(name); at != std::string_view::npos)
+    return std::string("the ") + what + " is not valid UTF-8 (byte " + std::to_string(at + 1) +
+           " of it)";
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    const auto c = static_cast<unsigned char>(name[i]);
+    if (c < 0x20 || c == 0x7F)
+      return std::string("a ") + what + " cannot contain control characters (byte " +
+             std::to_string(i + 1) + " of it)";
+    if (c == '"') return std::string("a ") + what + " cannot contain '\"'";
+  }
+  return {};
+}
+
 inline bool is_blank_char(char c) {
   return c == ' ' || c == '\t' || c == '\r';
 }

@@ -1,8 +1,14 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "reach/json/json_node.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
 #include <cmath>
-#include <fstream>
+#include <cstring>
 #include <functional>
 #include <set>
 #include <sstream>
@@ -59,6 +65,84 @@ std::string join(std::initializer_list<std::string_view> a,
 const nlohmann::json& null_value() {
   static const nlohmann::json null;
   return null;
+}
+
+// "line L, column C" of byte `offset` (from 0), which editors understand.
+std::string line_column(std::string_view text, std::size_t offset) {
+  std::size_t line = 1, column = 1;
+  for (std::size_t i = 0; i < offset && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(column);
+}
+
+std::atomic<std::uint64_t> g_max_load_bytes{JsonDocument::kDefaultMaxLoadBytes};
+
+std::string file_kind(mode_t mode) {
+  if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+[[noreturn]] void refuse_size(const std::string& name, const std::string& size,
+                              std::uint64_t max_bytes) {
+  std::ostringstream limit;
+  limit << max_bytes << " bytes";
+  if (max_bytes >= (1u << 20))
+    limit << " (" << static_cast<double>(max_bytes) / (1u << 20) << " MiB)";
+  throw IoError("cannot read " + name + ": it is " + size + ", over the limit of " + limit.str() +
+                " for a spec file (raise it with reach's --max-spec-size BYTES)");
+}
+
+struct FdCloser {
+  int fd;
+  ~FdCloser() { ::close(fd); }
+};
+
+// The whole of a regular file of at most max_bytes. The type is checked before open(), which
+// waits for a writer on a FIFO; O_NONBLOCK and fstat() cover a path replaced in between.
+std::string read_regular_file(const std::filesystem::path& path, std::uint64_t max_bytes) {
+  const std::string name = path.string();
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  // A directory would read as empty text: say what it is, not "invalid JSON".
+  if (std::filesystem::is_directory(status))
+    throw IoError("cannot read " + name + ": it is a directory, not a spec file");
+  struct stat st {};
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status) &&
+      ::stat(name.c_str(), &st) == 0)
+    throw IoError("cannot read " + name + ": it is " + file_kind(st.st_mode) +
+                  ", not a regular file");
+  const int fd = ::open(name.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0)
+    throw IoError("cannot read " + name + ": no such file or not readable (" +
+                  std::strerror(errno) + ")");
+  const FdCloser closer{fd};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode))
+    throw IoError("cannot read " + name + ": it is " + file_kind(st.st_mode) +
+                  ", not a regular file");
+  const auto size = static_cast<std::uint64_t>(st.st_size);
+  if (size > max_bytes) refuse_size(name, std::to_string(size) + " bytes", max_bytes);
+  std::string text;
+  text.reserve(static_cast<std::size_t>(size));
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t got = ::read(fd, buffer, sizeof buffer);
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) throw IoError("cannot read " + name + ": " + std::strerror(errno));
+    if (got == 0) return text;
+    text.append(buffer, static_cast<std::size_t>(got));
+    // The file may have grown since fstat().
+    if (text.size() > max_bytes)
+      refuse_size(name, "more than " + std::to_string(max_bytes) + " bytes", max_bytes);
+  }
 }
 
 }  // namespace
@@ -251,26 +335,56 @@ JsonDocument JsonDocument::parse(std::string_view text, std::string name) {
   JsonDocument doc;
   doc.file_ = std::make_shared<const std::string>(std::move(name));
   doc.text_ = std::make_shared<const std::string>(text);
+  // nlohmann's parser ends the input at a NUL byte, so what follows one was never read.
+  if (const auto nul = text.find('\0'); nul != std::string_view::npos)
+    throw SpecError(*doc.file_, "",
+                    "invalid JSON at " + line_column(text, nul) +
+                        ": a NUL byte (a JSON text holds none; in a string write \\u0000)");
   PointerTracker tracker(*doc.file_);
-  try {
-    doc.value_ =
-        std::make_shared<const nlohmann::json>(nlohmann::json::parse(text, std::ref(tracker)));
-  } catch (const nlohmann::json::parse_error& e) {
-    // Turn the byte offset into line:column, which editors understand.
-    std::size_t line = 1, column = 1;
-    for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        column = 1;
-      } else {
-        ++column;
-      }
+  // The tracker sees the parser's events through a SAX handler around nlohmann's DOM builder:
+  // nlohmann's callback parser rescans an object's members at the end of each member, which is
+  // quadratic in their number (200 000 named sets took minutes; issue 30).
+  using json = nlohmann::json;
+  using E = json::parse_event_t;
+  struct Sax {
+    bool event(E e, json&& parsed = json()) { return tracker(0, e, parsed); }
+    bool null() { return event(E::value) && dom.null(); }
+    bool boolean(bool v) { return event(E::value) && dom.boolean(v); }
+    bool number_integer(json::number_integer_t v) {
+      return event(E::value) && dom.number_integer(v);
     }
+    bool number_unsigned(json::number_unsigned_t v) {
+      return event(E::value) && dom.number_unsigned(v);
+    }
+    bool number_float(json::number_float_t v, const json::string_t& s) {
+      return event(E::value) && dom.number_float(v, s);
+    }
+    bool string(json::string_t& v) { return event(E::value) && dom.string(v); }
+    bool binary(json::binary_t& v) { return event(E::value) && dom.binary(v); }
+    bool start_object(std::size_t n) { return event(E::object_start) && dom.start_object(n); }
+    bool key(json::string_t& k) { return event(E::key, json(k)) && dom.key(k); }
+    bool end_object() { return event(E::object_end) && dom.end_object(); }
+    bool start_array(std::size_t n) { return event(E::array_start) && dom.start_array(n); }
+    bool end_array() { return event(E::array_end) && dom.end_array(); }
+    bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& e) {
+      if (const auto* p = dynamic_cast<const json::parse_error*>(&e)) throw *p;
+      if (const auto* o = dynamic_cast<const json::out_of_range*>(&e)) throw *o;
+      throw e;
+    }
+    PointerTracker& tracker;
+    nlohmann::detail::json_sax_dom_parser<json> dom;
+  };
+  try {
+    json parsed;
+    Sax sax{tracker, nlohmann::detail::json_sax_dom_parser<json>(parsed)};
+    json::sax_parse(text, &sax);
+    doc.value_ = std::make_shared<const nlohmann::json>(std::move(parsed));
+  } catch (const nlohmann::json::parse_error& e) {
+    // nlohmann counts bytes from 1.
     std::string what = e.what();
     auto pos = what.find("syntax error");
     throw SpecError(*doc.file_, "",
-                    "invalid JSON at line " + std::to_string(line) + ", column " +
-                        std::to_string(column) + ": " +
+                    "invalid JSON at " + line_column(text, e.byte > 0 ? e.byte - 1 : 0) + ": " +
                         (pos == std::string::npos ? what : what.substr(pos)));
   } catch (const nlohmann::json::out_of_range& e) {
     // A number beyond the range of a double (1e400).
@@ -283,16 +397,20 @@ JsonDocument JsonDocument::parse(std::string_view text, std::string name) {
   return doc;
 }
 
+JsonDocument JsonDocument::load(const std::filesystem::path& path, std::uint64_t max_bytes) {
+  return parse(read_regular_file(path, max_bytes), path.string());
+}
+
 JsonDocument JsonDocument::load(const std::filesystem::path& path) {
-  std::error_code ec;
-  // An ifstream opens a directory and reads nothing: say what it is, not "invalid JSON".
-  if (std::filesystem::is_directory(path, ec))
-    throw IoError("cannot read " + path.string() + ": it is a directory, not a spec file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError("cannot read " + path.string() + ": no such file or not readable");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse(text.str(), path.string());
+  return load(path, max_load_bytes());
+}
+
+std::uint64_t JsonDocument::max_load_bytes() {
+  return g_max_load_bytes.load();
+}
+
+void JsonDocument::set_max_load_bytes(std::uint64_t bytes) {
+  g_max_load_bytes.store(bytes);
 }
 
 }  // namespace reach

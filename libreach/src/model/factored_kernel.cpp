@@ -6,15 +6,18 @@
 #include <cstdio>
 #include <exception>
 #include <iomanip>
+#include <random>
 #include <sstream>
 
 #include <Eigen/Core>
 
+#include "../core/first_error.h"
 #include "axis_distribution.h"
 #include "factored_tables.h"
 #include "reach/core/error.h"
 #include "reach/core/memory.h"
 #include "reach/core/threads.h"
+#include "reach/model/row_copies.h"
 
 namespace reach {
 
@@ -65,7 +68,8 @@ FactoredEstimate FactoredKernel::estimate(const GridModel& model) {
       const ContractionStep& L = shapes[i];
       const double band =
           static_cast<double>(band_estimate(model, mm.noise, static_cast<Index>(i)));
-      e.table_bytes += actions * static_cast<double>(L.rows) * (band * 8 + 24);
+      e.table_bytes +=
+          actions * static_cast<double>(L.rows) * (band * 8 + 32);  // lo, len, start, sum
       e.multiply_adds += targets * actions * static_cast<double>(L.src_size) * band *
                          static_cast<double>(L.rem_size);
       largest = std::max(largest, static_cast<double>(L.src_size * L.rem_size));
@@ -107,58 +111,69 @@ void FactoredKernel::build_level(ModeTables& t, const ModeModel& mm, Index i) {
   const Grid& grid = model_.grid;
   const Index d = grid.dimension();
   const Index m = model_.actions.size();
-  ModeTables::Level& level = t.levels[static_cast<std::size_t>(i)];
-  const ContractionStep& L = level.shape;
-  level.per_action.resize(static_cast<std::size_t>(m));
+  t.levels[static_cast<std::size_t>(i)].per_action.resize(static_cast<std::size_t>(m));
   // Actions in parallel, each thread with its own copy of the dynamics (expressions are not
-  // thread-safe); the first error in action order is the one reported, as sequentially.
-  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(m));
+  // thread-safe); the first error in action order is the one reported, as sequentially, and
+  // nothing leaves the parallel region.
+  detail::FirstError error;
 #ifdef REACH_HAVE_OPENMP
 #pragma omp parallel num_threads(worker_threads(0)) if (m > 1)
 #endif
   {
-    const std::unique_ptr<Dynamics> f = mm.dynamics->clone();
-    std::vector<Real> x(static_cast<std::size_t>(d)), mean(static_cast<std::size_t>(d));
+    std::unique_ptr<Dynamics> f;
+    std::vector<Real> x, mean;
     std::vector<detail::Entry> entries;
+    error.run(-1, [&] {
+      f = mm.dynamics->clone();
+      x.resize(static_cast<std::size_t>(d));
+      mean.resize(static_cast<std::size_t>(d));
+    });
 #ifdef REACH_HAVE_OPENMP
 #pragma omp for schedule(dynamic)
 #endif
-    for (ActionId a = 0; a < static_cast<ActionId>(m); ++a) {
-      try {
-        const Eigen::VectorXd u = model_.actions.input(a);
-        ModeTables::Table& tb = level.per_action[static_cast<std::size_t>(a)];
-        tb.lo.resize(static_cast<std::size_t>(L.rows));
-        tb.len.resize(static_cast<std::size_t>(L.rows));
-        tb.start.resize(static_cast<std::size_t>(L.rows) + 1, 0);
-        for (Index r = 0; r < L.rows; ++r) {
-          const Real mi = factor_mean(mm, L, i, r, a, *f, u, x, mean);
-          detail::axis_distribution(grid.axis(i), model_.boundaries[static_cast<std::size_t>(i)],
-                                    mm.noise, i, mi, entries);
-          const Index lo = entries.empty() ? 0 : entries.front().first;
-          const Index len = entries.empty() ? 0 : entries.back().first - lo + 1;
-          tb.lo[static_cast<std::size_t>(r)] = lo;
-          tb.len[static_cast<std::size_t>(r)] = len;
-          const std::size_t s0 = tb.p.size();
-          tb.p.resize(s0 + static_cast<std::size_t>(len), 0.0);
-          for (const auto& [cell, p] : entries)
-            tb.p[s0 + static_cast<std::size_t>(cell - lo)] = p;
-          tb.start[static_cast<std::size_t>(r) + 1] = tb.p.size();
-        }
-        tb.sum.resize(static_cast<std::size_t>(L.rows));
-        for (Index r = 0; r < L.rows; ++r) {
-          Real sum = 0;
-          for (std::size_t e = tb.start[static_cast<std::size_t>(r)];
-               e < tb.start[static_cast<std::size_t>(r) + 1]; ++e)
-            sum += tb.p[e];
-          tb.sum[static_cast<std::size_t>(r)] = sum;
-        }
-      } catch (...) {
-        errors[static_cast<std::size_t>(a)] = std::current_exception();
-      }
-    }
+    for (ActionId a = 0; a < static_cast<ActionId>(m); ++a)
+      error.run(a, [&] { build_table(t, mm, i, a, *f, x, mean, entries); });
   }
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  error.rethrow();
+}
+
+void FactoredKernel::build_table(ModeTables& t, const ModeModel& mm, Index i, ActionId a,
+                                 const Dynamics& f, std::vector<Real>& x, std::vector<Real>& mean,
+                                 std::vector<detail::Entry>& entries) const {
+  const Grid& grid = model_.grid;
+  ModeTables::Level& level = t.levels[static_cast<std::size_t>(i)];
+  const ContractionStep& L = level.shape;
+  ModeTables::Table& tb = level.per_action[static_cast<std::size_t>(a)];
+  const Eigen::VectorXd u = model_.actions.input(a);
+  const auto rows = static_cast<std::size_t>(L.rows);
+  tb.lo.resize(rows);
+  tb.len.resize(rows);
+  tb.start.resize(rows + 1, 0);
+  // Reserved at the band the estimate counts and trimmed after: a vector grown by doubling
+  // holds up to twice its entries, which the memory estimate does not count.
+  tb.p.reserve(rows * static_cast<std::size_t>(band_estimate(model_, mm.noise, i)));
+  for (Index r = 0; r < L.rows; ++r) {
+    const Real mi = factor_mean(mm, L, i, r, a, f, u, x, mean);
+    detail::axis_distribution(grid.axis(i), model_.boundaries[static_cast<std::size_t>(i)],
+                              mm.noise, i, mi, entries);
+    const Index lo = entries.empty() ? 0 : entries.front().first;
+    const Index len = entries.empty() ? 0 : entries.back().first - lo + 1;
+    tb.lo[static_cast<std::size_t>(r)] = lo;
+    tb.len[static_cast<std::size_t>(r)] = len;
+    const std::size_t s0 = tb.p.size();
+    tb.p.resize(s0 + static_cast<std::size_t>(len), 0.0);
+    for (const auto& [cell, p] : entries)
+      tb.p[s0 + static_cast<std::size_t>(cell - lo)] = p;
+    tb.start[static_cast<std::size_t>(r) + 1] = tb.p.size();
+  }
+  tb.p.shrink_to_fit();
+  tb.sum.resize(rows);
+  for (std::size_t r = 0; r < rows; ++r) {
+    Real sum = 0;
+    for (std::size_t e = tb.start[r]; e < tb.start[r + 1]; ++e)
+      sum += tb.p[e];
+    tb.sum[r] = sum;
+  }
 }
 
 Real FactoredKernel::factor_mean(const ModeModel& mm, const ContractionStep& L, Index i, Index r,
@@ -262,7 +277,7 @@ double FactoredKernel::table_bytes() const {
   for (const auto& t : modes_) {
     for (const auto& level : t->levels)
       for (const auto& tb : level.per_action)
-        bytes += static_cast<double>(tb.p.size()) * 8 + static_cast<double>(tb.lo.size()) * 24;
+        bytes += static_cast<double>(tb.p.size()) * 8 + static_cast<double>(tb.lo.size()) * 32;
     for (const auto& w : t->weights)
       bytes += static_cast<double>(w.size()) * 8;
   }
@@ -373,6 +388,60 @@ void FactoredKernel::expectation(ActionId a, const Real* v, Real* out, OperatorW
   }
 }
 
+double FactoredKernel::computed_row_nonzeros() const {
+  const Grid& grid = model_.grid;
+  const Index d = grid.dimension(), cells = grid.size(), m = num_actions(), Q = model_.num_modes();
+  const Index rows = num_states() * m;
+  constexpr Index kSample = Index{1} << 16;
+  const bool all = rows <= kSample;
+  std::mt19937_64 rng(20261222);
+  std::uniform_int_distribution<Index> pick(0, std::max<Index>(rows - 1, 0));
+  double total = 0;
+  Index idx[16];
+  for (Index k = 0; k < (all ? rows : kSample); ++k) {
+    const Index r = all ? k : pick(rng);
+    const Index x = r / m, c = x % cells;
+    const auto a = static_cast<std::size_t>(r % m);
+    const ModeTables& t = *modes_[static_cast<std::size_t>(x / cells)];
+    Index rest = c;
+    for (Index j = d; j-- > 0;) {
+      idx[j] = rest % grid.axis(j).size();
+      rest /= grid.axis(j).size();
+    }
+    double len = 1;
+    for (Index i = 0; i < d; ++i)
+      len *= static_cast<double>(t.levels[static_cast<std::size_t>(i)]
+                                     .per_action[a]
+                                     .len[static_cast<std::size_t>(factor_row(t, i, idx))]);
+    double targets = 1;
+    if (!t.weights.empty()) {
+      targets = 0;
+      for (Index to = 0; to < Q; ++to)
+        targets += t.weights[a][static_cast<std::size_t>(c * Q + to)] > 0;
+    }
+    total += len * targets;
+  }
+  return all ? total : 1.1 * total / static_cast<double>(kSample) * static_cast<double>(rows);
+}
+
+double computed_rows_bytes(const KernelOperator& kernel) {
+  const double rows = static_cast<double>(kernel.row_groups().num_rows());
+  if (const TransitionKernel* k = kernel.explicit_rows())
+    return static_cast<double>(k->num_nonzeros()) * 12 + rows * 12;
+  if (const auto* f = dynamic_cast<const FactoredKernel*>(&kernel))
+    return f->computed_row_nonzeros() * 12 + rows * 12;
+  return kernel.materialized_bytes();
+}
+
+void refuse_above_memory_limit(double bytes, const std::string& what, double limit) {
+  const MemoryBudget budget = memory_limit(limit);
+  if (bytes <= budget.bytes) return;
+  std::ostringstream msg;
+  msg << std::setprecision(3) << what << " needs about " << bytes / (1 << 30)
+      << " GiB, more than the " << describe_memory_limit(budget);
+  throw ModelError(msg.str());
+}
+
 double FactoredKernel::materialized_bytes() const {
   const NonzeroEstimate nz = estimate_nonzeros(model_);
   return nz.nonzeros * 12 + nz.rows * 12;
@@ -385,8 +454,10 @@ GridKernel FactoredKernel::build_matrix() const {
 std::shared_ptr<const TransitionKernel> FactoredKernel::materialize(double memory_limit) const {
   // The matrix a factored kernel stands for can be far larger than memory: refuse first.
   const double bytes = materialized_bytes();
-  const double limit = memory_limit > 0 ? memory_limit : 0.9 * available_memory_bytes();
-  REACH_THROW_UNLESS(bytes <= limit, ModelError, materialize_refusal(*this, bytes, limit));
+  const MemoryBudget limit = reach::memory_limit(memory_limit);
+  REACH_THROW_UNLESS(bytes <= limit.bytes, ModelError,
+                     materialize_refusal(*this, bytes, limit.bytes)
+                         << " (limited by " << limit.source << ")");
   return build_matrix().kernel;
 }
 

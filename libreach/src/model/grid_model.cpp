@@ -20,6 +20,7 @@
 #include "reach/core/threads.h"
 #include "reach/model/kernel_builder.h"
 #include "spatial_distribution.h"
+#include "wide_rows.h"
 
 namespace reach {
 
@@ -291,6 +292,19 @@ struct RowWorker {
   }
 };
 
+// One computed chunk into the kernel and the report, in chunk order.
+void add_chunk(KernelBuilder& builder, KernelBuildReport& report, const RowWorker& w) {
+  builder.add_rows(w.row_state, w.row_action, w.row_length, w.column, w.value);
+  for (Real dropped : w.row_dropped) {
+    report.max_row_dropped = std::max(report.max_row_dropped, dropped);
+    report.total_dropped += dropped;
+  }
+  report.dropped_entries += w.dropped_entries;
+  report.max_row_absorbed = std::max(report.max_row_absorbed, w.max_row_absorbed);
+  report.max_row_integration_error =
+      std::max(report.max_row_integration_error, w.max_row_integration_error);
+}
+
 }  // namespace
 
 GridKernel build_grid_kernel(const GridModel& model, const std::function<void(double)>& progress,
@@ -366,17 +380,17 @@ GridKernel build_grid_kernel(const GridModel& model, const std::function<void(do
         failed = true;
       }
       if (!first_error) {
-        builder.add_rows(w.row_state, w.row_action, w.row_length, w.column, w.value);
-        for (Real dropped : w.row_dropped) {
-          report.max_row_dropped = std::max(report.max_row_dropped, dropped);
-          report.total_dropped += dropped;
+        try {  // nothing may leave the OpenMP region: the arrays can fail to grow, progress throw
+          add_chunk(builder, report, w);
+          if (progress && c % report_every == 0)
+            progress(static_cast<double>(c) / static_cast<double>(chunks));
+        } catch (...) {
+          first_error = std::current_exception();
+#ifdef REACH_HAVE_OPENMP
+#pragma omp atomic write
+#endif
+          failed = true;
         }
-        report.dropped_entries += w.dropped_entries;
-        report.max_row_absorbed = std::max(report.max_row_absorbed, w.max_row_absorbed);
-        report.max_row_integration_error =
-            std::max(report.max_row_integration_error, w.max_row_integration_error);
-        if (progress && c % report_every == 0)
-          progress(static_cast<double>(c) / static_cast<double>(chunks));
       }
     }
   }
@@ -490,9 +504,13 @@ NonzeroEstimate estimate_nonzeros(const GridModel& model) {
   // counts), instead of a mean and a cache lookup per row and axis; only small ones, since at
   // most kSample rows are counted (a model refused for its size must be refused quickly).
   std::vector<std::optional<detail::AxisListTable>> tables;
-  for (Index mode = 0; mode < q; ++mode)
-    tables.push_back(detail::AxisListTable::build(
-        model, mode, std::min<double>(kSample, detail::AxisListTable::list_limit(model))));
+  std::vector<bool> wide;  // rows bounded from the noise's shape (detail::wide_row_bound)
+  const double list_limit = std::min<double>(kSample, detail::AxisListTable::list_limit(model));
+  for (Index mode = 0; mode < q; ++mode) {
+    wide.push_back(detail::has_wide_rows(model, model.modes[static_cast<std::size_t>(mode)].noise));
+    tables.push_back(wide.back() ? std::nullopt
+                                 : detail::AxisListTable::build(model, mode, list_limit));
+  }
   std::vector<Index> cell_index(static_cast<std::size_t>(d));
   std::vector<std::span<const Entry>> lists(cell_index.size());
   for (Index i = 0; i < (all_rows ? static_cast<Index>(rows) : kSample); ++i) {
@@ -522,6 +540,12 @@ NonzeroEstimate estimate_nonzeros(const GridModel& model) {
       work += counter.prepare_lists(lists);
       for (Real w : switching)
         if (w > 0) counted += counter.count(std::max(model.truncation, model.truncation / w));
+    } else if (wide[static_cast<std::size_t>(mode)]) {
+      const double cells = detail::wide_row_bound(model, mm.noise, mean.data());
+      work += 1;
+      for (Real w : switching)
+        counted += w > 0 ? cells : 0;
+      est.upper_bound_only = true;
     } else if (noise_is_separable(mm.noise)) {
       work += counter.prepare(mm.noise, mean.data());
       for (Real w : switching)

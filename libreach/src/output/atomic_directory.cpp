@@ -2,16 +2,20 @@
 #include "reach/output/atomic_directory.h"
 
 #include <fcntl.h>
-#include <signal.h>
 #include <stdio.h>  // renameat2, RENAME_EXCHANGE
+#include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
-#include <cstdlib>
-
+#include <cstring>
+#include <fstream>
 #include <random>
+#include <set>
+#include <sstream>
 #include <system_error>
 #include <utility>
+#include <vector>
 
 #include "reach/core/error.h"
 
@@ -19,64 +23,210 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Staging directories ".NAME.partial-PID-N" of processes that no longer run (killed while
-// writing) are removed, so that they do not pile up.
-void remove_abandoned_staging(const fs::path& parent, const std::string& name) {
-  const std::string prefix = "." + name + ".partial-";
+constexpr std::string_view kStagingPrefix = ".reach-staging-";
+constexpr std::string_view kLockSuffix = ".lock";
+constexpr std::string_view kMarkerHeader =
+    "# reach result directory: reach wrote each entry listed below, and replaces this directory "
+    "only while it holds nothing else (docs/cli.md)";
+
+fs::path without_trailing_slash(fs::path p) {
+  return p.filename().empty() && p.has_parent_path() ? p.parent_path() : p;
+}
+
+fs::path parent_of(const fs::path& p) {
+  return p.parent_path().empty() ? fs::path(".") : p.parent_path();
+}
+
+// 64 random bits in hex: the staging name's length does not depend on the destination's.
+std::string token() {
+  std::random_device rd;
+  const unsigned long long v = (static_cast<unsigned long long>(rd()) << 32) ^ rd();
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", v);
+  return buf;
+}
+
+// The names the marker of `dir` lists; nullopt-like false if there is no valid marker.
+bool read_marker(const fs::path& dir, std::set<std::string>& names) {
   std::error_code ec;
+  if (!fs::is_regular_file(fs::symlink_status(dir / reach::kResultMarker, ec))) return false;
+  std::ifstream in(dir / reach::kResultMarker);
+  std::string line;
+  if (!std::getline(in, line) || line.rfind(kMarkerHeader.substr(0, 24), 0) != 0) return false;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#') names.insert(line);
+  return true;
+}
+
+std::string kind_note(fs::file_type t) {
+  switch (t) {
+    case fs::file_type::regular:
+      return "";
+    case fs::file_type::directory:
+      return " (a directory)";
+    case fs::file_type::symlink:
+      return " (a symbolic link)";
+    default:
+      return " (not a regular file)";
+  }
+}
+
+// Staging directories whose lock can be taken belong to runs that ended (killed while
+// writing): they are removed so that they do not pile up. A lock that is held, or that cannot
+// be taken at all, means the directory is left alone.
+void remove_abandoned_staging(const fs::path& parent) {
+  std::error_code ec;
+  std::vector<fs::path> locks;
   for (const auto& e : fs::directory_iterator(parent, ec)) {
     const std::string f = e.path().filename().string();
-    if (f.rfind(prefix, 0) != 0) continue;
-    const std::string rest = f.substr(prefix.size());
-    const auto dash = rest.find('-');
-    if (dash == std::string::npos) continue;
-    const long pid = std::strtol(rest.substr(0, dash).c_str(), nullptr, 10);
-    if (pid <= 0 || (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH))
-      fs::remove_all(e.path(), ec);
+    if (f.rfind(kStagingPrefix, 0) == 0 && f.size() > kLockSuffix.size() &&
+        f.compare(f.size() - kLockSuffix.size(), kLockSuffix.size(), kLockSuffix) == 0)
+      locks.push_back(e.path());
   }
+  for (const fs::path& lock : locks) {
+    const int fd = ::open(lock.c_str(), O_RDWR | O_CLOEXEC | O_NOFOLLOW);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+      fs::path staging = lock;
+      staging.replace_extension();  // drops ".lock"
+      fs::remove_all(staging, ec);
+      fs::path old = staging;
+      old += ".old";
+      fs::remove_all(old, ec);
+      ::unlink(lock.c_str());
+    }
+    ::close(fd);
+  }
+}
+
+void write_marker(const fs::path& staging) {
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(staging))
+    names.insert(e.path().filename().string());
+  names.erase(reach::kResultMarker);
+  std::ofstream out(staging / reach::kResultMarker);
+  out << kMarkerHeader << "\n";
+  for (const auto& n : names)
+    out << n << "\n";
+  out.close();
+  REACH_THROW_UNLESS(out, reach::IoError,
+                     "writing " << staging / reach::kResultMarker << " failed");
 }
 
 }  // namespace
 
 namespace reach {
 
-AtomicDirectory::AtomicDirectory(fs::path destination) : destination_(std::move(destination)) {
-  if (destination_.filename().empty()) destination_ = destination_.parent_path();
+void check_output_directory(const fs::path& destination) {
+  const fs::path dest = without_trailing_slash(destination);
   std::error_code ec;
-  if (fs::exists(destination_, ec)) {
-    REACH_THROW_UNLESS(
-        fs::is_directory(destination_) &&
-            (fs::is_empty(destination_) || fs::exists(destination_ / "summary.json")),
-        IoError,
-        "refusing to replace " << destination_
-                               << ": it exists and is not a reach result directory "
-                                  "(no summary.json)");
+  const fs::file_status st = fs::symlink_status(dest, ec);
+  if (ec || !fs::exists(st)) return;
+  REACH_THROW_UNLESS(!fs::is_symlink(st), IoError,
+                     "refusing to replace " << dest
+                                            << ": it is a symbolic link; reach replaces only a "
+                                               "directory it wrote (give that directory)");
+  REACH_THROW_UNLESS(fs::is_directory(st), IoError,
+                     "refusing to replace " << dest << ": it exists and is not a directory");
+  std::set<std::string> written;
+  const bool marked = read_marker(dest, written);
+  std::vector<std::string> foreign;
+  for (const auto& e : fs::directory_iterator(dest, ec)) {
+    const std::string name = e.path().filename().string();
+    const fs::file_type t = e.symlink_status(ec).type();
+    if (marked && name == kResultMarker) continue;
+    if (!written.count(name) || t != fs::file_type::regular) foreign.push_back(name + kind_note(t));
   }
-  fs::path parent = destination_.parent_path().empty() ? fs::path(".") : destination_.parent_path();
+  REACH_THROW_UNLESS(!ec, IoError, "cannot list " << dest << ": " << ec.message());
+  if (foreign.empty()) return;
+  std::sort(foreign.begin(), foreign.end());
+  std::ostringstream list;
+  for (std::size_t i = 0; i < foreign.size() && i < 10; ++i)
+    list << (i ? ", " : "") << foreign[i];
+  if (foreign.size() > 10) list << " and " << foreign.size() - 10 << " more";
+  REACH_THROW(IoError, "refusing to replace "
+                           << dest << ": reach did not write: " << list.str()
+                           << (marked ? ""
+                                      : " (it has no .reach-result marker, so it is not a result "
+                                        "directory of this reach; a summary.json alone is not "
+                                        "one)")
+                           << "; move them away or choose another directory");
+}
+
+bool is_inside(const fs::path& path, const fs::path& base) {
+  std::error_code ec;
+  const fs::path p = without_trailing_slash(fs::weakly_canonical(fs::absolute(path), ec));
+  if (ec) return false;
+  const fs::path b = without_trailing_slash(fs::weakly_canonical(fs::absolute(base), ec));
+  if (ec) return false;
+  auto [bi, pi] = std::mismatch(b.begin(), b.end(), p.begin(), p.end());
+  return bi == b.end() && pi != p.end();
+}
+
+void check_spec_output_directory(const fs::path& directory, const std::string& spec_file,
+                                 bool allow_outside) {
+  if (allow_outside) return;
+  std::error_code ec;
+  const fs::path here = fs::current_path(ec);
+  if (!ec && is_inside(directory, here)) return;
+  std::ostringstream m;
+  m << "the output directory " << directory << " is not inside the current directory " << here
+    << " (a spec may not choose where results go outside it: an absolute path, a '..' escape "
+       "or a symbolic link out); run reach where the results belong, give -o DIR, or pass "
+       "--allow-output-outside";
+  throw SpecError(spec_file, "/output/directory", m.str());
+}
+
+AtomicDirectory::AtomicDirectory(fs::path destination)
+    : destination_(without_trailing_slash(std::move(destination))) {
+  check_output_directory(destination_);
+  const fs::path parent = parent_of(destination_);
+  std::error_code ec;
   fs::create_directories(parent, ec);
   REACH_THROW_UNLESS(!ec, IoError, "cannot create " << parent << ": " << ec.message());
-  remove_abandoned_staging(parent, destination_.filename().string());
-  std::random_device rd;
-  // Appended piecewise: GCC 12 warns falsely (-Wrestrict) on a chain of string operator+.
-  std::string name(".");
-  name.append(destination_.filename().string());
-  name.append(".partial-");
-  name.append(std::to_string(::getpid()));
-  name.append("-");
-  name.append(std::to_string(rd()));
-  staging_ = parent / name;
+  remove_abandoned_staging(parent);
+  // The lock is taken before the staging directory exists, so no one can see the directory
+  // unlocked; a name whose lock another run's cleanup holds is given up for a new one.
+  for (int attempt = 0; attempt < 16 && lock_fd_ < 0; ++attempt) {
+    std::string name(kStagingPrefix);
+    name.append(token());
+    fs::path lock = parent / name;
+    lock += kLockSuffix;
+    const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd < 0 && errno == EEXIST) continue;
+    REACH_THROW_UNLESS(fd >= 0, IoError, "cannot create " << lock << ": " << std::strerror(errno));
+    // A file system without locks: go on unlocked; cleanups cannot take the lock either.
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK) {
+      ::close(fd);
+      continue;
+    }
+    lock_fd_ = fd;
+    lock_path_ = lock;
+    staging_ = parent / name;
+  }
+  REACH_THROW_UNLESS(lock_fd_ >= 0, IoError, "cannot lock a staging directory in " << parent);
   fs::create_directory(staging_, ec);
-  REACH_THROW_UNLESS(!ec, IoError, "cannot create " << staging_ << ": " << ec.message());
+  if (ec) {
+    ::unlink(lock_path_.c_str());
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+    REACH_THROW(IoError, "cannot create " << staging_ << ": " << ec.message());
+  }
 }
 
 AtomicDirectory::~AtomicDirectory() {
-  if (!committed_) {
-    std::error_code ec;
-    fs::remove_all(staging_, ec);
+  std::error_code ec;
+  if (!committed_) fs::remove_all(staging_, ec);
+  if (lock_fd_ >= 0) {
+    ::unlink(lock_path_.c_str());
+    ::close(lock_fd_);
   }
 }
 
 void AtomicDirectory::commit() {
+  write_marker(staging_);
+  // Checked again: the destination may have changed while the results were computed.
+  check_output_directory(destination_);
   std::error_code ec;
   if (fs::exists(destination_)) {
     // Swap the new results and the old in one step, so that a process killed at any moment

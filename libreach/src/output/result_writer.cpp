@@ -4,7 +4,10 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "reach/core/error.h"
 #include "reach/model/factored_kernel.h"
@@ -74,10 +77,68 @@ nlohmann::json files_summary(const SolveResult& result) {
   return files;
 }
 
-}  // namespace
+// Length of the valid UTF-8 sequence (RFC 3629: no overlong forms, surrogates or code points
+// above U+10FFFF) at s[i], or 0.
+std::size_t utf8_sequence(const std::string& s, std::size_t i) {
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned c = byte(i);
+  if (c < 0x80) return 1;
+  std::size_t n = 0;
+  unsigned lo = 0x80, hi = 0xBF;  // the range of the second byte
+  if (c >= 0xC2 && c <= 0xDF) {
+    n = 2;
+  } else if (c >= 0xE0 && c <= 0xEF) {
+    n = 3;
+    if (c == 0xE0) lo = 0xA0;
+    if (c == 0xED) hi = 0x9F;
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    n = 4;
+    if (c == 0xF0) lo = 0x90;
+    if (c == 0xF4) hi = 0x8F;
+  } else {
+    return 0;
+  }
+  if (i + n > s.size() || byte(i + 1) < lo || byte(i + 1) > hi) return 0;
+  for (std::size_t k = 2; k < n; ++k)
+    if (byte(i + k) < 0x80 || byte(i + k) > 0xBF) return 0;
+  return n;
+}
 
-nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescription& description,
-                            const SolveResult& result, const Provenance& provenance) {
+std::string pointer_token(const std::string& key) {
+  std::string t;
+  for (char c : key)
+    t += c == '~' ? std::string("~0") : c == '/' ? std::string("~1") : std::string(1, c);
+  return t;
+}
+
+// Escapes every string (and key) of `j` that is not UTF-8, noting its JSON pointer: paths and
+// labels are bytes, and JSON text must be UTF-8 (nlohmann's dump throws otherwise).
+void escape_strings(nlohmann::json& j, const std::string& pointer,
+                    std::vector<std::string>& fields) {
+  if (j.is_string()) {
+    auto& s = j.get_ref<std::string&>();
+    if (std::string safe = json_safe_string(s); safe != s) {
+      s = std::move(safe);
+      fields.push_back(pointer);
+    }
+  } else if (j.is_array()) {
+    for (std::size_t i = 0; i < j.size(); ++i)
+      escape_strings(j[i], pointer + "/" + std::to_string(i), fields);
+  } else if (j.is_object()) {
+    nlohmann::json out = nlohmann::json::object();
+    for (auto& [key, value] : j.items()) {
+      const std::string safe = json_safe_string(key);
+      if (safe != key) fields.push_back(pointer + "/" + pointer_token(safe) + " (key)");
+      escape_strings(value, pointer + "/" + pointer_token(safe), fields);
+      out[safe] = std::move(value);
+    }
+    j = std::move(out);
+  }
+}
+
+nlohmann::json summary_document(const ReachAvoidProblem& problem,
+                                const ProblemDescription& description, const SolveResult& result,
+                                const Provenance& provenance) {
   using nlohmann::json;
   json j;
   j["name"] = description.name;
@@ -167,6 +228,39 @@ nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescr
   return j;
 }
 
+}  // namespace
+
+std::string json_safe_string(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (std::size_t i = 0; i < s.size();) {
+    if (const std::size_t n = utf8_sequence(s, i)) {
+      out.append(s, i, n);
+      i += n;
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", static_cast<unsigned char>(s[i]));
+      out += buf;
+      ++i;
+    }
+  }
+  return out;
+}
+
+nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescription& description,
+                            const SolveResult& result, const Provenance& provenance) {
+  nlohmann::json j = summary_document(problem, description, result, provenance);
+  std::vector<std::string> fields;
+  escape_strings(j, "", fields);
+  if (!fields.empty())
+    j["escaped_strings"] = {
+        {"meaning",
+         "these strings (file names, labels) held bytes that are not UTF-8, which JSON cannot "
+         "hold: each such byte is written as \\xNN (two hex digits)"},
+        {"fields", fields}};
+  return j;
+}
+
 void write_result(const std::filesystem::path& directory, const ReachAvoidProblem& problem,
                   const ProblemDescription& description, const SolveResult& result,
                   const Provenance& provenance) {
@@ -189,7 +283,9 @@ void write_result(const std::filesystem::path& directory, const SolveResult& res
   }
   {
     std::ofstream file(out.file("summary.json"));
-    file << summary.dump(2) << "\n";
+    // make_summary escapes what is not UTF-8; a summary from elsewhere gets U+FFFD rather than
+    // an exception after the solve.
+    file << summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     file.close();
     REACH_THROW_UNLESS(file, IoError, "writing " << out.file("summary.json") << " failed");
   }

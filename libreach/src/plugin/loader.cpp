@@ -1,8 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
 #include <dlfcn.h>
+#include <elf.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <set>
 #include <sstream>
 
@@ -28,7 +32,82 @@ fs::path own_library_directory() {
   return ec ? fs::path() : p.parent_path();
 }
 
+#if defined(__x86_64__)
+constexpr Elf64_Half kMachine = EM_X86_64;
+#elif defined(__aarch64__)
+constexpr Elf64_Half kMachine = EM_AARCH64;
+#else
+constexpr Elf64_Half kMachine = EM_NONE;  // not checked
+#endif
+
+// dlopen maps a library's segments as its headers say; those beyond the end of a truncated file
+// are mapped too, and touching them kills the process with SIGBUS (issue 30). So a library is
+// read first: a 64-bit ELF shared object of this machine whose headers and segments lie inside
+// the file.
+void check_elf(const fs::path& path) {
+  const std::string file = path.string();
+  std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(path, ec);
+  REACH_THROW_UNLESS(in && !ec, PluginError, "cannot load plugin " << file << ": cannot read it");
+  auto read_at = [&](std::uint64_t offset, void* out, std::size_t bytes) {
+    in.seekg(static_cast<std::streamoff>(offset));
+    in.read(static_cast<char*>(out), static_cast<std::streamsize>(bytes));
+    return static_cast<bool>(in);
+  };
+  auto inside = [&](std::uint64_t offset, std::uint64_t bytes) {
+    return offset <= size && bytes <= size - offset;
+  };
+  Elf64_Ehdr h{};
+  const bool has_header = size >= sizeof h && read_at(0, &h, sizeof h);
+  REACH_THROW_UNLESS(has_header && std::memcmp(h.e_ident, ELFMAG, SELFMAG) == 0, PluginError,
+                     "cannot load plugin " << file << ": not an ELF shared library ("
+                                           << (size < sizeof h ? "truncated: " : "") << size
+                                           << " bytes, no ELF header)");
+  REACH_THROW_UNLESS(h.e_ident[EI_CLASS] == ELFCLASS64 && h.e_ident[EI_DATA] == ELFDATA2LSB &&
+                         h.e_type == ET_DYN && (kMachine == EM_NONE || h.e_machine == kMachine),
+                     PluginError,
+                     "cannot load plugin " << file
+                                           << ": not a 64-bit little-endian shared library for "
+                                              "this machine (ELF class "
+                                           << int(h.e_ident[EI_CLASS]) << ", type " << h.e_type
+                                           << ", machine " << h.e_machine << ")");
+  const std::uint64_t phdrs = std::uint64_t{h.e_phnum} * sizeof(Elf64_Phdr);
+  REACH_THROW_UNLESS(h.e_phentsize == sizeof(Elf64_Phdr) && inside(h.e_phoff, phdrs), PluginError,
+                     "cannot load plugin " << file << ": truncated or damaged (its program "
+                                           << "headers lie beyond the end of the file, " << size
+                                           << " bytes)");
+  const std::uint64_t shdrs = std::uint64_t{h.e_shnum} * h.e_shentsize;
+  REACH_THROW_UNLESS(h.e_shoff == 0 || inside(h.e_shoff, shdrs), PluginError,
+                     "cannot load plugin " << file << ": truncated (its section header table "
+                                           << "ends at byte " << h.e_shoff + shdrs
+                                           << ", the file has " << size << " bytes)");
+  for (Elf64_Half i = 0; i < h.e_phnum; ++i) {
+    Elf64_Phdr p{};
+    REACH_THROW_UNLESS(read_at(h.e_phoff + std::uint64_t{i} * sizeof p, &p, sizeof p), PluginError,
+                       "cannot load plugin " << file << ": cannot read its program headers");
+    if (p.p_type != PT_LOAD && p.p_type != PT_DYNAMIC) continue;
+    REACH_THROW_UNLESS(inside(p.p_offset, p.p_filesz), PluginError,
+                       "cannot load plugin " << file << ": truncated (segment " << i
+                                             << " ends at byte " << p.p_offset + p.p_filesz
+                                             << ", the file has " << size << " bytes)");
+  }
+}
+
 }  // namespace
+
+void PluginLoader::check_name(const std::string& name) {
+  // The name becomes a file name: a path separator or ".." would look elsewhere (issue 30).
+  const bool plain = !name.empty() && name.size() <= 64 &&
+                     std::isalnum(static_cast<unsigned char>(name[0])) &&
+                     std::all_of(name.begin(), name.end(), [](char c) {
+                       return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+                     });
+  REACH_THROW_UNLESS(plain, PluginError,
+                     "invalid plugin name '" << name
+                                             << "': a plugin name is 1 to 64 letters, digits, "
+                                                "'_' and '-', starting with a letter or digit");
+}
 
 PluginLoader::PluginLoader(Registry& registry, std::vector<fs::path> search_path)
     : registry_(registry), search_path_(std::move(search_path)) {}
@@ -54,6 +133,7 @@ std::vector<fs::path> PluginLoader::default_search_path() {
 }
 
 std::string PluginLoader::file_name(const std::string& name) {
+  check_name(name);
   return "reach-plugin-" + name + ".so";
 }
 
@@ -62,6 +142,7 @@ const PluginInfo& PluginLoader::load_file(const fs::path& path) {
   std::error_code ec;
   REACH_THROW_UNLESS(fs::is_regular_file(path, ec), PluginError,
                      "cannot load plugin " << file << ": no such file");
+  check_elf(path);
   // RTLD_LOCAL keeps one plugin's symbols from resolving another's.
   void* handle = ::dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (handle == nullptr) {
@@ -110,6 +191,7 @@ const PluginInfo& PluginLoader::load_file(const fs::path& path) {
 }
 
 const PluginInfo& PluginLoader::require(const std::string& name) {
+  check_name(name);
   if (const PluginInfo* p = registry_.plugin(name)) return *p;
   for (const auto& dir : search_path_) {
     const fs::path candidate = dir / file_name(name);

@@ -57,9 +57,6 @@ std::pair<Interval, Interval> distance2_range(const std::vector<Index>& axes,
   return {near, far};
 }
 
-// Ranges of composite sets are computed in floating point from the children's: widened by this.
-constexpr Real kCombinationSlack = 1e-15;
-
 class Box final : public StateSet {
  public:
   Box(std::vector<Index> axes, std::vector<Real> lo, std::vector<Real> hi)
@@ -231,149 +228,6 @@ class Modes final : public StateSet {
   std::vector<Index> modes_;
 };
 
-// Shared behaviour of sets built from children.
-class Composite : public StateSet {
- public:
-  explicit Composite(std::vector<StateSetPtr> children) : children_(std::move(children)) {}
-  void sample(Index k, std::mt19937_64& rng, SetDraw& draw) const override {
-    for (const auto& c : children_)
-      c->sample(k, rng, draw);
-  }
-  bool is_random() const override {
-    return std::any_of(children_.begin(), children_.end(),
-                       [](const auto& c) { return c->is_random(); });
-  }
-  bool depends_on_step() const override {
-    return std::any_of(children_.begin(), children_.end(),
-                       [](const auto& c) { return c->depends_on_step(); });
-  }
-  void collect_random_leaves(std::vector<Index>& ids) const override {
-    for (const auto& c : children_)
-      c->collect_random_leaves(ids);
-  }
-  Real covering_standard_error() const override {
-    Real s = 0;
-    for (const auto& c : children_)
-      s = std::max(s, c->covering_standard_error());
-    return s;
-  }
-
- protected:
-  // Every child's range, or false if one cannot bound itself.
-  bool child_ranges(const Real* lo, const Real* hi, Index q, Index k,
-                    std::vector<std::pair<Real, Real>>& out) const {
-    out.clear();
-    for (const auto& c : children_) {
-      const Range r = c->covering_range(lo, hi, q, k);
-      if (!r) return false;
-      out.push_back(*r);
-    }
-    return true;
-  }
-  static Range widened(Real a, Real b) {
-    return std::pair<Real, Real>{std::clamp<Real>(a - kCombinationSlack, 0, 1),
-                                 std::clamp<Real>(b + kCombinationSlack, 0, 1)};
-  }
-  std::vector<StateSetPtr> children_;
-};
-
-class Union final : public Composite {
- public:
-  using Composite::Composite;
-  Real covering(const Real* x, Index q, Index k) const override {
-    Real miss = 1;
-    for (const auto& c : children_)
-      miss *= 1 - c->covering(x, q, k);
-    return 1 - miss;
-  }
-  bool contains(const Real* x, Index q, Index k, const SetDraw& d) const override {
-    for (const auto& c : children_)
-      if (c->contains(x, q, k, d)) return true;
-    return false;
-  }
-  // 1 - prod(1 - p_i) increases with every p_i.
-  Range covering_range(const Real* lo, const Real* hi, Index q, Index k) const override {
-    std::vector<std::pair<Real, Real>> r;
-    if (!child_ranges(lo, hi, q, k, r)) return std::nullopt;
-    Real miss_lo = 1, miss_hi = 1;
-    for (const auto& [a, b] : r) {
-      miss_lo *= 1 - b;
-      miss_hi *= 1 - a;
-    }
-    return miss_lo == 0 || miss_hi == 1 ? indicator_range(miss_hi == 0, miss_lo < 1)
-                                        : widened(1 - miss_hi, 1 - miss_lo);
-  }
-};
-
-class Intersection final : public Composite {
- public:
-  using Composite::Composite;
-  Real covering(const Real* x, Index q, Index k) const override {
-    Real p = 1;
-    for (const auto& c : children_) {
-      p *= c->covering(x, q, k);
-      if (p == 0) break;
-    }
-    return p;
-  }
-  bool contains(const Real* x, Index q, Index k, const SetDraw& d) const override {
-    for (const auto& c : children_)
-      if (!c->contains(x, q, k, d)) return false;
-    return true;
-  }
-  // prod p_i increases with every p_i.
-  Range covering_range(const Real* lo, const Real* hi, Index q, Index k) const override {
-    std::vector<std::pair<Real, Real>> r;
-    if (!child_ranges(lo, hi, q, k, r)) return std::nullopt;
-    Real a = 1, b = 1;
-    bool binary = true;
-    for (const auto& [ra, rb] : r) {
-      a *= ra;
-      b *= rb;
-      binary = binary && (ra == 0 || ra == 1) && (rb == 0 || rb == 1);
-    }
-    return binary ? Range(std::pair<Real, Real>{a, b}) : widened(a, b);
-  }
-};
-
-class Complement final : public Composite {
- public:
-  explicit Complement(StateSetPtr child) : Composite({std::move(child)}) {}
-  Real covering(const Real* x, Index q, Index k) const override {
-    return 1 - children_[0]->covering(x, q, k);
-  }
-  bool contains(const Real* x, Index q, Index k, const SetDraw& d) const override {
-    return !children_[0]->contains(x, q, k, d);
-  }
-  Range covering_range(const Real* lo, const Real* hi, Index q, Index k) const override {
-    const Range r = children_[0]->covering_range(lo, hi, q, k);
-    if (!r) return std::nullopt;
-    const bool binary = (r->first == 0 || r->first == 1) && (r->second == 0 || r->second == 1);
-    return binary ? Range(std::pair<Real, Real>{1 - r->second, 1 - r->first})
-                  : widened(1 - r->second, 1 - r->first);
-  }
-};
-
-class TimeIndexed final : public Composite {
- public:
-  using Composite::Composite;
-  const StateSet& at(Index k) const {
-    return *children_[static_cast<std::size_t>(
-        std::min<Index>(k, static_cast<Index>(children_.size()) - 1))];
-  }
-  Real covering(const Real* x, Index q, Index k) const override { return at(k).covering(x, q, k); }
-  bool contains(const Real* x, Index q, Index k, const SetDraw& d) const override {
-    return at(k).contains(x, q, k, d);
-  }
-  void sample(Index k, std::mt19937_64& rng, SetDraw& draw) const override {
-    at(k).sample(k, rng, draw);
-  }
-  bool depends_on_step() const override { return true; }
-  Range covering_range(const Real* lo, const Real* hi, Index q, Index k) const override {
-    return at(k).covering_range(lo, hi, q, k);
-  }
-};
-
 class RandomBall final : public StateSet {
  public:
   RandomBall(Index id, std::vector<Index> axes, RandomCenter center, Real radius, Index samples,
@@ -444,6 +298,9 @@ class RandomBall final : public StateSet {
     // |x - c|^2 / s^2 with c ~ N(m, s^2 I) is noncentral chi-square(d, |x - m|^2 / s^2).
     const Real lambda = dist2 / (s * s);
     const Real t = radius_ * radius_ / (s * s);
+    // sigma negligible beside the lengths (1e-300 against 1e100): the limit sigma -> 0, since
+    // Boost's CDF throws on an infinite argument.
+    if (!std::isfinite(lambda) || !std::isfinite(t)) return dist2 <= radius_ * radius_ ? 1.0 : 0.0;
     if (lambda == 0) {
       boost::math::chi_squared_distribution<Real> chi(d);
       return std::clamp<Real>(boost::math::cdf(chi, t), 0.0, 1.0);
@@ -536,20 +393,6 @@ StateSetPtr make_nothing() {
 StateSetPtr make_modes(std::vector<Index> modes) {
   return std::make_shared<Modes>(std::move(modes));
 }
-StateSetPtr make_union(std::vector<StateSetPtr> c) {
-  return std::make_shared<Union>(std::move(c));
-}
-StateSetPtr make_intersection(std::vector<StateSetPtr> c) {
-  return std::make_shared<Intersection>(std::move(c));
-}
-StateSetPtr make_complement(StateSetPtr c) {
-  return std::make_shared<Complement>(std::move(c));
-}
-StateSetPtr make_time_indexed(std::vector<StateSetPtr> per_step) {
-  REACH_THROW_UNLESS(!per_step.empty(), ModelError, "time-indexed set: no steps");
-  return std::make_shared<TimeIndexed>(std::move(per_step));
-}
-
 RandomCenter RandomCenter::random_walk(std::vector<Real> start, std::vector<Real> drift, Real sigma,
                                        Index horizon) {
   REACH_THROW_UNLESS(start.size() == drift.size(), ModelError,

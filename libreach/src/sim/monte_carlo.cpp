@@ -4,8 +4,10 @@
 #include <cmath>
 #include <random>
 
+#include "../core/first_error.h"
 #include "episode.h"
 #include "reach/core/error.h"
+#include "reach/core/threads.h"
 
 namespace reach {
 
@@ -56,19 +58,22 @@ SimulationResult simulate(const ReachAvoidProblem& problem, const Policy& policy
                          "simulation: mu_" << k << "(" << s << ") = action " << policy(k, s)
                                            << " is not enabled in state " << s);
   Index successes = 0;
+  detail::FirstError error;  // a computed row can fail to allocate: nothing leaves the region
 #ifdef REACH_HAVE_OPENMP
-#pragma omp parallel reduction(+ : successes)
+#pragma omp parallel reduction(+ : successes) num_threads(worker_threads(0))
 #endif
   {
     RowBuffer buffer;  // one per thread: rows an operator computes (a factored kernel's)
 #ifdef REACH_HAVE_OPENMP
 #pragma omp for schedule(static)
 #endif
-    for (Index e = 0; e < settings.episodes; ++e) {
-      std::mt19937_64 g = detail::episode_generator(settings.seed, e);
-      if (run_episode(problem, groups, policy, initial_state, g, buffer)) ++successes;
-    }
+    for (Index e = 0; e < settings.episodes; ++e)
+      error.run(e, [&] {
+        std::mt19937_64 g = detail::episode_generator(settings.seed, e);
+        if (run_episode(problem, groups, policy, initial_state, g, buffer)) ++successes;
+      });
   }
+  error.rethrow();
   return detail::frequency(successes, settings.episodes);
 }
 

@@ -62,13 +62,13 @@ SolveResult BackwardRecursion::solve(const ReachAvoidProblem& problem,
         (settings.store_policy ? static_cast<double>(N) * static_cast<double>(n) * sizeof(ActionId)
                                : 0) +
         (all_stages ? (static_cast<double>(N) + 1) * sizeof(double) : 0);
-    const double available = available_memory_bytes();
-    if (bytes > available) {
+    const MemoryBudget available = memory_budget();
+    if (bytes > available.bytes) {
       std::ostringstream m;
       m << std::setprecision(3) << "the result of N = " << N << " stages over " << n
         << " states needs about " << bytes / (1 << 30) << " GiB (values"
         << (settings.store_policy ? " and policy" : "") << "), more than the "
-        << available / (1 << 30) << " GiB available; keep only the first stage's values "
+        << describe_memory_limit(available) << "; keep only the first stage's values "
         << "(values first_stage) and no policy, or shorten the horizon";
       throw Error(ErrorCode::OutOfMemory, m.str());
     }

@@ -13,12 +13,14 @@
 #include <deque>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 
 #include "../core/stopwatch.h"
 #include "linear_system.h"
 #include "reach/core/error.h"
+#include "reach/model/row_copies.h"
 #include "reverse_graph.h"
 
 namespace reach {
@@ -262,12 +264,27 @@ std::string check_unbounded(const ReachAvoidProblem& p) {
   if (!p.unbounded())
     return "the horizon is finite; use solver backward_recursion (unbounded solvers need "
            "\"horizon\": \"unbounded\")";
-  if (p.explicit_kernel() == nullptr)
+  if (p.explicit_kernel() == nullptr && p.kernel().materialized_bytes() <= 0)
     return "the unbounded solvers need the kernel's explicit rows (graph analysis, linear "
            "solves), and this problem's kernel is " +
-           p.kernel().storage() +
-           " (a grid model builds explicit rows with \"kernel\": \"sparse\")";
+           p.kernel().storage() + ", which cannot be multiplied out";
   return {};
+}
+
+// A kernel without explicit rows (a factored grid kernel) multiplied out for the graph analysis
+// and the linear solves, after a memory check (issue 30: it ended in bad_alloc). The matrix is
+// the model's at its truncation; its reverse graph and, for random sets, the copy with goal and
+// fail are about as large again each: three matrices in all.
+ReachAvoidProblem with_explicit_rows(const ReachAvoidProblem& p) {
+  refuse_above_memory_limit(3 * p.kernel().materialized_bytes(),
+                            "the unbounded solvers' graph analysis and linear solves (the " +
+                                p.kernel().storage() +
+                                " kernel multiplied out, its reverse graph and a copy)");
+  const Objective o = p.objective();
+  return make_problem(p.kernel().materialize(std::numeric_limits<double>::max()), o,
+                      has_target(o) ? std::optional(p.target()) : std::nullopt,
+                      has_safe_set(o) ? std::optional(p.safe()) : std::nullopt, std::nullopt,
+                      p.direction());
 }
 
 // Fills values, policy and report from the final x and the per-state rows.
@@ -316,6 +333,8 @@ std::string IntervalIteration::explain_unsupported(const ReachAvoidProblem& p) c
 SolveResult PolicyIteration::solve(const ReachAvoidProblem& problem, const SolverSettings& settings,
                                    const ProgressObserver& observer) const {
   if (auto why = explain_unsupported(problem); !why.empty()) throw UnsupportedError(why);
+  if (problem.explicit_kernel() == nullptr)
+    return solve(with_explicit_rows(problem), settings, observer);
   const auto t0 = Clock::now();
   const Analysed analysed(problem);
   const Prepared& prep = analysed.prep;
@@ -435,6 +454,8 @@ SolveResult IntervalIteration::solve(const ReachAvoidProblem& problem,
                                      const SolverSettings& settings,
                                      const ProgressObserver& observer) const {
   if (auto why = explain_unsupported(problem); !why.empty()) throw UnsupportedError(why);
+  if (problem.explicit_kernel() == nullptr)
+    return solve(with_explicit_rows(problem), settings, observer);
   REACH_THROW_UNLESS(settings.precision > 0, ModelError,
                      "interval iteration: precision must be > 0, got " << settings.precision);
   const auto t0 = Clock::now();

@@ -10,6 +10,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "reach/assemble/memory_estimate.h"
@@ -25,8 +26,14 @@ struct BuildOptions {
   /// Build the kernel and covering functions (false: models, sets and estimates only, for
   /// `reach check`).
   bool build_kernel = true;
-  /// Refuse a problem whose estimated memory exceeds this many bytes (0: 90% of MemAvailable).
+  /// Refuse a problem whose estimated memory exceeds this many bytes (0: 90% of what
+  /// memory_budget() leaves: MemAvailable, RLIMIT_AS, cgroup limits).
   double memory_limit_bytes = 0;
+  /// What the solve will keep when the caller overrides the spec's "output" (the CLI's --values
+  /// and --no-policy): the memory estimate counts these, not the spec's (issue 30: a --prism
+  /// solve with --values first_stage --no-policy was refused for every value row and policy).
+  std::optional<StoredValues> stored_values;
+  std::optional<bool> store_policy;
   /// Solve for interval bounds whatever solver the spec names (`reach solve --bounds`):
   /// load_problem sets the spec's solver to "interval_bounds", keeping its settings.
   bool interval_bounds = false;

@@ -8,8 +8,13 @@ namespace reach {
 inline constexpr int kMaxWorkerThreads = 1024;
 
 /// Threads for `requested` (0 or less: all hardware threads); 1 when libreach was built without
-/// OpenMP. ArgumentError if `requested` exceeds kMaxWorkerThreads.
+/// OpenMP; at most address_space_thread_cap(). ArgumentError if `requested` exceeds
+/// kMaxWorkerThreads.
 int worker_threads(int requested);
+
+/// The most threads RLIMIT_AS leaves room for (their stacks and malloc arenas within a quarter
+/// of the limit, at least 1); kMaxWorkerThreads without a limit. worker_threads() applies it.
+int address_space_thread_cap();
 
 /// The calling thread's number inside a parallel region (0 outside one, or without OpenMP).
 int worker_thread_id();

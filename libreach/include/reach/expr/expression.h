@@ -32,7 +32,9 @@ class ExpressionError : public Error {
 class Expression {
  public:
   /// Compiles `text` with the given variable names (values passed to evaluate() in this order).
-  /// Throws ExpressionError naming the unknown name or the syntax problem.
+  /// Throws ExpressionError naming the unknown name or the syntax problem. Also refused, though
+  /// muparser accepts them: a NUL character, an assignment ('=', '+=' ...), the comma operator
+  /// ("x, y"), and a part that is inf or NaN whatever the variables are (10^400, log(-1), x/0).
   Expression(std::string text, std::vector<std::string> variables);
   ~Expression();
   Expression(Expression&&) noexcept;

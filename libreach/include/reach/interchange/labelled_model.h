@@ -26,7 +26,8 @@ enum class LabelledModelKind { Mdp, Dtmc };
 struct LabelledModel {
   LabelledModelKind kind = LabelledModelKind::Mdp;
   std::shared_ptr<const TransitionKernel> kernel;
-  /// Distinct action names, in order of first appearance.
+  /// Distinct action names, in order of first appearance; "" stands for the choices a file
+  /// leaves unnamed where others are named (PRISM writes no name on the self-loops it adds).
   std::vector<std::string> action_names;
   /// Per row, an index into action_names; empty if no line names its action.
   std::vector<std::uint32_t> row_action_name;

@@ -26,7 +26,9 @@ LabelledModel read_matrix_market_model(const std::filesystem::path& kernel,
                                        const std::filesystem::path& labels = {},
                                        const ExplicitImportOptions& options = {});
 
-/// Writes the kernel and its row groups (files appear whole or not at all).
+/// Writes the kernel and its row groups as they are (files appear whole or not at all, also
+/// when killed: src/interchange/atomic_file.h). Rows that lose mass do not read back: a problem
+/// is exported with export_matrix_market (io/prism_export.h), which adds a sink.
 void write_matrix_market(const TransitionKernel& kernel, const std::filesystem::path& matrix,
                          const std::filesystem::path& row_groups);
 

@@ -36,10 +36,12 @@ struct ExplicitModelFiles {
 };
 
 struct ExplicitImportOptions {
-  /// A choice must sum to 1 within this; a shortfall is kept (the probability of leaving the
-  /// model, counted as failure) unless `normalize`.
-  Real sum_tolerance = 1e-6;
-  /// Divide each choice by its sum (after the tolerance check); the largest change is reported.
+  /// A choice must have |sum - 1| <= this (PRISM's check and its default, -sumroundoff 1e-5);
+  /// a shortfall is kept (the probability of leaving the model, counted as failure) unless
+  /// `normalize`.
+  Real sum_tolerance = 1e-5;
+  /// Divide each choice by its sum before the tolerance check (so any sum is accepted); the
+  /// largest change is reported.
   bool normalize = false;
   /// Worker threads (0: all hardware threads).
   int threads = 0;
@@ -52,6 +54,8 @@ struct ExplicitImportReport {
   Index bytes = 0;                 ///< size of the .tra
   double seconds = 0;              ///< wall time of the whole import
   Real largest_sum_deviation = 0;  ///< max over choices of |sum - 1| as read
+  /// Choices that summed above 1 (within the tolerance) and were divided by their sum.
+  Index choices_scaled_down = 0;
   int threads = 1;
 };
 

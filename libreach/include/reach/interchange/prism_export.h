@@ -62,4 +62,20 @@ PrismEncoded export_prism(const ReachAvoidProblem& problem,
                           ExplicitFormat format = ExplicitFormat::Prism,
                           std::vector<std::filesystem::path>* written = nullptr);
 
+/// encode_for_prism, then the encoded model as Matrix Market: PREFIX.mtx and PREFIX.groups.mtx
+/// (io/matrix_market.h), PREFIX.lab (PRISM's labels, "init" among them) and PREFIX.props. Rows
+/// that lose mass (a grid's edge) lead to the encoding's sink, so every row sums to 1 and
+/// `reach solve --mm PREFIX.mtx PREFIX.groups.mtx --labels PREFIX.lab --property "$(cat
+/// PREFIX.props)"` gives the same V_0 (docs/interchange.md).
+PrismEncoded export_matrix_market(const ReachAvoidProblem& problem,
+                                  const std::vector<std::string>& action_labels,
+                                  const std::vector<Index>& initial_states,
+                                  const std::filesystem::path& prefix,
+                                  PrismEncoding encoding = PrismEncoding::Auto,
+                                  std::vector<std::filesystem::path>* written = nullptr);
+
+/// Writes a model's labels alone, as PRISM's or Storm's .lab (whole or not at all).
+void write_explicit_labels(const LabelledModel& m, const std::filesystem::path& file,
+                           ExplicitFormat format = ExplicitFormat::Prism);
+
 }  // namespace reach

@@ -7,6 +7,7 @@
 // require_fields() rejects unknown keys, naming the ones allowed.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <initializer_list>
 #include <memory>
@@ -88,9 +89,18 @@ class JsonNode {
 /// A parsed document that owns its JSON value; root() is valid while it lives.
 class JsonDocument {
  public:
+  /// The default of max_load_bytes(): a spec describes its model by parameters, so a file this
+  /// large is far more likely a mistake (a device, a log) than a spec.
+  static constexpr std::uint64_t kDefaultMaxLoadBytes = std::uint64_t{64} << 20;  // 64 MiB
   /// Parses `path`; unreadable files throw IoError, syntax errors throw SpecError with the line
-  /// and column.
+  /// and column. Only a regular file is read (a FIFO, a device or a socket is refused with
+  /// IoError before it is opened), and one over `max_bytes` is refused with IoError.
+  static JsonDocument load(const std::filesystem::path& path, std::uint64_t max_bytes);
+  /// load(path, max_load_bytes()).
   static JsonDocument load(const std::filesystem::path& path);
+  /// The process-wide limit of load(path); the reach command sets it from --max-spec-size.
+  static std::uint64_t max_load_bytes();
+  static void set_max_load_bytes(std::uint64_t bytes);
   /// Parses text (for tests and embedded specs), `name` standing for the file in messages.
   static JsonDocument parse(std::string_view text, std::string name);
 

@@ -66,6 +66,9 @@ class FactoredKernel final : public KernelOperator {
   double table_bytes() const;
   /// Multiply-adds of one sweep (every action once).
   double multiply_adds_per_sweep() const;
+  /// Entries of the rows row() multiplies out (products of factor lengths, times the modes a
+  /// row switches to): all rows up to 2^16, else a seeded sample scaled up with a 10% margin.
+  double computed_row_nonzeros() const;
   /// Mass the rows lose (across absorbing boundaries), as TransitionKernel::deficit() of the
   /// equivalent matrix: a row's sum is the product of its per-axis factor sums. Rows are
   /// numbered state * num_actions() + action (every action is enabled everywhere).
@@ -106,6 +109,10 @@ class FactoredKernel final : public KernelOperator {
   // The constructor's parts: one axis's factor tables, the mean of one of its rows, and the
   // mode-switch weights of mode q.
   void build_level(ModeTables& t, const ModeModel& mm, Index i);
+  // Axis i's factor table for action a; the last three are the calling thread's scratch.
+  void build_table(ModeTables& t, const ModeModel& mm, Index i, ActionId a, const Dynamics& f,
+                   std::vector<Real>& x, std::vector<Real>& mean,
+                   std::vector<std::pair<Index, Real>>& entries) const;
   Real factor_mean(const ModeModel& mm, const ContractionStep& L, Index i, Index r, ActionId a,
                    const Dynamics& f, const Eigen::VectorXd& u, std::vector<Real>& x,
                    std::vector<Real>& mean) const;

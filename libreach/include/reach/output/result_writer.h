@@ -36,10 +36,15 @@ struct Provenance {
   double covering_seconds = 0;
 };
 
+/// `s` with every byte that is not part of valid UTF-8 written as \xNN (JSON text is UTF-8;
+/// file names and labels are bytes). Valid UTF-8 is kept as it is.
+std::string json_safe_string(const std::string& s);
+
 /// Peak resident memory of this process so far, in MiB.
 double peak_memory_mib();
 
-/// The summary.json document (also printed by the CLI).
+/// The summary.json document (also printed by the CLI). Strings that are not UTF-8 are escaped
+/// (json_safe_string) and listed under "escaped_strings".
 nlohmann::json make_summary(const ReachAvoidProblem& problem, const ProblemDescription& description,
                             const SolveResult& result, const Provenance& provenance);
 

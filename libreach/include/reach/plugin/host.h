@@ -7,6 +7,8 @@
 //   2. <libdir>/reach/plugins, next to the libreach that is running (the installed plugins);
 //   3. the build tree's plugin directory (so `reach` works from a build without installing),
 //      only for a libreach that runs from that build tree (an installed one never looks there).
+// A file is read before it is loaded: one that is not a 64-bit ELF shared library for this
+// machine, or is truncated (a segment or header table beyond its end), is refused.
 // Every failure is a PluginError saying which file and why: a missing file, a library without
 // the entry point, another ABI version, a type registered twice, an exception thrown while
 // registering. A refused plugin adds nothing to the registry. Loaded libraries stay loaded
@@ -29,6 +31,9 @@ class PluginLoader {
   static std::vector<std::filesystem::path> default_search_path();
   /// The file name plugin `name` is looked up as: "reach-plugin-NAME.so".
   static std::string file_name(const std::string& name);
+  /// A plugin name is 1 to 64 of [A-Za-z0-9_-], starting with a letter or digit (no '/', no
+  /// ".."): anything else is a PluginError, before any path is formed.
+  static void check_name(const std::string& name);
 
   /// Loads the plugin library at `path` (the CLI's --plugin) and returns what it registered.
   const PluginInfo& load_file(const std::filesystem::path& path);

@@ -87,6 +87,10 @@ StateSetPtr make_intersection(std::vector<StateSetPtr> children);
 StateSetPtr make_complement(StateSetPtr child);
 /// A different set at each step k = 0..per_step.size()-1.
 StateSetPtr make_time_indexed(std::vector<StateSetPtr> per_step);
+/// Levels of sets from `set` down to its deepest leaf (1 for a set of no children). Shared
+/// children count once per query: union, intersection, complement and time-indexed sets are
+/// evaluated as a DAG, each distinct set below once (named sets may share one many times).
+Index nesting_depth(const StateSet& set);
 
 /// How the center of a random ball moves: Gaussian with a mean and isotropic standard deviation
 /// per step (the last entry repeats for later steps). A random walk c_k = start + k drift +

@@ -18,7 +18,8 @@ namespace reach {
 
 class Axis {
  public:
-  /// n cells tiling [lo, hi]. Throws ModelError unless lo < hi and n >= 1.
+  /// n cells tiling [lo, hi]. Throws ModelError unless lo < hi, n >= 1, hi - lo is finite and
+  /// neighbouring cell centres are distinct doubles.
   static Axis cells(std::string name, Real lo, Real hi, Index n);
   /// Nodes lo + i*step for i = 0.. while <= hi (+1e-9 step). Throws unless lo <= hi, step > 0.
   static Axis nodes(std::string name, Real lo, Real hi, Real step);
@@ -41,6 +42,8 @@ class Axis {
 
  private:
   Axis(std::string name, Real first_center, Real step, Index n, Real bound_lo, Real bound_hi);
+  /// `a`, unless its edges are not finite or neighbouring centres coincide (ModelError).
+  static Axis checked(Axis a);
 
   std::string name_;
   Real first_center_;
