@@ -329,9 +329,12 @@ if(TARGET reach_cli)
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;check;--prism;${bad}/header_exceeds_file.tra"
             -DEXPECT_CODE=3 "-DEXPECT_STDERR=header_exceeds_file.tra:1:23: the header declares 1000000000 transitions"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
-  add_test(NAME cli.prism_header_limits
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/prism_header_limits.sh $<TARGET_FILE:reach_cli>
-            ${CMAKE_CURRENT_BINARY_DIR}/prism-header-limits)
+  # Under a 1 GiB address-space limit, which the sanitizers' shadow memory does not fit in.
+  if(NOT REACH_SANITIZE AND NOT REACH_FUZZ)
+    add_test(NAME cli.prism_header_limits
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/prism_header_limits.sh $<TARGET_FILE:reach_cli>
+              ${CMAKE_CURRENT_BINARY_DIR}/prism-header-limits)
+  endif()
   add_test(NAME cli.prism_default_sum_tolerance
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:reach_cli>;solve;--prism;${fx}/thirds.tra;${fx}/thirds.lab;--property;Pmax=? [ F<=1 \"safe\" ]"
             -DEXPECT_CODE=0 "-DEXPECT_STDOUT=V_0.0. = 1\\.0000000000" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
@@ -366,6 +369,10 @@ if(TARGET reach_cli)
   add_test(NAME cli.export_matrix_market_round_trip
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mm_round_trip.sh $<TARGET_FILE:reach_cli>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/mm-round-trip)
+  # Model files named with non-UTF-8 bytes load; FIFOs and devices are refused (issue 30).
+  add_test(NAME cli.import_odd_files
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/import_odd_files.sh $<TARGET_FILE:reach_cli>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/import-odd-files)
   add_test(NAME cli.export_killed
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/export_killed.sh $<TARGET_FILE:reach_cli>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/export-killed)
@@ -429,6 +436,19 @@ if(TARGET reach_cli)
       COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${REACH_PRLIMIT};--as=3000000000;$<TARGET_FILE:reach_cli>;solve;${CMAKE_CURRENT_SOURCE_DIR}/cli/memory/threads_1000.json"
               -DEXPECT_CODE=0 "-DEXPECT_STDOUT=V_0\\(\\(x1 = -0.7, x2 = 0\\)\\) = 0.47493213"
               -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+    # Issue 30: OMP_NUM_THREADS (the default team size) and OMP_STACKSIZE went around the cap,
+    # and libgomp aborted ("Thread creation failed"): 1000 default threads, or 4 with 2 GiB
+    # stacks, under 3 GB.
+    add_test(NAME cli.threads_capped_omp_num_threads
+      COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${REACH_PRLIMIT};--as=3000000000;$<TARGET_FILE:reach_cli>;solve;${CMAKE_SOURCE_DIR}/examples/grid/double_integrator.json;-o;${CMAKE_CURRENT_BINARY_DIR}/omp_num_threads_out"
+              -DEXPECT_CODE=0 "-DEXPECT_STDOUT=V_0\\(\\(x1 = -0.7, x2 = 0\\)\\) = 0.47493213"
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+    set_tests_properties(cli.threads_capped_omp_num_threads PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1000")
+    add_test(NAME cli.threads_capped_omp_stacksize
+      COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${REACH_PRLIMIT};--as=3000000000;$<TARGET_FILE:reach_cli>;solve;${CMAKE_CURRENT_SOURCE_DIR}/cli/memory/threads_1000.json;-o;${CMAKE_CURRENT_BINARY_DIR}/omp_stacksize_out"
+              -DEXPECT_CODE=0 "-DEXPECT_STDOUT=V_0\\(\\(x1 = -0.7, x2 = 0\\)\\) = 0.47493213"
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_command.cmake)
+    set_tests_properties(cli.threads_capped_omp_stacksize PROPERTIES ENVIRONMENT "OMP_STACKSIZE=2G;OMP_NUM_THREADS=4")
     # The estimate counts what --values and --no-policy keep (issue 30: a --prism solve kept,
     # and was refused for, every value row and the policy): 100001 x 1000 x 8 B of values and
     # 100000 x 1000 x 4 B of policy are 1.12 GiB, over the 0.65 GiB an 800 MB cap leaves; the
@@ -481,6 +501,13 @@ if(TARGET reach_cli)
   add_test(NAME cli.stdout_and_names
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stdout_and_names.sh $<TARGET_FILE:reach_cli>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/stdout-and-names)
+  # Issue 30, second round: over-long names, "res/." and "-o .", and option values refused.
+  add_test(NAME cli.output_names_and_dot
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/output_names_and_dot.sh $<TARGET_FILE:reach_cli>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/output-names-and-dot)
+  add_test(NAME cli.option_values_refused
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/option_values_refused.sh $<TARGET_FILE:reach_cli>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/option-values-refused)
   # A run in another PID namespace keeps its staging directory (skipped without user namespaces).
   add_test(NAME cli.staging_other_namespace
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/staging_other_namespace.sh $<TARGET_FILE:reach_cli>

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "reach/builtin/imported_model.h"
 #include "reach/core/error.h"
 #include "reach/interchange/prism_export.h"
 
@@ -32,16 +33,20 @@ int cmd_export(Host& host, const std::string& file, const ImportRequest& import,
   for (const auto& [name, value] : reach::kPrismEncodingNames)
     if (name == encoding) enc = value;
   std::vector<std::filesystem::path> written;
+  // An imported file's own action names, per choice: a choice index may be named a in one state
+  // and loop in another, which the action labels ("choice 0") lose (issue 30).
+  const std::vector<std::string> row_names = reach::imported_row_action_names(*b.model);
+  const std::vector<std::string>* own = row_names.empty() ? nullptr : &row_names;
   // Matrix Market gets the same encoded model as PRISM (with a sink where rows lose mass), so
   // it reads back with its labels and property to the same V_0.
   const auto e =
       format == "matrix_market"
           ? reach::export_matrix_market(*b.problem, b.description.action_labels, initial, prefix,
-                                        enc, &written)
+                                        enc, &written, own)
           : reach::export_prism(
                 *b.problem, b.description.action_labels, initial, prefix, enc,
                 format == "storm" ? reach::ExplicitFormat::Storm : reach::ExplicitFormat::Prism,
-                &written);
+                &written, own);
   const auto& k = *e.model.kernel;
   std::printf("%s encoding: %lld states, %lld choices, %lld transitions (the problem: %lld, %lld",
               std::string(reach::to_string(e.encoding)).c_str(),

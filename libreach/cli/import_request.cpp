@@ -65,7 +65,8 @@ reach::JsonDocument import_document(const ImportRequest& r) {
   }
   if (!solver.empty()) spec["solver"] = {{"type", solver}};
   if (r.precision > 0) spec["solver"]["precision"] = r.precision;
-  return reach::JsonDocument::parse(spec.dump(), what + " on " + source);
+  // No text round trip: a file name need not be UTF-8, and JSON text must be (issue 30).
+  return reach::JsonDocument::from_value(std::move(spec), what + " on " + source);
 }
 
 // Choices that sum to less than 1 within the tolerance lose that mass at every step, which an

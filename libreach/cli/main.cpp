@@ -3,7 +3,10 @@
 // Schema and the type docs from the registry. Plugins are loaded at run time (plugin/host.h):
 // the spec's "plugin" names, or --plugin FILE. Thin by design: all work is in libreach; this
 // file maps error types to exit codes (docs/cli.md).
+#include <cctype>
 #include <cerrno>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -71,6 +74,52 @@ int cmd_describe(Host& host, bool all_plugins, bool markdown, const std::string&
   return kOk;
 }
 
+// CLI11's Range lets NaN through (each comparison with it is false), and its unsigned
+// conversions read "-1" as 2^64 - 1 and saturate on overflow (issue 30): these checks refuse
+// both, naming what is valid.
+CLI::Validator finite_in(double lo, double hi, const std::string& range) {
+  return CLI::Validator(
+      [lo, hi, range](std::string& s) -> std::string {
+        std::size_t used = 0;
+        double v = std::nan("");
+        try {
+          v = std::stod(s, &used);
+        } catch (const std::exception&) {
+          used = 0;  // not a number, or out of double's range (1e-400, 1e400)
+        }
+        if (used != s.size() || !std::isfinite(v) || v < lo || v > hi)
+          return "expected a finite number in " + range + ", got " + s;
+        return "";
+      },
+      "in " + range);
+}
+
+// A whole number of 0 to 2^64 - 1 (--seed, --initial-state), or with a unit (--max-spec-size).
+CLI::Validator unsigned_whole() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        std::size_t i = 0;
+        while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i])))
+          ++i;
+        if (i < s.size() && s[i] == '-') return "must not be negative, got '" + s + "'";
+        std::uint64_t v = 0;
+        const auto [end, ec] = std::from_chars(s.data() + i, s.data() + s.size(), v);
+        if (ec == std::errc::result_out_of_range)
+          return "must be at most 18446744073709551615 (2^64 - 1), got '" + s + "'";
+        if (ec != std::errc() || end == s.data() + i)
+          return "expected a whole number, got '" + s + "'";
+        return "";
+      },
+      "");
+}
+
+// An empty -o would write nothing (solve) or hidden files ".tra", ".lab" (export).
+const CLI::Validator kNonEmptyName(
+    [](std::string& s) -> std::string {
+      return s.empty() ? "the name is empty (give a directory or file prefix)" : "";
+    },
+    "");
+
 // Every option of every command.
 struct Options {
   std::string spec_file, out_dir, kind, type_name;
@@ -112,7 +161,7 @@ void add_import_options(CLI::App* cmd, ImportRequest& import) {
                 "divide each imported choice by its sum (before the tolerance check)");
   cmd->add_option("--sum-tolerance", import.sum_tolerance,
                   "a choice must have |sum - 1| <= this (default 1e-5, PRISM's)")
-      ->check(CLI::Range(0.0, 0.5));
+      ->check(finite_in(0.0, 0.5, "[0, 0.5]"));
   // reach check needs no property: without one it checks the model alone.
   if (cmd->get_name() == "check")
     cmd->preparse_callback([&import](std::size_t) { import.model_only = true; });
@@ -137,11 +186,15 @@ CLI::App* add_solve(CLI::App& app, Options& o) {
   solve->add_option("--solver", o.import.solver,
                     "with --prism or --mm: policy_iteration (default for unbounded), "
                     "interval_iteration, backward_recursion (default for bounded)");
-  solve->add_option("--precision", o.import.precision,
-                    "with --solver interval_iteration: the precision (default 1e-6)");
-  solve->add_option("-o,--output", o.out_dir,
-                    "result directory (summary.json, values.npy, policy.npy); overrides "
-                    "output.directory");
+  solve
+      ->add_option("--precision", o.import.precision,
+                   "with --solver interval_iteration: the precision (default 1e-6)")
+      ->check(finite_in(1e-15, 0.5, "[1e-15, 0.5]"));  // the spec's range (solver_settings.h)
+  solve
+      ->add_option("-o,--output", o.out_dir,
+                   "result directory (summary.json, values.npy, policy.npy); overrides "
+                   "output.directory")
+      ->check(kNonEmptyName);
   solve->add_flag("--allow-output-outside", o.store.allow_output_outside,
                   "let the spec's output.directory lie outside the current directory (-o may "
                   "always)");
@@ -165,7 +218,8 @@ CLI::App* add_export(CLI::App& app, Options& o) {
       ->add_option("-o,--output", o.export_prefix,
                    "file prefix: PREFIX.tra, .lab, .sta, .props (or PREFIX.mtx, "
                    "PREFIX.groups.mtx)")
-      ->required();
+      ->required()
+      ->check(kNonEmptyName);
   exporter->add_option("--to", o.export_format, "prism, storm or matrix_market")
       ->check(CLI::IsMember({"prism", "storm", "matrix_market"}));
   exporter
@@ -173,9 +227,11 @@ CLI::App* add_export(CLI::App& app, Options& o) {
                    "how covering functions become an MDP (docs/interchange.md): auto, labels, "
                    "absorbing, time_expanded")
       ->check(CLI::IsMember({"auto", "labels", "absorbing", "time_expanded"}));
-  exporter->add_option("--initial-state", o.export_initial,
-                       "label only this state (an index) \"init\", instead of the spec's report "
-                       "states (PRISM prints the value of one initial state)");
+  exporter
+      ->add_option("--initial-state", o.export_initial,
+                   "label only this state (an index) \"init\", instead of the spec's report "
+                   "states (PRISM prints the value of one initial state)")
+      ->check(unsigned_whole());  // the default -1 stands for none
   return exporter;
 }
 
@@ -196,7 +252,7 @@ Commands add_commands(CLI::App& app, Options& o) {
   c.simulate->add_option("spec", o.spec_file, "problem spec (JSON)")->required();
   c.simulate->add_option("--episodes", o.episodes, "episodes per initial state")
       ->check(CLI::Range(static_cast<reach::Index>(1), static_cast<reach::Index>(1'000'000'000)));
-  c.simulate->add_option("--seed", o.seed, "random seed");
+  c.simulate->add_option("--seed", o.seed, "random seed (0 to 2^64 - 1)")->check(unsigned_whole());
   c.simulate->add_flag("--finite", o.finite,
                        "sample the finite (gridded) model instead of the continuous one");
   c.schema = app.add_subcommand(
@@ -216,6 +272,7 @@ Commands add_commands(CLI::App& app, Options& o) {
                     "refuse a spec file larger than this (default 64MiB; units b, kb, kib, mb, "
                     "mib, gb, gib)")
         ->transform(CLI::AsSizeValue(true))
+        ->transform(unsigned_whole())  // inserted first by CLI11: it sees the text as typed
         ->type_name("BYTES");
   return c;
 }

@@ -332,3 +332,31 @@ TEST_CASE("A bounds solve with declared Lipschitz constants encloses the grid va
   j["model"]["dynamics"]["lipschitz"] = {{"theta", 1.0}};
   REQUIRE_THROWS_WITH(solve_spec(j, "missing"), Catch::Contains("missing the Lipschitz constant"));
 }
+
+TEST_CASE("1-D discrete noise has bounds that enclose the grid value", "[bounds][regression]") {
+  // Issue 30: the memory estimate asked separable_support for the support of discrete noise,
+  // which it does not know: "std::get: wrong index for variant", exit 1, where `check` said
+  // valid. x' = x + w, w in {0, 0.05} with probability 1/2 each, on 20 cells of width 0.05:
+  // each point moves at most one cell per step.
+  nlohmann::json j = nlohmann::json::parse(R"({
+    "model": {"type": "grid", "state": [{"name": "x", "lo": 0, "hi": 1, "cells": 20}],
+              "dynamics": {"type": "affine", "A": [[1]],
+                           "noise": {"type": "discrete", "points": [[0.0], [0.05]],
+                                     "probabilities": [0.5, 0.5]}}},
+    "objective": {"type": "safety", "optimize": "max", "horizon": 2,
+                  "safe": {"type": "box", "bounds": {"x": [0, 0.6]}}}})");
+  LoadedProblem p;
+  const SolveResult r = solve_spec(j, "discrete_noise", &p);
+  const auto v = r.value.stage(0), lo = r.bounds->lower.stage(0), hi = r.bounds->upper.stage(0);
+  for (std::size_t x = 0; x < v.size(); ++x) {
+    INFO("state " << x << ": grid " << v[x] << ", bounds [" << lo[x] << ", " << hi[x] << "]");
+    CHECK(lo[x] <= v[x] + 1e-12);
+    CHECK(v[x] <= hi[x] + 1e-12);
+  }
+  // By hand: from [0, 0.05) two steps reach at most 0.15 < 0.6, surely safe (true value 1);
+  // from [0.9, 0.95) the state is unsafe at once (value 0). The lower bound is loose (0 at cell
+  // 0): each point's image of a closed cell, rounded outward, meets two cells or the outside.
+  CHECK(hi[0] == Approx(1).margin(1e-12));
+  CHECK(lo[18] == Approx(0).margin(1e-12));
+  CHECK(hi[18] == Approx(0).margin(1e-12));
+}

@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 # `reach export` killed with SIGKILL at any moment leaves each file either old and whole or new
 # and whole, and no partial file (issue 30: PREFIX.tra.part stayed). A hidden
-# ".NAME.reach-tmp-*" may stay only from a kill between naming and renaming; the next export
+# ".reach-tmp-<16 hex>" may stay only from a kill between naming and renaming; the next export
 # removes it. Both --to prism and --to matrix_market.
 #   export_killed.sh REACH SOURCE_DIR WORK_DIR
 set -euo pipefail
@@ -41,7 +41,7 @@ for to in prism matrix_market; do
       [ -e "$entry" ] || continue
       name=$(basename "$entry")
       case " $files " in *" $name "*) continue ;; esac
-      case $name in .m.*.reach-tmp-*) continue ;; esac
+      case $name in .reach-tmp-*) continue ;; esac
       echo "FAIL: $to killed at ${pct}%: $name left behind"; exit 1
     done
   done

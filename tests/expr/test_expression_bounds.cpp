@@ -179,3 +179,39 @@ TEST_CASE("Expressions refuse parts that are non-finite for every value of the v
   for (const char* ok : {"x/y", "1/(x - 1)", "log(x)", "10^300", "x^-1", "x/1e-300"})
     CHECK_NOTHROW(Expression(ok, xy));
 }
+
+// Issue 30 review: muparser could not read 1e400 and called it "unknown name '1e400'", and
+// "T++" (a sign with nothing after it) got its "Internal error". Positions are 0-based, counted
+// by hand; the limits are those of IEEE 754 binary64 (largest 1.797...e308, smallest 4.9e-324).
+TEST_CASE("Expressions name numbers outside a double and dangling operators", "[expr][errors]") {
+  const std::vector<std::string> tx = {"T", "x"};
+  const auto refused_at = [&](const std::string& text, int position, const std::string& says) {
+    INFO(text);
+    try {
+      Expression e(text, tx);
+      FAIL("accepted \"" << text << "\"");
+    } catch (const ExpressionError& e) {
+      CHECK(e.position() == position);
+      CHECK_THAT(e.what(), Catch::Contains(says));
+    }
+  };
+  refused_at("1e400", 0, "the number '1e400' at position 0 overflows a double");
+  refused_at("-1e400*T", 1, "the number '1e400' at position 1 overflows a double");
+  refused_at("T^1E400", 2, "the number '1E400' at position 2 overflows");
+  refused_at("(T>1e+400)*T", 3, "the number '1e+400' at position 3 overflows");
+  refused_at("2e308", 0, "largest is about 1.8e308");
+  refused_at(".5e999 + T", 0, "the number '.5e999' at position 0 overflows");
+  refused_at("T*1e-400", 2, "the number '1e-400' at position 2 is below the smallest");
+  refused_at("T++", 2, "'+' at position 2 has no operand after it");
+  refused_at("T+-", 2, "'-' at position 2 has no operand after it");
+  refused_at("T^- ", 2, "'-' at position 2 has no operand after it");
+  refused_at("-", 0, "'-' at position 0 has no operand after it");
+  refused_at("T&&+", 3, "'+' at position 3 has no operand after it");
+  refused_at("T++", 2, "there is no ++ or -- operator");
+  // Numbers a double holds, names with digits, and signs with an operand are accepted.
+  for (const char* ok : {"1e308*T", "T*1e-310", "T*0e-999", "x1e400 + T", "T++1", "T--1",
+                         "1.7976931348623157e308", "T_2e999"}) {
+    INFO(ok);
+    CHECK_NOTHROW(Expression(ok, {"T", "x", "x1e400", "T_2e999"}));
+  }
+}

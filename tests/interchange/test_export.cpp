@@ -16,7 +16,9 @@
 #include "../../libreach/src/interchange/atomic_file.h"
 #include "../support/files.h"
 #include "../support/load.h"
+#include "reach/builtin/imported_model.h"
 #include "reach/interchange/matrix_market.h"
+#include "reach/interchange/prism_explicit.h"
 #include "reach/interchange/prism_export.h"
 #include "reach/interchange/property.h"
 #include "reach/solve/backward_recursion.h"
@@ -161,7 +163,7 @@ TEST_CASE("A file being exported has no name until it is complete", "[interchang
     for (const auto& name : listing(dir)) {
       // Only a hidden name its writer holds locked (no O_TMPFILE) may exist meanwhile.
       INFO(name);
-      CHECK(name.rfind(".k.tra.reach-tmp-", 0) == 0);
+      CHECK(name.rfind(".reach-tmp-", 0) == 0);
     }
     f.commit();
   }
@@ -181,7 +183,9 @@ TEST_CASE("Without O_TMPFILE the hidden file is locked while written and gone if
     const auto names = listing(dir);
     REQUIRE(names.size() == 1);
     const fs::path hidden = dir / *names.begin();
-    CHECK(names.begin()->rfind(".k.tra.reach-tmp-", 0) == 0);
+    // Short whatever the target's length: ".reach-tmp-" and 16 hex digits.
+    CHECK(names.begin()->rfind(".reach-tmp-", 0) == 0);
+    CHECK(names.begin()->size() == 11 + 16);
     // Its writer holds the lock: another writer of k.tra leaves it alone.
     const int fd = ::open(hidden.c_str(), O_RDONLY);
     CHECK(::flock(fd, LOCK_EX | LOCK_NB) != 0);
@@ -198,14 +202,15 @@ TEST_CASE("An export removes what killed exports left only once their writer is 
   const auto dir = test::temp_dir("export-stale");
   fs::remove_all(dir);
   fs::create_directories(dir);
-  test::write_file(dir / ".corridor.tra.reach-tmp-1", "killed");  // its writer is gone
-  test::write_file(dir / ".corridor.tra.reach-tmp-2", "running");
-  const int held = ::open((dir / ".corridor.tra.reach-tmp-2").c_str(), O_RDONLY);
+  test::write_file(dir / ".reach-tmp-0000000000000001", "killed");  // its writer is gone
+  test::write_file(dir / ".corridor.tra.reach-tmp-1", "killed");    // an earlier version's name
+  test::write_file(dir / ".reach-tmp-0000000000000002", "running");
+  const int held = ::open((dir / ".reach-tmp-0000000000000002").c_str(), O_RDONLY);
   REQUIRE(::flock(held, LOCK_EX) == 0);  // as a running writer holds it
   auto loaded = test::load_file(test::source_path("examples/explicit/corridor.json"));
   export_prism(*loaded.built.problem, loaded.built.description.action_labels, {1},
                dir / "corridor");
-  CHECK(listing(dir) == std::set<std::string>{".corridor.tra.reach-tmp-2", "corridor.lab",
+  CHECK(listing(dir) == std::set<std::string>{".reach-tmp-0000000000000002", "corridor.lab",
                                               "corridor.props", "corridor.sta", "corridor.tra"});
   ::close(held);
   export_prism(*loaded.built.problem, loaded.built.description.action_labels, {1},
@@ -251,5 +256,82 @@ TEST_CASE("A failed export write leaves no new file and the old files intact",
   CHECK(listing(dir) == before);
   for (const auto& name : before)
     CHECK(test::read_text(dir / name) == "old");
+  fs::remove_all(dir);
+}
+
+TEST_CASE("An export with a directory in the way of one file leaves every old file",
+          "[interchange][export][matrix_market]") {
+  // Issue 30: m3.tra and m3.lab were replaced before "cannot write m3.props: it is a
+  // directory"; q.mtx and q.groups.mtx before q.lab.
+  const auto dir = test::temp_dir("export-dir-in-way");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto loaded = test::load_file(test::source_path("examples/explicit/corridor.json"));
+  const auto& labels = loaded.built.description.action_labels;
+  for (const char* f : {"m3.tra", "m3.lab", "m3.sta", "q.mtx", "q.groups.mtx", "q.props"})
+    test::write_file(dir / f, "old");
+  fs::create_directory(dir / "m3.props");
+  fs::create_directory(dir / "q.lab");
+  const auto before = listing(dir);
+  CHECK_THROWS_WITH(export_prism(*loaded.built.problem, labels, {1}, dir / "m3"),
+                    Catch::Matchers::Contains("m3.props: it is a directory"));
+  CHECK_THROWS_WITH(export_matrix_market(*loaded.built.problem, labels, {1}, dir / "q"),
+                    Catch::Matchers::Contains("q.lab: it is a directory"));
+  CHECK(listing(dir) == before);  // no hidden file left either
+  for (const char* f : {"m3.tra", "m3.lab", "m3.sta", "q.mtx", "q.groups.mtx", "q.props"})
+    CHECK(test::read_text(dir / f) == "old");
+  fs::remove_all(dir);
+}
+
+TEST_CASE("An export under a long prefix writes all its files or none", "[interchange][export]") {
+  // Issue 30: a 220-byte prefix left PFX.tra, .lab and .sta without .props, the hidden name
+  // ".PFX.props.reach-tmp-R" being over 255 bytes. 249 + ".props" = 255 bytes: allowed.
+  const auto dir = test::temp_dir("export-long");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto loaded = test::load_file(test::source_path("examples/explicit/corridor.json"));
+  const auto& labels = loaded.built.description.action_labels;
+  const std::string fits(249, 'p');
+  export_prism(*loaded.built.problem, labels, {1}, dir / fits);
+  CHECK(listing(dir) ==
+        std::set<std::string>{fits + ".lab", fits + ".props", fits + ".sta", fits + ".tra"});
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // 250 bytes: PFX.props is 256, refused before PFX.tra (254) is written.
+  CHECK_THROWS_WITH(export_prism(*loaded.built.problem, labels, {1}, dir / std::string(250, 'p')),
+                    Catch::Matchers::Contains("File name too long"));
+  CHECK(listing(dir).empty());
+  fs::remove_all(dir);
+}
+
+TEST_CASE("An imported model exported keeps each choice's own action name",
+          "[interchange][export]") {
+  // Issue 30: tiny.tra names choice 0 a in states 0-1 and loop in states 2-4, so its action
+  // label was "choice 0" and the export renamed a and loop to choice_0 (b was kept);
+  // mixed_actions.tra's go / unnamed / stay as choice 0 likewise.
+  const auto dir = test::temp_dir("export-action-names");
+  fs::remove_all(dir);
+  const fs::path tiny = test::source_path("examples/interchange/tiny.tra");
+  const fs::path mixed = test::source_path("tests/interchange/fixtures/mixed_actions.tra");
+  for (const fs::path& tra : {tiny, mixed}) {
+    INFO(tra);
+    nlohmann::json spec = {{"model", {{"type", "prism"}, {"transitions", tra.string()}}},
+                           {"objective",
+                            {{"type", "reach"},
+                             {"optimize", "max"},
+                             {"horizon", 1},
+                             {"target", {{"type", "nothing"}}}}}};
+    auto loaded = test::load_json(spec, "names");
+    const auto rows = imported_row_action_names(*loaded.built.model);
+    const LabelledModel original = read_explicit_model({tra});
+    REQUIRE(static_cast<Index>(rows.size()) == original.kernel->num_rows());
+    export_prism(*loaded.built.problem, loaded.built.description.action_labels, {0}, dir / "back",
+                 PrismEncoding::Labels, ExplicitFormat::Prism, nullptr, &rows);
+    const LabelledModel back = read_explicit_model({dir / "back.tra", dir / "back.lab"});
+    // The labels encoding keeps the rows in order (these rows sum to 1: no sink is added).
+    REQUIRE(back.kernel->num_rows() == original.kernel->num_rows());
+    for (Index r = 0; r < original.kernel->num_rows(); ++r)
+      CHECK(back.action_name(r) == original.action_name(r));
+  }
   fs::remove_all(dir);
 }

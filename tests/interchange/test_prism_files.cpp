@@ -4,6 +4,8 @@
 // and column (tests/interchange/bad/NAME.expected), and writing them back.
 #include <catch2/catch.hpp>
 
+#include <sys/stat.h>
+
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -12,6 +14,7 @@
 #include "../support/files.h"
 #include "../support/load.h"
 #include "reach/core/error.h"
+#include "reach/interchange/matrix_market.h"
 #include "reach/interchange/prism_explicit.h"
 #include "reach/solve/backward_recursion.h"
 
@@ -479,5 +482,44 @@ TEST_CASE("A choice summing above 1 within the tolerance is scaled down to 1 and
   CHECK(m.kernel->values()[0] == Approx(1.0 / 3).margin(1e-15));
   CHECK(report.choices_scaled_down == 1);
   CHECK(report.largest_sum_deviation == Approx(2e-6).margin(1e-12));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("Model files that are FIFOs or devices are refused before they are read",
+          "[interchange][prism][matrix_market]") {
+  // Issue 30: a FIFO as the .tra or .lab hung in open(); /dev/zero as a Matrix Market file ran
+  // out of memory after 16 s and 2 GB.
+  const auto dir = test::temp_dir("interchange-fifo");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  REQUIRE(::mkfifo((dir / "f.tra").c_str(), 0600) == 0);
+  REQUIRE(::mkfifo((dir / "f.lab").c_str(), 0600) == 0);
+  const fs::path tiny = test::source_path("examples/interchange/tiny.tra");
+  const fs::path lab = test::source_path("examples/interchange/tiny.lab");
+  CHECK_THROWS_MATCHES(read_explicit_model({dir / "f.tra"}), IoError,
+                       Catch::Matchers::Message("cannot read " + (dir / "f.tra").string() +
+                                                ": it is a FIFO (named pipe), not a regular file"));
+  CHECK_THROWS_AS(read_explicit_model({tiny, dir / "f.lab"}), IoError);
+  CHECK_THROWS_AS(read_explicit_model({tiny, lab, dir / "f.lab"}), IoError);  // as the .sta
+  CHECK_THROWS_WITH(read_matrix_market_model("/dev/zero", "/dev/zero", {}),
+                    Contains("/dev/zero: it is a character device"));
+  auto m = read_explicit_model({tiny, lab});
+  write_matrix_market(*m.kernel, dir / "k.mtx", dir / "k.groups.mtx");
+  CHECK_THROWS_WITH(read_matrix_market_model(dir / "k.mtx", "/dev/urandom", {}),
+                    Contains("/dev/urandom: it is a character device"));
+  CHECK_THROWS_AS(read_matrix_market_model(dir / "f.tra", dir / "k.groups.mtx", {}), IoError);
+  CHECK_THROWS_AS(read_matrix_market_model(dir / "k.mtx", dir / "k.groups.mtx", dir / "f.lab"),
+                  IoError);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("A .tra whose first line is blank says so at line 1", "[interchange][prism]") {
+  // Issue 30: it said "the file is empty".
+  const auto dir = test::temp_dir("interchange-blank");
+  fs::create_directories(dir);
+  test::write_file(dir / "blank.tra",
+                   "\n" + read(test::source_path("examples/interchange/tiny.tra")));
+  CHECK_THROWS_WITH(read_explicit_model({dir / "blank.tra"}),
+                    Contains("blank.tra:1: the first line is blank"));
   fs::remove_all(dir);
 }

@@ -167,3 +167,28 @@ TEST_CASE("X is the probability of the next state satisfying the formula", "[pro
             Approx(p.direction == Direction::Sup ? pmax[x] : pmin[x]).margin(1e-15));
   }
 }
+
+TEST_CASE("Nested temporal and P operators get a specific message", "[property][errors]") {
+  // Issue 30 review: each said "expected a state formula ... got 'X'". Columns counted by hand.
+  auto fails = [](const char* text, const char* expected) {
+    INFO(text);
+    CHECK_THROWS_WITH(parse_property(text, "--property"), Contains(expected));
+  };
+  const char* ltl = "nested temporal operators (LTL) are not supported";
+  fails(R"(Pmax=? [ X X "a" ])", "--property:1:12: nested temporal operators (LTL)");
+  fails(R"(Pmax=? [ F G "a" ])", "--property:1:12: nested temporal operators (LTL)");
+  fails(R"(Pmax=? [ G X "a" ])", "--property:1:12: nested temporal operators (LTL)");
+  fails(R"(Pmax=? [ "safe" U<=3 X "t" ])", "--property:1:22: nested temporal operators (LTL)");
+  fails(R"(Pmax=? [ !(F "a") ])", "--property:1:12: nested temporal operators (LTL)");
+  fails(R"(Pmin=? [ F "a" U "b" ])", "--property:1:16: nested temporal operators (LTL)");
+  fails(R"(Pmax=? [ F ("a" U "b") ])", "--property:1:17: nested temporal operators (LTL)");
+  fails(R"(Pmax=? [ X X "a" ])", ltl);
+  // The message says what is supported.
+  fails(R"(Pmax=? [ X X "a" ])", "one F, G, X or U");
+  const char* pctl = "nested P operators are not supported";
+  fails(R"(Pmax=? [ F P>=0.5 [ G "a" ] ])", "--property:1:12: nested P operators");
+  fails(R"(Pmax=? [ F Pmax=? [ G "a" ] ])", "--property:1:12: nested P operators");
+  fails(R"(Pmax=? [ F "a" & P>0.5 [ X "b" ] ])", "--property:1:18: nested P operators");
+  fails(R"(Pmax=? [ F P>=0.5 [ G "a" ] ])", pctl);
+  fails(R"(Pmax=? [ F P>=0.5 [ G "a" ] ])", "label those states");
+}

@@ -262,6 +262,44 @@ TEST_CASE("A destination name of 240 characters is written and replaced", "[io][
   fs::remove_all(parent);
 }
 
+// Issue 30, second round: 256 bytes is one more than NAME_MAX (255) of Linux file systems; it
+// escaped as "internal error: filesystem error" and, from a spec, as "not inside".
+TEST_CASE("A destination name longer than the file system allows is refused by its length",
+          "[io][atomic]") {
+  fs::path parent = scratch("toolong");
+  fs::create_directories(parent);
+  const std::string name(256, 'r');
+  CHECK_THROWS_AS(check_output_directory(parent / name), IoError);
+  CHECK_THROWS_WITH(check_output_directory(parent / name / "x"),
+                    Contains("is 256 bytes long, more than the 255"));
+  CHECK_THROWS_AS(AtomicDirectory(parent / name), IoError);
+  CHECK_THROWS_AS(check_spec_output_directory(name, "s.json", false), SpecError);
+  CHECK_THROWS_WITH(check_spec_output_directory(name, "s.json", true),
+                    Contains("is too long") && !Contains("not inside"));
+  CHECK(entries(parent).empty());  // no staging directory was left
+  commit_result(parent / std::string(255, 'r'), "{}");
+  fs::remove_all(parent);
+}
+
+// Issue 30, second round: "res/." made the staging directory inside res, which was then
+// listed as an entry reach did not write.
+TEST_CASE("A destination spelled with a final dot is that directory", "[io][atomic]") {
+  fs::path parent = scratch("dot");
+  fs::create_directories(parent / "res");
+  for (const std::string spelling : {"res/.", "res/./", "res/", "./res/."}) {
+    INFO(spelling);
+    {
+      AtomicDirectory out(parent / spelling);
+      CHECK(fs::equivalent(out.destination(), parent / "res"));
+      std::ofstream(out.file("values.npy")) << "values";
+      out.commit();
+    }  // its lock file goes with it
+    CHECK(entries(parent / "res") == std::set<std::string>{".reach-result", "values.npy"});
+    CHECK(entries(parent) == std::set<std::string>{"res"});
+  }
+  fs::remove_all(parent);
+}
+
 // Issue 30, item 8: a spec file or directory named with bytes that are not UTF-8.
 TEST_CASE("Names that are not UTF-8 are escaped in summary.json", "[io]") {
   fs::path dir = scratch("utf8") / "d\xff";

@@ -3,6 +3,7 @@
 // refusal of plugin/host.h is a PluginError with its message, leaving the registry unchanged.
 #include <catch2/catch.hpp>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -162,6 +163,30 @@ TEST_CASE("A plugin name that is not a plain name is refused before any file is 
   }
   CHECK(registry.plugin("example") == nullptr);  // ctor.so was never loaded
   CHECK(PluginLoader::file_name("bad-no-entry_2") == "reach-plugin-bad-no-entry_2.so");
+}
+
+// Issue 30 (second round): a directory or a FIFO given as a plugin was "no such file"; a FIFO
+// must be refused without being opened (open would wait for a writer).
+TEST_CASE("A plugin path that is not a regular file says what it is", "[plugin][loader][errors]") {
+  Registry registry = builtin_registry();
+  TempDir dir;
+  PluginLoader loader(registry, {dir.path});
+  const fs::path sub = dir.path / "plugins.so";
+  fs::create_directories(sub);
+  CHECK_THROWS_AS(loader.load_file(sub), PluginError);
+  CHECK_THROWS_WITH(loader.load_file(sub), Contains("is a directory, not a plugin library"));
+  const fs::path fifo = dir.path / "fifo.so";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  CHECK_THROWS_WITH(loader.load_file(fifo), Contains("is a FIFO, not a plugin library"));
+  CHECK_THROWS_WITH(loader.load_file(dir.path / "none.so"), Contains("no such file"));
+}
+
+// Issue 30 (second round): the message of a name with a NUL stopped at the NUL, and control
+// characters reached the terminal; both are escaped as \uXXXX (JSON's spelling).
+TEST_CASE("An invalid plugin name is escaped in its message", "[plugin][loader][errors]") {
+  const std::string name("x\0y\x1b[31mRED", 11);
+  CHECK_THROWS_WITH(PluginLoader::check_name(name),
+                    Contains("invalid plugin name 'x\\u0000y\\u001b[31mRED'"));
 }
 
 TEST_CASE("Registry refuses inconsistent entries", "[plugin][registry][errors]") {

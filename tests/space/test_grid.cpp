@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #include <catch2/catch.hpp>
 
+#include "../support/load.h"
 #include "reach/core/error.h"
+#include "reach/model/action_space.h"
 #include "reach/space/grid.h"
 #include "reach/space/hybrid_space.h"
 
@@ -110,4 +112,48 @@ TEST_CASE("Axis refuses widths and cells that doubles cannot represent", "[space
   CHECK_THROWS_WITH(Axis::nodes("x", 0.0, 1.0, 1e-12),
                     Contains("a step of 1e-12 over [0, 1] gives 1e+12 nodes, more than the "
                              "limit 4294967295"));
+}
+
+// Issue 30 review: input points 1, 1.0000005, 1.000001 are distinct doubles, but their labels were
+// printed with 6 significant digits, all "s=1", and the grid was refused as "action label 's=1'
+// is used twice" (exit 4). An axis whose labels collide so is printed exactly.
+TEST_CASE("Input grid labels tell apart points that differ beyond 6 digits", "[space][actions]") {
+  const ActionSpace close = ActionSpace::grid({InputAxis{"s", 1, 1.000001, 3}});
+  REQUIRE(close.size() == 3);
+  CHECK(close.label(0) == "s=1");
+  CHECK(close.label(1) == "s=1.0000005");  // 1 + 0.000001/2, shortest round trip
+  CHECK(close.label(2) == "s=1.000001");
+  // Axes whose 6-digit labels differ keep them (the labels in existing results do not change).
+  const ActionSpace usual =
+      ActionSpace::grid({InputAxis{"u", -1, 1, 4}, InputAxis{"v", 1, 1.000001, 2}});
+  CHECK(usual.label(0) == "u=-1,v=1");
+  CHECK(usual.label(2) == "u=-0.333333,v=1");
+  CHECK(usual.label(3) == "u=-0.333333,v=1.000001");
+}
+
+// Issue 30 review: a switching probability outside [0, 1] was a ModelError at build time with no
+// file or pointer; the spec reader now checks it (tests/spec_errors/grid_switching_*). Where
+// interval bounds are loose it evaluates at the cell centres, as the builder does: 4 x (1 - x)
+// has the bounds [0.01, 3.61] over the centres 0.05 ... 0.95 (interval arithmetic, by hand) but is
+// at most 4 * 0.45 * 0.55 = 0.99 at a centre, so the spec is accepted and solves.
+TEST_CASE("Switching probabilities with loose bounds are checked at the cell centres",
+          "[space][switching]") {
+  nlohmann::json spec = {
+      {"model",
+       {{"type", "grid"},
+        {"state", {{{"name", "x"}, {"lo", 0}, {"hi", 1}, {"cells", 10}}}},
+        {"modes", {"a", "b"}},
+        {"dynamics", {{"type", "affine"}, {"A", {{1}}}, {"noise", {{"type", "none"}}}}},
+        {"switching", {{"a", {{"b", "4*x*(1-x)"}}}}}}},
+      {"objective",
+       {{"type", "safety"},
+        {"optimize", "max"},
+        {"horizon", 1},
+        {"safe", {{"type", "box"}, {"bounds", {{"x", {0, 1}}}}}}}}};
+  CHECK_NOTHROW(test::load_json(spec, "loose_switching"));
+  spec["model"]["switching"]["a"]["b"] = "4.2*x*(1-x)";  // 4.2 * 0.2475 = 1.0395 at x = 0.45
+  CHECK_THROWS_WITH(test::load_json(spec, "loose_switching"),
+                    Catch::Contains("at /model/switching/a/b: expected a probability in [0, 1], "
+                                    "got 1.0395") &&
+                        Catch::Contains("at the cell centre (x = 0.45) with action 'none'"));
 }

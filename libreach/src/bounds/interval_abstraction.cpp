@@ -32,7 +32,7 @@ double order_cost(const GridModel& model, const std::vector<Index>& order) {
       const Axis& ax = model.grid.axis(L.axis);
       const double n = static_cast<double>(L.cells);
       const double band =
-          std::min(n, 2 * separable_support(mode.noise, L.axis) / ax.step() + 3) + n / 8;
+          std::min(n, 2 * interval_support(mode.noise, L.axis) / ax.step() + 3) + n / 8;
       const double columns = static_cast<double>(L.parent_size * L.rem_size);
       cost += static_cast<double>(L.src_size * L.rem_size) * band + columns * n * std::log2(n + 1);
     }
@@ -134,7 +134,7 @@ double IntervalAbstraction::estimate_bytes(const GridModel& model) {
     for (const ContractionStep& L : contraction_layout(model.grid, *mode.dynamics, order)) {
       const double band = std::min<double>(
           static_cast<double>(L.cells),
-          2 * separable_support(mode.noise, L.axis) / model.grid.axis(L.axis).step() + 4);
+          2 * interval_support(mode.noise, L.axis) / model.grid.axis(L.axis).step() + 4);
       bytes += actions * static_cast<double>(L.rows) * (band * 16 + 72);
     }
   if (!model.switches.empty())
@@ -253,7 +253,7 @@ void IntervalAbstraction::build_level(detail::IntervalModeTables& t, Index q, st
         detail::IntervalTable& tb = level.per_action[a];
         // Room for the rows up front: the band is about the noise's support plus a cell or two.
         const auto rows = static_cast<std::size_t>(L.rows);
-        const double band = 2 * separable_support(mm.noise, L.axis) / grid.axis(L.axis).step() + 4;
+        const double band = 2 * interval_support(mm.noise, L.axis) / grid.axis(L.axis).step() + 4;
         const auto entries = static_cast<std::size_t>(
             std::min<double>(static_cast<double>(L.cells), band) * static_cast<double>(rows));
         tb.lo.reserve(entries);

@@ -31,7 +31,7 @@ struct AxisNoise {
 
 AxisNoise describe(const Noise& noise, Index axis) {
   AxisNoise n{noise, axis};
-  n.support = separable_support(noise, axis);
+  n.support = interval_support(noise, axis);
   if (const auto* g = std::get_if<GaussianNoise>(&noise)) {
     n.point_mass = g->sigma(axis) == 0;
     n.sigma = g->sigma(axis);
@@ -283,6 +283,12 @@ Real IntervalFactor::upper_mass() const {
   for (Real v : hi)
     s += v;
   return s;
+}
+
+Real interval_support(const Noise& noise, Index axis) {
+  if (const auto* d = std::get_if<DiscreteNoise>(&noise))
+    return d->points.size() == 0 ? 0 : d->points.col(axis).cwiseAbs().maxCoeff();
+  return separable_support(noise, axis);
 }
 
 std::string explain_no_interval_factor(const Noise& noise, Index axis, Index grid_dimension) {

@@ -91,6 +91,29 @@ Axis parse_axis(const JsonNode& node, std::set<std::string>& names, Boundary& bo
   }
 }
 
+// Input points that coincide would be actions with the same label: name why (issue 30 review:
+// "action label 's=1' is used twice", exit 4). The points as ActionSpace::grid computes them.
+void require_distinct_points(const JsonNode& a, const InputAxis& ia) {
+  if (ia.n == 1) return;
+  if (ia.lo == ia.hi)
+    a.at("hi").fail("input axis '" + ia.name + "' has lo == hi = " + round_trip(ia.lo) + " and " +
+                    std::to_string(ia.n) +
+                    " points, which would all be the same input: give \"points\": 1 for a "
+                    "fixed input, or hi > lo");
+  Real previous = ia.lo;
+  for (Index i = 1; i < ia.n; ++i) {
+    const Real u = ia.lo + (ia.hi - ia.lo) * static_cast<Real>(i) / static_cast<Real>(ia.n - 1);
+    if (!(u > previous))
+      a.at("points").fail("input axis '" + ia.name + "': points " + std::to_string(i - 1) +
+                          " and " + std::to_string(i) + " are both " + round_trip(u) + ": " +
+                          std::to_string(ia.n) + " points from " + round_trip(ia.lo) + " to " +
+                          round_trip(ia.hi) +
+                          " are closer than a double can separate; give fewer points or a "
+                          "wider interval");
+    previous = u;
+  }
+}
+
 ActionSpace parse_inputs(const JsonNode* node, std::set<std::string>& names) {
   if (node == nullptr) return ActionSpace::from_labels({"none"});
   if (node->contains("axes")) {
@@ -111,6 +134,7 @@ ActionSpace parse_inputs(const JsonNode* node, std::set<std::string>& names) {
       require_finite_width(a.at("hi"), ia.lo, ia.hi);
       ia.n = a.at("points").as_integer(1, 100'000);
       if (ia.n == 1 && ia.lo != ia.hi) a.at("points").fail("1 point needs lo == hi");
+      require_distinct_points(a, ia);
       list.push_back(ia);
     }
     return ActionSpace::grid(list);
@@ -237,9 +261,15 @@ ModeSwitch parse_switch(const JsonNode& p_node, Index from, Index to,
   return s;
 }
 
+// Where the switches stand in the spec, for messages about their values.
+struct SwitchNodes {
+  std::vector<JsonNode> switches;  ///< parallel to GridModel::switches: /model/switching/a/b
+  std::vector<JsonNode> modes;     ///< per mode: /model/switching/a
+};
+
 std::vector<ModeSwitch> parse_switches(const JsonNode& node,
                                        const std::vector<std::string>& mode_names, const Grid& grid,
-                                       const ActionSpace& actions) {
+                                       const ActionSpace& actions, SwitchNodes& at) {
   std::vector<ModeSwitch> switches;
   auto sw = node.find("switching");
   if (!sw) return switches;
@@ -250,11 +280,13 @@ std::vector<ModeSwitch> parse_switches(const JsonNode& node,
     vars.push_back(ax.name());
   for (const auto& in : actions.input_names())
     vars.push_back(in);
+  at.modes.resize(mode_names.size());
   for (const auto& [from, targets] : sw->raw().items()) {
     JsonNode from_node = sw->at(from);
     auto fi = std::find(mode_names.begin(), mode_names.end(), from);
     if (fi == mode_names.end()) from_node.fail("unknown mode '" + from + "'");
     if (!from_node.is_object()) from_node.fail_expected("an object {to mode: probability}");
+    at.modes[static_cast<std::size_t>(fi - mode_names.begin())] = from_node;
     for (const auto& [to, p] : targets.items()) {
       JsonNode p_node = from_node.at(to);
       auto ti = std::find(mode_names.begin(), mode_names.end(), to);
@@ -263,9 +295,115 @@ std::vector<ModeSwitch> parse_switches(const JsonNode& node,
         p_node.fail("the probability of staying is what the switches leave; list other modes only");
       switches.push_back(
           parse_switch(p_node, fi - mode_names.begin(), ti - mode_names.begin(), vars));
+      at.switches.push_back(p_node);
     }
   }
   return switches;
+}
+
+// Where a switching probability left [0, 1]: the cell centre and the action (v: the centre, then
+// the action's inputs).
+std::string at_cell(const GridModel& model, const std::vector<Real>& v, ActionId a) {
+  std::string out = " at the cell centre (";
+  for (Index j = 0; j < model.grid.dimension(); ++j)
+    out += (j ? ", " : "") + model.grid.axis(j).name() + " = " +
+           round_trip(v[static_cast<std::size_t>(j)]);
+  return out + ") with action '" + model.actions.label(a) + "'";
+}
+
+// Whether interval bounds over the box vlo..vhi (the cell centres', then the inputs') prove the
+// switches from `mode` in [0, 1] with a sum of at most 1 (the builder's tolerance, 1e-12).
+bool switches_proven(const GridModel& model, Index mode, const std::vector<Real>& vlo,
+                     const std::vector<Real>& vhi) {
+  Real away = 0;
+  for (const auto& s : model.switches) {
+    if (s.from != mode) continue;
+    if (const auto* c = std::get_if<Real>(&s.probability)) {
+      away += *c;  // in [0, 1]: as_probability
+      continue;
+    }
+    std::pair<Real, Real> b;
+    try {
+      b = std::get<std::shared_ptr<const Expression>>(s.probability)->bounds(vlo, vhi);
+    } catch (const UnsupportedError&) {
+      return false;  // no interval form: evaluated at the centres instead
+    }
+    if (!(b.first >= 0 && b.second <= 1)) return false;
+    away += b.second;
+  }
+  return away <= 1 + 1e-12;
+}
+
+// The switches from `mode` for action a at every cell centre, as the builder evaluates them;
+// fails at the switch's pointer (the mode's for the sum). Returns the evaluations made.
+Index sweep_switches(const GridModel& model, const SwitchNodes& at, Index mode, ActionId a,
+                     std::vector<Real>& v, Index budget) {
+  const Index d = model.grid.dimension();
+  Index count = 0;
+  for (Index cell = 0; cell < model.grid.size() && count < budget; ++cell) {
+    model.grid.center(cell, std::span<Real>(v.data(), static_cast<std::size_t>(d)));
+    Real away = 0;
+    for (std::size_t k = 0; k < model.switches.size(); ++k) {
+      const ModeSwitch& s = model.switches[k];
+      if (s.from != mode) continue;
+      Real p = 0;
+      if (const auto* c = std::get_if<Real>(&s.probability)) {
+        p = *c;
+      } else {
+        try {
+          p = std::get<std::shared_ptr<const Expression>>(s.probability)->evaluate(v);
+        } catch (const ExpressionError& e) {
+          at.switches[k].fail(e.what() + at_cell(model, v, a));
+        }
+        ++count;
+      }
+      if (!(p >= 0 && p <= 1))
+        at.switches[k].fail("expected a probability in [0, 1], got " + round_trip(p) +
+                            at_cell(model, v, a));
+      away += p;
+    }
+    if (away > 1 + 1e-12)
+      at.modes[static_cast<std::size_t>(mode)].fail(
+          "the probabilities of switching away from mode '" +
+          model.modes[static_cast<std::size_t>(mode)].name + "' sum to " + round_trip(away) +
+          at_cell(model, v, a) + ", more than 1");
+  }
+  return count;
+}
+
+// The builder evaluates the switching probabilities at every cell centre and action; one outside
+// [0, 1], or a sum above 1, was a ModelError there without file or pointer (issue 30 review).
+// Checked here with the switch's pointer, the cell and the action: interval bounds over the box
+// of the centres prove most switches at once (constants, 0.9*s with s an input, T/40); the others
+// are evaluated at the centres, up to kSweepBudget evaluations (beyond, the builder still checks).
+void check_switching(const GridModel& model, const SwitchNodes& at) {
+  if (model.switches.empty()) return;
+  constexpr Index kSweepBudget = 10'000'000;
+  const Index d = model.grid.dimension(), inputs = model.actions.input_dimension();
+  const auto n = static_cast<std::size_t>(d + inputs);
+  std::vector<Real> vlo(n), vhi(n), v(n);
+  for (Index j = 0; j < d; ++j) {
+    const Axis& axis = model.grid.axis(j);
+    vlo[static_cast<std::size_t>(j)] = axis.center(0);
+    vhi[static_cast<std::size_t>(j)] = axis.center(axis.size() - 1);
+  }
+  const Eigen::MatrixXd& u = model.actions.inputs();
+  Index budget = kSweepBudget;
+  for (Index mode = 0; mode < model.num_modes(); ++mode) {
+    for (Index i = 0; i < inputs; ++i) {  // first all actions at once
+      vlo[static_cast<std::size_t>(d + i)] = u.col(i).minCoeff();
+      vhi[static_cast<std::size_t>(d + i)] = u.col(i).maxCoeff();
+    }
+    if (switches_proven(model, mode, vlo, vhi)) continue;
+    for (ActionId a = 0; a < static_cast<ActionId>(model.actions.size()); ++a) {
+      for (Index i = 0; i < inputs; ++i)
+        vlo[static_cast<std::size_t>(d + i)] = vhi[static_cast<std::size_t>(d + i)] =
+            v[static_cast<std::size_t>(d + i)] = u(a, i);
+      if (switches_proven(model, mode, vlo, vhi)) continue;
+      budget -= sweep_switches(model, at, mode, a, v, budget);
+      if (budget <= 0) return;
+    }
+  }
 }
 
 }  // namespace
@@ -278,7 +416,8 @@ GridModel parse_grid_model(const JsonNode& node, BuildContext& ctx) {
   auto input_node = node.find("inputs");
   ActionSpace actions = parse_inputs(input_node ? &*input_node : nullptr, names);
   std::vector<ModeModel> modes = parse_modes(node, mode_names, grid, boundaries, actions, ctx);
-  std::vector<ModeSwitch> switches = parse_switches(node, mode_names, grid, actions);
+  SwitchNodes switch_nodes;
+  std::vector<ModeSwitch> switches = parse_switches(node, mode_names, grid, actions, switch_nodes);
   Real truncation = 1e-12;
   if (auto t = node.find("truncation")) truncation = t->as_real();
   GridModel model{std::move(grid),    std::move(boundaries), std::move(modes),
@@ -288,6 +427,7 @@ GridModel parse_grid_model(const JsonNode& node, BuildContext& ctx) {
   } catch (const ModelError& e) {
     node.fail(e.what());
   }
+  check_switching(model, switch_nodes);
   return model;
 }
 

@@ -6,6 +6,7 @@
 
 #include "indexed_states.h"
 #include "reach/builtin/builtin_types.h"
+#include "reach/builtin/imported_model.h"
 #include "reach/core/error.h"
 #include "reach/interchange/matrix_market.h"
 #include "reach/interchange/prism_explicit.h"
@@ -210,3 +211,22 @@ void register_builtin_imported_models(Registry& r) {
 }
 
 }  // namespace reach::detail
+
+namespace reach {
+
+const LabelledModel* imported_labelled_model(const ModelDefinition& model) {
+  const auto* imported = dynamic_cast<const detail::ImportedModelDefinition*>(&model);
+  return imported ? &imported->labelled() : nullptr;
+}
+
+std::vector<std::string> imported_row_action_names(const ModelDefinition& model) {
+  const LabelledModel* m = imported_labelled_model(model);
+  std::vector<std::string> out;
+  if (!m || m->row_action_name.empty()) return out;
+  out.reserve(static_cast<std::size_t>(m->kernel->num_rows()));
+  for (Index r = 0; r < m->kernel->num_rows(); ++r)
+    out.emplace_back(m->action_name(r));
+  return out;
+}
+
+}  // namespace reach

@@ -36,6 +36,23 @@ double worker_stack_bytes() {
   return 8.0 * (1 << 20);
 }
 
+// The calling thread's default team size (OMP_NUM_THREADS, or the hardware threads), which every
+// region without num_threads uses (Eigen's among them), brought under the cap. libgomp creates
+// its workers, with OMP_STACKSIZE stacks, at the first region: issue 30, OMP_NUM_THREADS=1000
+// under a 3 GB RLIMIT_AS aborted in libgomp before any capped count was asked for.
+int cap_default_team() {
+#ifdef REACH_HAVE_OPENMP
+  const int cap = address_space_thread_cap();
+  if (omp_get_max_threads() > cap) omp_set_num_threads(cap);
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
+// At load, on the thread that loads libreach (before any parallel region of libreach's).
+[[maybe_unused]] const int kDefaultTeamAtLoad = cap_default_team();
+
 }  // namespace
 
 int address_space_thread_cap() {
@@ -58,7 +75,10 @@ int worker_threads(int requested) {
 #ifdef REACH_HAVE_OPENMP
   // Fewer threads than asked under an address-space limit: the result does not depend on the
   // count, and a thread libgomp cannot create aborts the process.
-  return std::min(requested > 0 ? requested : omp_get_max_threads(), address_space_thread_cap());
+  // The default is capped on this thread too (threads other than the loader's start from
+  // OMP_NUM_THREADS), so that a region without num_threads gets no more.
+  const int fallback = cap_default_team();
+  return std::min(requested > 0 ? requested : fallback, address_space_thread_cap());
 #else
   (void)requested;
   return 1;

@@ -1,8 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "reach/expr/expression.h"
 
+#include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -68,6 +72,77 @@ void refuse_silent_meanings(const std::string& text) {
   }
 }
 
+// A numeric literal at i (not part of a name such as x1e400): its end, else npos.
+std::size_t literal_end(const std::string& text, std::size_t i) {
+  const auto digit = [&](std::size_t k) {
+    return k < text.size() && std::isdigit(static_cast<unsigned char>(text[k]));
+  };
+  const bool starts = digit(i) || (text[i] == '.' && digit(i + 1));
+  const char before = i > 0 ? text[i - 1] : ' ';
+  if (!starts || std::isalnum(static_cast<unsigned char>(before)) || before == '_' || before == '.')
+    return std::string::npos;
+  std::size_t j = i;
+  while (digit(j) || (j < text.size() && text[j] == '.'))
+    ++j;
+  if (j < text.size() && (text[j] == 'e' || text[j] == 'E')) {
+    std::size_t k = j + 1;
+    if (k < text.size() && (text[k] == '+' || text[k] == '-')) ++k;
+    if (digit(k)) {
+      j = k;
+      while (digit(j))
+        ++j;
+    }
+  }
+  return j;
+}
+
+// muparser cannot read a number outside a double: it calls 1e400 an unknown name, and 1e+400 the
+// name "1e". One below the smallest subnormal it reads as 0. Both are refused with the number.
+void refuse_unrepresentable_numbers(const std::string& text) {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const std::size_t end = literal_end(text, i);
+    if (end == std::string::npos) continue;
+    const std::string literal = text.substr(i, end - i);
+    double v = 0;
+    const auto r = std::from_chars(literal.data(), literal.data() + literal.size(), v);
+    if (r.ec == std::errc::result_out_of_range) {
+      // Out of range either way: the decimal exponent of the first significant digit says which.
+      const std::size_t e = literal.find_first_of("eE");
+      const std::string mantissa = literal.substr(0, e);
+      long exponent =
+          e == std::string::npos ? 0 : std::strtol(literal.c_str() + e + 1, nullptr, 10);
+      const std::size_t point = std::min(mantissa.find('.'), mantissa.size());
+      const std::size_t first = mantissa.find_first_of("123456789");
+      exponent +=
+          first < point ? static_cast<long>(point - first - 1) : -static_cast<long>(first - point);
+      const std::string where = "the number '" + literal + "' at position " + std::to_string(i);
+      if (exponent > 0)
+        refuse(text, where + " overflows a double (the largest is about 1.8e308)",
+               static_cast<int>(i));
+      refuse(text,
+             where +
+                 " is below the smallest double (about 4.9e-324) and would be read as 0 (write "
+                 "0 if that is meant)",
+             static_cast<int>(i));
+    }
+    i = end - 1;
+  }
+}
+
+// An operator at the end with no operand after it: muparser says "Internal error" for a sign
+// there ("T++", "T+-", "-"), which names neither the operator nor its position.
+void refuse_dangling_operator(const std::string& text) {
+  const std::size_t last = text.find_last_not_of(" \t\n\r");
+  if (last == std::string::npos) return;
+  const char c = text[last];
+  if (std::string_view("+-*/^<>=!&|?:").find(c) == std::string_view::npos) return;
+  refuse(text,
+         "'" + std::string(1, c) + "' at position " + std::to_string(last) +
+             " has no operand after it" +
+             (c == '+' || c == '-' ? " (there is no ++ or -- operator: add 1 with + 1)" : ""),
+         static_cast<int>(last));
+}
+
 // Parts of the compiled expression that are non-finite whatever the variables are: muparser
 // folds constant subexpressions (10^400 to inf, log(-1) to NaN), so they appear as constants,
 // or as the factor and offset of its "x*a + b" token; and a division whose divisor is the
@@ -97,6 +172,8 @@ void refuse_non_finite_parts(const std::string& text, const mu::ParserByteCode& 
 Expression::Expression(std::string text, std::vector<std::string> variables)
     : text_(std::move(text)), variables_(std::move(variables)), impl_(std::make_unique<Impl>()) {
   refuse_silent_meanings(text_);
+  refuse_unrepresentable_numbers(text_);
+  refuse_dangling_operator(text_);
   impl_->slots = std::make_unique<double[]>(variables_.size() + 1);
   try {
     for (std::size_t i = 0; i < variables_.size(); ++i)

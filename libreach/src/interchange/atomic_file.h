@@ -3,13 +3,16 @@
 // or the disk fills up (issue 30: a killed `reach export` left PREFIX.tra.part).
 //
 // The data goes to an unnamed file (O_TMPFILE) in the target's directory, which the kernel
-// deletes when its writer dies. commit() links it under a hidden name ".NAME.reach-tmp-R" and
-// renames that over NAME. Where O_TMPFILE is missing (some network file systems, no /proc),
+// deletes when its writer dies. commit() links it under a hidden name ".reach-tmp-<16 hex>" (short
+// whatever NAME's length: ".NAME.reach-tmp-R" passed 255 bytes for long names) and renames that
+// over NAME. Where O_TMPFILE is missing (some network file systems, no /proc),
 // the hidden name is created first. The hidden file is flock()ed by its writer from creation to
-// rename, so the next writer of NAME removes a leftover one only once its lock is free: the
-// kernel releases a flock when its holder dies, also across PID namespaces, so a free lock
+// rename, so the next export into the directory removes a leftover one only once its lock is free:
+// the kernel releases a flock when its holder dies, also across PID namespaces, so a free lock
 // proves the writer is gone. A failed write (ENOSPC, EFBIG, EIO) throws IoError, and the old
-// NAME is left as it was.
+// NAME is left as it was. The files of one export are checked (check_target) before any is
+// written and all are written before any is renamed (FileSet), so a failure before the renames
+// leaves every old file.
 #pragma once
 
 #include <fcntl.h>
@@ -18,18 +21,23 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <climits>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <random>
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <vector>
 
 #include "reach/core/error.h"
 
 namespace reach::interchange_detail {
 
-inline std::string hidden_prefix(const std::filesystem::path& target) {
+inline constexpr std::string_view kHiddenPrefix = ".reach-tmp-";
+
+inline std::string legacy_hidden_prefix(const std::filesystem::path& target) {
   return "." + target.filename().string() + ".reach-tmp-";
 }
 
@@ -37,13 +45,30 @@ inline std::filesystem::path directory_of(const std::filesystem::path& target) {
   return target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
 }
 
-/// Removes the hidden files of writers of `target` that are gone (their flock is free).
+/// Refuses a target that cannot be written, before any file of its set is: a directory in the
+/// way, or a name longer than the file system allows.
+inline void check_target(const std::filesystem::path& target) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(target, ec))
+    throw IoError("cannot write " + target.string() + ": it is a directory");
+  const long limit = ::pathconf(directory_of(target).c_str(), _PC_NAME_MAX);
+  const std::size_t length = target.filename().string().size();
+  if (length > static_cast<std::size_t>(limit > 0 ? limit : NAME_MAX))
+    throw IoError("cannot write " + target.string() + ": File name too long (" +
+                  std::to_string(length) + " bytes, the limit is " +
+                  std::to_string(limit > 0 ? limit : NAME_MAX) + ")");
+}
+
+/// Removes the hidden files of writers in `target`'s directory that are gone (their flock is
+/// free; also the longer names of earlier versions).
 inline void remove_stale_temporaries(const std::filesystem::path& target) {
-  const std::string prefix = hidden_prefix(target);
+  const std::string legacy = legacy_hidden_prefix(target);
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(directory_of(target), ec)) {
     const std::string name = e.path().filename().string();
-    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    if (name.compare(0, kHiddenPrefix.size(), kHiddenPrefix) != 0 &&
+        name.compare(0, legacy.size(), legacy) != 0)
+      continue;
     const int fd = ::open(e.path().c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
     if (fd < 0) continue;
     struct stat held {
@@ -61,10 +86,7 @@ class AtomicFile {
  public:
   /// `unnamed` = false takes the fallback (a hidden name from the start), for the tests.
   explicit AtomicFile(std::filesystem::path path, bool unnamed = true) : path_(std::move(path)) {
-    std::error_code ec;
-    // Refused before any file of a set is written, not at its rename.
-    if (std::filesystem::is_directory(path_, ec))
-      throw IoError("cannot write " + path_.string() + ": it is a directory");
+    check_target(path_);
     remove_stale_temporaries(path_);
     const std::filesystem::path dir = directory_of(path_);
 #ifdef O_TMPFILE
@@ -117,7 +139,9 @@ class AtomicFile {
   std::filesystem::path hidden_name(const std::filesystem::path& dir) const {
     static thread_local std::mt19937_64 random{std::random_device{}() ^
                                                static_cast<unsigned long long>(::getpid())};
-    return dir / (hidden_prefix(path_) + std::to_string(random()));
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(random()));
+    return dir / (std::string(kHiddenPrefix) + hex);
   }
   void open_hidden(const std::filesystem::path& dir) {
     const auto name = hidden_name(dir);
@@ -153,6 +177,33 @@ class AtomicFile {
   std::filesystem::path path_, hidden_;
   int fd_ = -1;
   bool committed_ = false;
+};
+
+/// The files of one export: each written whole (unnamed) before commit() names them all.
+class FileSet {
+ public:
+  /// Checks every target first: a failure leaves every old file as it was.
+  explicit FileSet(const std::vector<std::filesystem::path>& targets) {
+    for (const auto& t : targets)
+      check_target(t);
+  }
+  AtomicFile& add(const std::filesystem::path& path) {
+    if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+    files_.push_back(std::make_unique<AtomicFile>(path));
+    return *files_.back();
+  }
+  /// Names them all, in the order added; returns their paths.
+  std::vector<std::filesystem::path> commit() {
+    std::vector<std::filesystem::path> out;
+    for (auto& f : files_) {
+      f->commit();
+      out.push_back(f->path());
+    }
+    return out;
+  }
+
+ private:
+  std::vector<std::unique_ptr<AtomicFile>> files_;
 };
 
 }  // namespace reach::interchange_detail

@@ -14,21 +14,18 @@
 
 #include "reach/core/error.h"
 #include "reach/interchange/prism_explicit.h"
+#include "reach/json/json_node.h"
 
 namespace reach::detail {
 
 // A file read with pread, in ranges (the .tra is never held whole).
 class InputFile {
  public:
+  // Regular files only: open() of a FIFO waits for a writer, a device never ends (issue 30).
   explicit InputFile(const std::filesystem::path& path) : path_(path.string()) {
-    fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd_ < 0) throw IoError("cannot open " + path_ + ": " + std::strerror(errno));
-    struct stat st {};
-    if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
-      ::close(fd_);
-      throw IoError("cannot read " + path_ + ": not a regular file");
-    }
-    size_ = static_cast<Index>(st.st_size);
+    const RegularFile file = open_regular_file(path, "a model file");
+    fd_ = file.fd;
+    size_ = static_cast<Index>(file.size);
   }
   ~InputFile() { ::close(fd_); }
   InputFile(const InputFile&) = delete;

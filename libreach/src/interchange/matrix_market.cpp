@@ -12,7 +12,8 @@
 #include <memory>
 #include <sstream>
 
-#include "atomic_file.h"
+#include "explicit_files.h"
+#include "export_files.h"
 #include "reach/core/error.h"
 #include "reach/core/format.h"
 #include "text_parsing.h"
@@ -25,10 +26,13 @@ using text::Line;
 using text::LineReader;
 using text::Tokens;
 
+// A regular file's text, at most its size at open: a FIFO or a device (/dev/zero) is refused
+// rather than read until memory runs out (issue 30).
 std::string read_text(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError("cannot open " + path.string());
-  return std::string(std::istreambuf_iterator<char>(in), {});
+  const detail::InputFile file(path);
+  std::vector<char> bytes;
+  file.read(0, file.size(), bytes);
+  return std::string(bytes.begin(), bytes.end());
 }
 
 std::string lower(std::string_view s) {
@@ -258,13 +262,10 @@ LabelledModel read_matrix_market_model(const std::filesystem::path& kernel_path,
   return m;
 }
 
-void write_matrix_market(const TransitionKernel& k, const std::filesystem::path& matrix,
-                         const std::filesystem::path& row_groups) {
-  // Both files are written in full before either is named (atomic_file.h).
-  auto create = [](const std::filesystem::path& path) {
-    if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-    return std::make_unique<interchange_detail::AtomicFile>(path);
-  };
+namespace interchange_detail {
+
+void write_matrix_market_files(const TransitionKernel& k, const std::filesystem::path& matrix,
+                               const std::filesystem::path& row_groups, FileSet& files) {
   std::string m =
       "%%MatrixMarket matrix coordinate real general\n"
       "% libreach kernel: one row per choice (row groups in the companion file), "
@@ -289,13 +290,22 @@ void write_matrix_market(const TransitionKernel& k, const std::filesystem::path&
   g += std::to_string(k.num_states() + 1) + " 1\n";
   for (Index v : k.row_group_start())
     g += std::to_string(v) + "\n";
-  auto groups_file = create(row_groups), matrix_file = create(matrix);
-  groups_file->write(g);
-  groups_file->finish();
-  matrix_file->write(m);
-  matrix_file->finish();
-  groups_file->commit();
-  matrix_file->commit();
+  AtomicFile& matrix_file = files.add(matrix);
+  matrix_file.write(m);
+  matrix_file.finish();
+  AtomicFile& groups_file = files.add(row_groups);
+  groups_file.write(g);
+  groups_file.finish();
+}
+
+}  // namespace interchange_detail
+
+void write_matrix_market(const TransitionKernel& k, const std::filesystem::path& matrix,
+                         const std::filesystem::path& row_groups) {
+  // Both files are written in full before either is named (atomic_file.h).
+  interchange_detail::FileSet files({matrix, row_groups});
+  interchange_detail::write_matrix_market_files(k, matrix, row_groups, files);
+  files.commit();
 }
 
 }  // namespace reach

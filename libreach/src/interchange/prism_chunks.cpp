@@ -43,10 +43,15 @@ TraLayout read_header(const InputFile& file, ExplicitFormat requested) {
   file.read(0, std::min<Index>(file.size(), 4096), buf);
   LineReader reader(buf.data(), buf.data() + buf.size(), 1, file.path());
   Line line;
-  if (!reader.next(line) || line.begin == line.end)
+  if (!reader.next(line))
     throw FileFormatError(
         file.path(), 1, 0,
         "the file is empty: expected a header line (\"n c m\" for PRISM, \"mdp\" for Storm)");
+  if (line.begin == line.end)
+    throw FileFormatError(
+        file.path(), 1, 0,
+        "the first line is blank: expected a header line (\"n c m\" for PRISM, \"mdp\" for "
+        "Storm)");
   if (!line.terminated && buf.size() < static_cast<std::size_t>(file.size()))
     throw FileFormatError(file.path(), 1, 0,
                           "the first line is longer than 4096 bytes: expected a header");

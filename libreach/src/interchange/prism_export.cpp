@@ -6,7 +6,7 @@
 #include <cctype>
 #include <map>
 
-#include "atomic_file.h"
+#include "export_files.h"
 #include "reach/core/error.h"
 #include "reach/interchange/matrix_market.h"
 #include "reach/model/row_copies.h"
@@ -117,14 +117,17 @@ PrismEncoding choose_encoding(const ReachAvoidProblem& p, PrismEncoding encoding
 }
 
 struct Encoder {
-  Encoder(const ReachAvoidProblem& problem, const std::vector<std::string>& action_names)
+  Encoder(const ReachAvoidProblem& problem, const std::vector<std::string>& action_names,
+          const std::vector<std::string>* row_action_names)
       : p(problem),
         names(action_names),
+        row_names(row_action_names),
         rows(problem.kernel()),
         opt(problem.direction() == Direction::Sup ? "Pmax=? [ " : "Pmin=? [ ") {}
 
   const ReachAvoidProblem& p;
   const std::vector<std::string>& names;
+  const std::vector<std::string>* row_names;  // per row, an imported file's own names
   Rows rows;
   Assembly a;
   std::vector<std::string> valuation;
@@ -134,6 +137,13 @@ struct Encoder {
     return p.unbounded() ? std::string() : "<=" + std::to_string(steps);
   }
   bool safety() const { return p.objective() == Objective::Safety; }
+  // A row's name: its own where the model has per-row names ("" stays unnamed), else its
+  // action's label.
+  std::string name_of(Index r) const {
+    if (!row_names) return names[rows.groups.action(r)];
+    const std::string& own = (*row_names)[static_cast<std::size_t>(r)];
+    return own.empty() ? own : identifier(own);
+  }
   // p_K and p_K' at step j (safety: K = S at the last step only).
   Real pK(Index j, Index x) const {
     if (safety()) return j == p.horizon() ? p.safe().at(j)[x] : 0;
@@ -159,7 +169,7 @@ void Encoder::labels(PrismEncoded& out) {
       for (std::size_t e = 0; e < row.values.size(); ++e)
         a.entry(row.columns[e], row.values[e]);
       if (const Real d = 1 - row_sum(row); d > kNegligible) a.entry(sink_state, d);
-      a.end_row(names[rows.groups.action(r)]);
+      a.end_row(name_of(r));
     }
     a.end_state();
     valuation.push_back("(" + std::to_string(x) + ")");
@@ -223,7 +233,7 @@ void Encoder::layer_state(Index x, Index j, bool expanded, Index goal, Index fai
       if (const Real d = go_on * (1 - row_sum(row)); d > kNegligible) to_fail += d;
       a.entry(fail, to_fail);
     }
-    a.end_row(names[rows.groups.action(r)]);
+    a.end_row(name_of(r));
   }
 }
 
@@ -261,7 +271,8 @@ void Encoder::layers(PrismEncoded& out, bool expanded) {
 
 PrismEncoded encode_for_prism(const ReachAvoidProblem& p,
                               const std::vector<std::string>& action_labels,
-                              const std::vector<Index>& initial_states, PrismEncoding encoding) {
+                              const std::vector<Index>& initial_states, PrismEncoding encoding,
+                              const std::vector<std::string>* row_names) {
   encoding = choose_encoding(p, encoding);
   // Every row is copied out (N + 1 times time-expanded) into the assembler and the model it
   // builds, and the writers format the file in memory (about 30 bytes an entry, up to three
@@ -281,7 +292,9 @@ PrismEncoded encode_for_prism(const ReachAvoidProblem& p,
     names.push_back(identifier(l));
   PrismEncoded out;
   out.encoding = encoding;
-  Encoder enc(p, names);
+  if (row_names && static_cast<Index>(row_names->size()) != p.kernel().row_groups().num_rows())
+    row_names = nullptr;  // not this kernel's rows
+  Encoder enc(p, names, row_names);
   if (encoding == PrismEncoding::Labels)
     enc.labels(out);
   else
@@ -302,20 +315,13 @@ PrismEncoded encode_for_prism(const ReachAvoidProblem& p,
 
 namespace {
 
-std::filesystem::path with_extension(const std::filesystem::path& prefix, const char* ext) {
-  auto p = prefix;
-  p += ext;
-  return p;
-}
+using interchange_detail::with_suffix;
 
-std::filesystem::path write_property(const std::filesystem::path& prefix,
-                                     const std::string& property) {
-  const auto props = with_extension(prefix, ".props");
-  interchange_detail::AtomicFile out(props);
+void write_property(const std::filesystem::path& props, const std::string& property,
+                    interchange_detail::FileSet& files) {
+  interchange_detail::AtomicFile& out = files.add(props);
   out.write(property + "\n");
   out.finish();
-  out.commit();
-  return props;
 }
 
 }  // namespace
@@ -324,11 +330,17 @@ PrismEncoded export_prism(const ReachAvoidProblem& problem,
                           const std::vector<std::string>& action_labels,
                           const std::vector<Index>& initial_states,
                           const std::filesystem::path& prefix, PrismEncoding encoding,
-                          ExplicitFormat format, std::vector<std::filesystem::path>* written) {
-  PrismEncoded e = encode_for_prism(problem, action_labels, initial_states, encoding);
-  auto files = write_explicit_model(e.model, prefix, format, true);
-  files.push_back(write_property(prefix, e.property));
-  if (written) *written = std::move(files);
+                          ExplicitFormat format, std::vector<std::filesystem::path>* written,
+                          const std::vector<std::string>* row_names) {
+  // Every target is checked before any file is written, and all are written before any is
+  // named: a failure leaves all the old files (issue 30).
+  interchange_detail::FileSet files({with_suffix(prefix, ".tra"), with_suffix(prefix, ".lab"),
+                                     with_suffix(prefix, ".sta"), with_suffix(prefix, ".props")});
+  PrismEncoded e = encode_for_prism(problem, action_labels, initial_states, encoding, row_names);
+  interchange_detail::write_explicit_files(e.model, prefix, format, true, files);
+  write_property(with_suffix(prefix, ".props"), e.property, files);
+  auto names = files.commit();
+  if (written) *written = std::move(names);
   return e;
 }
 
@@ -336,15 +348,18 @@ PrismEncoded export_matrix_market(const ReachAvoidProblem& problem,
                                   const std::vector<std::string>& action_labels,
                                   const std::vector<Index>& initial_states,
                                   const std::filesystem::path& prefix, PrismEncoding encoding,
-                                  std::vector<std::filesystem::path>* written) {
-  PrismEncoded e = encode_for_prism(problem, action_labels, initial_states, encoding);
-  std::vector<std::filesystem::path> files = {with_extension(prefix, ".mtx"),
-                                              with_extension(prefix, ".groups.mtx"),
-                                              with_extension(prefix, ".lab")};
-  write_matrix_market(*e.model.kernel, files[0], files[1]);
-  write_explicit_labels(e.model, files[2]);
-  files.push_back(write_property(prefix, e.property));
-  if (written) *written = std::move(files);
+                                  std::vector<std::filesystem::path>* written,
+                                  const std::vector<std::string>* row_names) {
+  const std::vector<std::filesystem::path> targets = {
+      with_suffix(prefix, ".mtx"), with_suffix(prefix, ".groups.mtx"), with_suffix(prefix, ".lab"),
+      with_suffix(prefix, ".props")};
+  interchange_detail::FileSet files(targets);
+  PrismEncoded e = encode_for_prism(problem, action_labels, initial_states, encoding, row_names);
+  interchange_detail::write_matrix_market_files(*e.model.kernel, targets[0], targets[1], files);
+  interchange_detail::write_labels_file(e.model, targets[2], ExplicitFormat::Prism, files);
+  write_property(targets[3], e.property, files);
+  auto names = files.commit();
+  if (written) *written = std::move(names);
   return e;
 }
 

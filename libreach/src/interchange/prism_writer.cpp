@@ -4,12 +4,14 @@
 #include <limits>
 #include <memory>
 
-#include "atomic_file.h"
+#include "export_files.h"
 #include "reach/core/error.h"
 #include "reach/interchange/prism_explicit.h"
 #include "reach/interchange/prism_export.h"
 
 namespace reach {
+
+using interchange_detail::with_suffix;
 
 namespace {
 
@@ -26,10 +28,10 @@ void append_index(std::string& out, Index v) {
   out.append(buf, r.ptr);
 }
 
-// Writes a file in blocks, named only when the whole set is written (atomic_file.h).
+// Writes a file of a FileSet in blocks, named only when the whole set is (atomic_file.h).
 class OutputFile {
  public:
-  explicit OutputFile(std::filesystem::path path) : file_(std::move(path)) {
+  explicit OutputFile(interchange_detail::AtomicFile& file) : file_(file) {
     buffer_.reserve(1 << 20);
   }
   std::string& buffer() { return buffer_; }
@@ -45,11 +47,9 @@ class OutputFile {
     flush();
     file_.finish();
   }
-  void commit() { file_.commit(); }
-  const std::filesystem::path& path() const { return file_.path(); }
 
  private:
-  interchange_detail::AtomicFile file_;
+  interchange_detail::AtomicFile& file_;
   std::string buffer_;
 };
 
@@ -174,46 +174,52 @@ void write_states(OutputFile& f, const LabelledModel& m) {
 
 }  // namespace
 
+namespace interchange_detail {
+
+void write_labels_file(const LabelledModel& m, const std::filesystem::path& file,
+                       ExplicitFormat format, FileSet& files) {
+  OutputFile f(files.add(file));
+  write_labels(f, m, format == ExplicitFormat::Storm);
+}
+
+void write_explicit_files(const LabelledModel& m, const std::filesystem::path& prefix,
+                          ExplicitFormat format, bool write_states_file, FileSet& files) {
+  const bool storm = format == ExplicitFormat::Storm;
+  const TransitionKernel& k = *m.kernel;
+  if (m.kind == LabelledModelKind::Dtmc && k.num_rows() != k.num_states())
+    throw ModelError("a DTMC has one choice per state; this model has " +
+                     std::to_string(k.num_rows()) + " choices for " +
+                     std::to_string(k.num_states()) + " states");
+  OutputFile tra(files.add(with_suffix(prefix, ".tra")));
+  write_transitions(tra, m, storm);
+  OutputFile lab(files.add(with_suffix(prefix, ".lab")));
+  write_labels(lab, m, storm);
+  if (!m.valuations.empty() || write_states_file) {
+    OutputFile sta(files.add(with_suffix(prefix, ".sta")));
+    write_states(sta, m);
+  }
+}
+
+}  // namespace interchange_detail
+
 void write_explicit_labels(const LabelledModel& m, const std::filesystem::path& file,
                            ExplicitFormat format) {
-  if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
-  OutputFile f(file);
-  write_labels(f, m, format == ExplicitFormat::Storm);
-  f.commit();
+  interchange_detail::FileSet files({file});
+  interchange_detail::write_labels_file(m, file, format, files);
+  files.commit();
 }
 
 std::vector<std::filesystem::path> write_explicit_model(const LabelledModel& m,
                                                         const std::filesystem::path& prefix,
                                                         ExplicitFormat format,
                                                         bool write_states_file) {
-  const bool storm = format == ExplicitFormat::Storm;
-  const TransitionKernel& k = *m.kernel;
-  const bool dtmc = m.kind == LabelledModelKind::Dtmc;
-  if (dtmc && k.num_rows() != k.num_states())
-    throw ModelError("a DTMC has one choice per state; this model has " +
-                     std::to_string(k.num_rows()) + " choices for " +
-                     std::to_string(k.num_states()) + " states");
-  auto path_with = [&](const char* ext) {
-    auto p = prefix;
-    p += ext;
-    return p;
-  };
-  if (prefix.has_parent_path()) std::filesystem::create_directories(prefix.parent_path());
-  std::vector<std::unique_ptr<OutputFile>> files;
-  files.push_back(std::make_unique<OutputFile>(path_with(".tra")));
-  write_transitions(*files.back(), m, storm);
-  files.push_back(std::make_unique<OutputFile>(path_with(".lab")));
-  write_labels(*files.back(), m, storm);
-  if (!m.valuations.empty() || write_states_file) {
-    files.push_back(std::make_unique<OutputFile>(path_with(".sta")));
-    write_states(*files.back(), m);
-  }
-  std::vector<std::filesystem::path> out;
-  for (auto& f : files) {
-    f->commit();
-    out.push_back(f->path());
-  }
-  return out;
+  using interchange_detail::with_suffix;
+  std::vector<std::filesystem::path> targets = {with_suffix(prefix, ".tra"),
+                                                with_suffix(prefix, ".lab")};
+  if (!m.valuations.empty() || write_states_file) targets.push_back(with_suffix(prefix, ".sta"));
+  interchange_detail::FileSet files(targets);
+  interchange_detail::write_explicit_files(m, prefix, format, write_states_file, files);
+  return files.commit();
 }
 
 }  // namespace reach

@@ -38,6 +38,7 @@ class Parser {
     }
     expect('[', "'[' opening the path formula");
     path(p);
+    refuse_nested_until();
     expect(']', "']' closing the path formula");
     skip();
     if (i_ < s_.size()) fail(i_, "unexpected '" + rest_word() + "' after the property");
@@ -88,6 +89,29 @@ class Parser {
     if (word == "multi")
       fail(at, "multi-objective queries (multi(...)) are not supported: give one P property");
     if (word == "S") fail(at, "steady-state properties (S=? [ ... ]) are not supported");
+  }
+  static bool temporal(const std::string& w) {
+    return w == "F" || w == "G" || w == "X" || w == "U";
+  }
+  // PRISM allows LTL (X X a, F G a) and PCTL's nested P>=p [ ... ]; libreach has one P with
+  // one operator over state formulas, so name what is missing rather than "expected a label".
+  [[noreturn]] void nested(std::size_t at, const std::string& w) const {
+    if (w == "P" || w == "Pmax" || w == "Pmin")
+      fail(at,
+           "nested P operators are not supported: libreach takes one P operator at the top, "
+           "and the formulas inside its [ ... ] are state formulas (\"label\", true, false, !, "
+           "&, |). PRISM's PCTL allows P>=p [ ... ] there: solve that property alone (it prints "
+           "the states that satisfy it), label those states in the .lab file and name the label");
+    fail(at,
+         "nested temporal operators (LTL) are not supported: the path formula has one F, G, "
+         "X or U, and its operands are state formulas (\"label\", true, false, !, &, |), "
+         "got '" +
+             w + "' inside it");
+  }
+  // A U after a complete operand: "F a U b" or "(a U b)" inside a state formula.
+  void refuse_nested_until() {
+    skip();
+    if (peek_identifier() == "U") nested(i_, "U");
   }
   ProbabilityBound threshold() {
     skip();
@@ -236,7 +260,10 @@ class Parser {
       enter();
       ++i_;
       StateFormula f = c == '!' ? StateFormula{StateFormula::Kind::Not, {}, {unary()}} : formula();
-      if (c == '(') expect(')', "')'");
+      if (c == '(') {
+        refuse_nested_until();
+        expect(')', "')'");
+      }
       --depth_;
       return f;
     }
@@ -253,6 +280,7 @@ class Parser {
     const std::string w = identifier();
     if (w == "true") return StateFormula{StateFormula::Kind::True, {}, {}};
     if (w == "false") return StateFormula{StateFormula::Kind::False, {}, {}};
+    if (temporal(w) || w == "P" || w == "Pmax" || w == "Pmin") nested(at, w);
     fail(at, "expected a state formula (\"label\", true, false, !, (...)), got '" +
                  (w.empty() ? rest_word() : w) + "'" +
                  (w.empty() ? "" : " (labels are written in double quotes)"));

@@ -106,29 +106,13 @@ struct FdCloser {
   ~FdCloser() { ::close(fd); }
 };
 
-// The whole of a regular file of at most max_bytes. The type is checked before open(), which
-// waits for a writer on a FIFO; O_NONBLOCK and fstat() cover a path replaced in between.
+// The whole of a regular file of at most max_bytes (open_regular_file's checks).
 std::string read_regular_file(const std::filesystem::path& path, std::uint64_t max_bytes) {
   const std::string name = path.string();
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  // A directory would read as empty text: say what it is, not "invalid JSON".
-  if (std::filesystem::is_directory(status))
-    throw IoError("cannot read " + name + ": it is a directory, not a spec file");
-  struct stat st {};
-  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status) &&
-      ::stat(name.c_str(), &st) == 0)
-    throw IoError("cannot read " + name + ": it is " + file_kind(st.st_mode) +
-                  ", not a regular file");
-  const int fd = ::open(name.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-  if (fd < 0)
-    throw IoError("cannot read " + name + ": no such file or not readable (" +
-                  std::strerror(errno) + ")");
+  const RegularFile file = open_regular_file(path, "a spec file");
+  const int fd = file.fd;
   const FdCloser closer{fd};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode))
-    throw IoError("cannot read " + name + ": it is " + file_kind(st.st_mode) +
-                  ", not a regular file");
-  const auto size = static_cast<std::uint64_t>(st.st_size);
+  const std::uint64_t size = file.size;
   if (size > max_bytes) refuse_size(name, std::to_string(size) + " bytes", max_bytes);
   std::string text;
   text.reserve(static_cast<std::size_t>(size));
@@ -146,6 +130,32 @@ std::string read_regular_file(const std::filesystem::path& path, std::uint64_t m
 }
 
 }  // namespace
+
+// The type is checked before open(), which waits for a writer on a FIFO; O_NONBLOCK and
+// fstat() cover a path replaced in between.
+RegularFile open_regular_file(const std::filesystem::path& path, std::string_view what) {
+  const std::string name = path.string();
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  // A directory would read as empty text: say what it is.
+  if (std::filesystem::is_directory(status))
+    throw IoError("cannot read " + name + ": it is a directory, not " + std::string(what));
+  struct stat st {};
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status) &&
+      ::stat(name.c_str(), &st) == 0)
+    throw IoError("cannot read " + name + ": it is " + file_kind(st.st_mode) +
+                  ", not a regular file");
+  const int fd = ::open(name.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0)
+    throw IoError("cannot read " + name + ": no such file or not readable (" +
+                  std::strerror(errno) + ")");
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw IoError("cannot read " + name + ": it is " + file_kind(st.st_mode) +
+                  ", not a regular file");
+  }
+  return {fd, static_cast<std::uint64_t>(st.st_size)};
+}
 
 JsonNode::JsonNode()
     : value_(&null_value()), file_(std::make_shared<const std::string>()), pointer_() {}
@@ -394,6 +404,15 @@ JsonDocument JsonDocument::parse(std::string_view text, std::string name) {
                     "expected a number within the range of a double (about 1.8e308): " +
                         (pos == std::string::npos ? what : what.substr(pos)));
   }
+  return doc;
+}
+
+JsonDocument JsonDocument::from_value(nlohmann::json value, std::string name) {
+  JsonDocument doc;
+  doc.file_ = std::make_shared<const std::string>(std::move(name));
+  doc.text_ = std::make_shared<const std::string>(
+      value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+  doc.value_ = std::make_shared<const nlohmann::json>(std::move(value));
   return doc;
 }
 

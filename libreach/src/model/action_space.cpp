@@ -55,23 +55,40 @@ ActionSpace ActionSpace::grid(const std::vector<InputAxis>& axes) {
     total *= a.n;
     names.push_back(a.name);
   }
+  const auto point = [](const InputAxis& a, Index i) {
+    return a.n == 1 ? a.lo
+                    : a.lo + (a.hi - a.lo) * static_cast<Real>(i) / static_cast<Real>(a.n - 1);
+  };
+  // Each axis prints with the fewest digits, 6 (the stream's default) or more, that tell its
+  // points apart: with 6, 1 and 1.0000005 were both "1", and the labels clashed (issue 30).
+  std::vector<std::vector<std::string>> texts(axes.size());
+  for (std::size_t j = 0; j < axes.size(); ++j)
+    for (int digits = 6; digits <= 17; ++digits) {
+      std::set<std::string> distinct;
+      texts[j].clear();
+      for (Index i = 0; i < axes[j].n; ++i) {
+        std::ostringstream text;
+        text.precision(digits);
+        text << point(axes[j], i);
+        distinct.insert(texts[j].emplace_back(text.str()));
+      }
+      if (static_cast<Index>(distinct.size()) == axes[j].n) break;
+    }
   Eigen::MatrixXd inputs(total, static_cast<Eigen::Index>(axes.size()));
   std::vector<std::string> labels;
   labels.reserve(static_cast<std::size_t>(total));
+  std::vector<Index> index(axes.size());
   for (Index flat = 0; flat < total; ++flat) {
     Index rest = flat;
-    std::ostringstream label;
     for (std::size_t j = axes.size(); j-- > 0;) {  // last axis fastest
-      const auto& a = axes[j];
-      Index i = rest % a.n;
-      rest /= a.n;
-      Real u = a.n == 1 ? a.lo
-                        : a.lo + (a.hi - a.lo) * static_cast<Real>(i) / static_cast<Real>(a.n - 1);
-      inputs(flat, static_cast<Eigen::Index>(j)) = u;
+      index[j] = rest % axes[j].n;
+      rest /= axes[j].n;
+      inputs(flat, static_cast<Eigen::Index>(j)) = point(axes[j], index[j]);
     }
+    std::string label;
     for (std::size_t j = 0; j < axes.size(); ++j)
-      label << (j ? "," : "") << axes[j].name << "=" << inputs(flat, static_cast<Eigen::Index>(j));
-    labels.push_back(label.str());
+      label += (j ? "," : "") + axes[j].name + "=" + texts[j][static_cast<std::size_t>(index[j])];
+    labels.push_back(std::move(label));
   }
   return ActionSpace(std::move(labels), std::move(names), std::move(inputs));
 }

@@ -2,7 +2,8 @@
 #include "reach/output/atomic_directory.h"
 
 #include <fcntl.h>
-#include <stdio.h>  // renameat2, RENAME_EXCHANGE
+#include <limits.h>  // PATH_MAX
+#include <stdio.h>   // renameat2, RENAME_EXCHANGE
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -31,6 +32,49 @@ constexpr std::string_view kMarkerHeader =
 
 fs::path without_trailing_slash(fs::path p) {
   return p.filename().empty() && p.has_parent_path() ? p.parent_path() : p;
+}
+
+// "res/." and "res/./" name res: without this the staging directory, made beside the
+// destination, was made inside it and then listed as an entry reach did not write (issue 30).
+// A final ".." is resolved, since the directory it names is not the lexical parent's child.
+fs::path normalized_destination(const fs::path& destination) {
+  fs::path p = destination;
+  while (p.has_parent_path() && (p.filename().empty() || p.filename() == "."))
+    p = p.parent_path();
+  if (p.filename() == "..") {
+    std::error_code ec;
+    const fs::path resolved = fs::weakly_canonical(fs::absolute(p), ec);
+    if (!ec) return resolved;
+  }
+  return p;
+}
+
+std::string abbreviated(const std::string& name) {
+  return name.size() <= 40 ? name : name.substr(0, 32) + "...";
+}
+
+// Names longer than the file system takes fail in the first system call with ENAMETOOLONG;
+// they are refused by their length instead, before any work (issue 30: it was exit 1).
+std::string name_problem(const fs::path& path) {
+  fs::path existing = fs::path(path).remove_filename();
+  std::error_code ec;
+  while (!existing.empty() && !fs::is_directory(existing, ec))
+    existing = existing.has_parent_path() && existing.parent_path() != existing
+                   ? existing.parent_path()
+                   : fs::path();
+  const long limit = ::pathconf(existing.empty() ? "." : existing.c_str(), _PC_NAME_MAX);
+  const std::size_t name_max = limit > 0 ? static_cast<std::size_t>(limit) : 255;
+  for (const fs::path& part : path) {
+    const std::string name = part.string();
+    if (name.size() > name_max)
+      return "a name in it is " + std::to_string(name.size()) + " bytes long, more than the " +
+             std::to_string(name_max) + " the file system allows for one name ('" +
+             abbreviated(name) + "')";
+  }
+  if (path.string().size() >= PATH_MAX)
+    return "it is " + std::to_string(path.string().size()) + " bytes long, more than PATH_MAX (" +
+           std::to_string(PATH_MAX - 1) + ")";
+  return "";
 }
 
 fs::path parent_of(const fs::path& p) {
@@ -113,21 +157,49 @@ void write_marker(const fs::path& staging) {
                      "writing " << staging / reach::kResultMarker << " failed");
 }
 
+// A result directory is replaced as a whole by a rename. The directory reach runs in cannot
+// be: the rename would leave the shell in a deleted directory (-o . in an empty directory, or
+// the current directory by its path), and a directory that holds it is never reach's alone.
+void refuse_current_directory(const fs::path& dest) {
+  std::error_code ec;
+  const fs::path here = fs::current_path(ec);
+  if (ec) return;
+  const bool is_here = fs::equivalent(dest, here, ec);
+  REACH_THROW_UNLESS(!is_here, reach::IoError,
+                     "refusing to replace " << dest
+                                            << ": it is the current directory, and reach "
+                                               "replaces a result directory as a whole by "
+                                               "renaming a new one into its place; give a "
+                                               "directory below it (-o results)");
+  REACH_THROW_UNLESS(!reach::is_inside(here, dest), reach::IoError,
+                     "refusing to replace " << dest << ": it contains the current directory "
+                                            << here << "; give a directory below it (-o results)");
+}
+
 }  // namespace
 
 namespace reach {
 
 void check_output_directory(const fs::path& destination) {
-  const fs::path dest = without_trailing_slash(destination);
+  const fs::path dest = normalized_destination(destination);
+  const std::string too_long = name_problem(dest);
+  REACH_THROW_UNLESS(
+      too_long.empty(), IoError,
+      "cannot write results to " << fs::path(abbreviated(dest.string())) << ": " << too_long);
   std::error_code ec;
   const fs::file_status st = fs::symlink_status(dest, ec);
-  if (ec || !fs::exists(st)) return;
+  const bool absent =
+      ec == std::errc::no_such_file_or_directory || ec == std::errc::not_a_directory;
+  REACH_THROW_UNLESS(!ec || absent, IoError,
+                     "cannot write results to " << dest << ": " << ec.message());
+  if (absent || !fs::exists(st)) return;
   REACH_THROW_UNLESS(!fs::is_symlink(st), IoError,
                      "refusing to replace " << dest
                                             << ": it is a symbolic link; reach replaces only a "
                                                "directory it wrote (give that directory)");
   REACH_THROW_UNLESS(fs::is_directory(st), IoError,
                      "refusing to replace " << dest << ": it exists and is not a directory");
+  refuse_current_directory(dest);
   std::set<std::string> written;
   const bool marked = read_marker(dest, written);
   std::vector<std::string> foreign;
@@ -135,7 +207,11 @@ void check_output_directory(const fs::path& destination) {
     const std::string name = e.path().filename().string();
     const fs::file_type t = e.symlink_status(ec).type();
     if (marked && name == kResultMarker) continue;
-    if (!written.count(name) || t != fs::file_type::regular) foreign.push_back(name + kind_note(t));
+    if (written.count(name) && t == fs::file_type::regular) continue;
+    foreign.push_back(name + (name.rfind(kStagingPrefix, 0) == 0
+                                  ? " (another reach run's staging entry; remove it if no reach "
+                                    "is running)"
+                                  : kind_note(t)));
   }
   REACH_THROW_UNLESS(!ec, IoError, "cannot list " << dest << ": " << ec.message());
   if (foreign.empty()) return;
@@ -165,10 +241,17 @@ bool is_inside(const fs::path& path, const fs::path& base) {
 
 void check_spec_output_directory(const fs::path& directory, const std::string& spec_file,
                                  bool allow_outside) {
+  const std::string too_long = name_problem(normalized_destination(directory));
+  if (!too_long.empty())
+    throw SpecError(spec_file, "/output/directory",
+                    "the output directory " + fs::path(abbreviated(directory.string())).string() +
+                        " is too long: " + too_long);
   if (allow_outside) return;
   std::error_code ec;
   const fs::path here = fs::current_path(ec);
   if (!ec && is_inside(directory, here)) return;
+  // "." and its spellings: check_output_directory refuses them with the reason (exit 6).
+  if (!ec && fs::equivalent(normalized_destination(directory), here, ec)) return;
   std::ostringstream m;
   m << "the output directory " << directory << " is not inside the current directory " << here
     << " (a spec may not choose where results go outside it: an absolute path, a '..' escape "
@@ -178,7 +261,7 @@ void check_spec_output_directory(const fs::path& directory, const std::string& s
 }
 
 AtomicDirectory::AtomicDirectory(fs::path destination)
-    : destination_(without_trailing_slash(std::move(destination))) {
+    : destination_(normalized_destination(destination)) {
   check_output_directory(destination_);
   const fs::path parent = parent_of(destination_);
   std::error_code ec;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -94,6 +95,52 @@ void check_elf(const fs::path& path) {
   }
 }
 
+// A name from a spec may hold a NUL (which would end the message) or terminal control codes.
+std::string printable(const std::string& name) {
+  std::string out;
+  for (const char c : name) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u != 0x7f) {
+      out += c;
+      continue;
+    }
+    char buf[8];
+    std::snprintf(buf, sizeof buf, "\\u%04x", u);
+    out += buf;
+  }
+  return out;
+}
+
+// Only a regular file is opened: the status is read first, so a FIFO never blocks the open.
+void check_regular_file(const fs::path& path) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  std::string what;
+  switch (st.type()) {
+    case fs::file_type::regular:
+      return;
+    case fs::file_type::not_found:
+      what = "no such file";
+      break;
+    case fs::file_type::directory:
+      what = "it is a directory, not a plugin library (give the .so file in it)";
+      break;
+    case fs::file_type::fifo:
+      what = "it is a FIFO, not a plugin library";
+      break;
+    case fs::file_type::socket:
+      what = "it is a socket, not a plugin library";
+      break;
+    case fs::file_type::character:
+    case fs::file_type::block:
+      what = "it is a device, not a plugin library";
+      break;
+    default:
+      what = ec ? ec.message() : "not a regular file";
+  }
+  REACH_THROW(PluginError, "cannot load plugin " << path.string() << ": " << what);
+}
+
 }  // namespace
 
 void PluginLoader::check_name(const std::string& name) {
@@ -104,7 +151,7 @@ void PluginLoader::check_name(const std::string& name) {
                        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
                      });
   REACH_THROW_UNLESS(plain, PluginError,
-                     "invalid plugin name '" << name
+                     "invalid plugin name '" << printable(name)
                                              << "': a plugin name is 1 to 64 letters, digits, "
                                                 "'_' and '-', starting with a letter or digit");
 }
@@ -139,9 +186,7 @@ std::string PluginLoader::file_name(const std::string& name) {
 
 const PluginInfo& PluginLoader::load_file(const fs::path& path) {
   const std::string file = path.string();
-  std::error_code ec;
-  REACH_THROW_UNLESS(fs::is_regular_file(path, ec), PluginError,
-                     "cannot load plugin " << file << ": no such file");
+  check_regular_file(path);
   check_elf(path);
   // RTLD_LOCAL keeps one plugin's symbols from resolving another's.
   void* handle = ::dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);

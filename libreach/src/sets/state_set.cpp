@@ -7,13 +7,12 @@
 #include <sstream>
 #include <utility>
 
-#include <boost/math/distributions/non_central_chi_squared.hpp>
-
 #include "reach/core/error.h"
 #include "reach/core/format.h"
 #include "reach/core/random.h"
 // Internal to libreach, shared with expr/: outward-rounded interval arithmetic.
 #include "../expr/interval.h"
+#include "ball_probability.h"
 
 namespace reach {
 
@@ -283,30 +282,23 @@ class RandomBall final : public StateSet {
       return static_cast<Real>(hits) / static_cast<Real>(samples_);
     }
     const auto& m = mean(k);
+    if (sigma(k) > 0 && d == 1)  // |x - m| itself, not the square root of its rounded square
+      return detail::ball_probability(1, std::abs(x[axes_[0]] - m[0]), radius_, sigma(k));
     Real dist2 = 0;
     for (std::size_t i = 0; i < d; ++i) {
       const Real diff = x[axes_[i]] - m[i];
       dist2 += diff * diff;
     }
-    return covering_at_distance2(dist2, k);
+    if (sigma(k) == 0) return dist2 <= radius_ * radius_ ? 1.0 : 0.0;
+    return detail::ball_probability(static_cast<Index>(d), std::sqrt(dist2), radius_, sigma(k));
   }
-  // P(|x - c| <= r) for |x - m_k|^2 = dist2: decreasing in dist2.
-  Real covering_at_distance2(Real dist2, Index k) const {
-    const Real d = static_cast<Real>(axes_.size());
-    const Real s = sigma(k);
-    if (s == 0) return dist2 <= radius_ * radius_ ? 1.0 : 0.0;
-    // |x - c|^2 / s^2 with c ~ N(m, s^2 I) is noncentral chi-square(d, |x - m|^2 / s^2).
-    const Real lambda = dist2 / (s * s);
-    const Real t = radius_ * radius_ / (s * s);
-    // sigma negligible beside the lengths (1e-300 against 1e100): the limit sigma -> 0, since
-    // Boost's CDF throws on an infinite argument.
-    if (!std::isfinite(lambda) || !std::isfinite(t)) return dist2 <= radius_ * radius_ ? 1.0 : 0.0;
-    if (lambda == 0) {
-      boost::math::chi_squared_distribution<Real> chi(d);
-      return std::clamp<Real>(boost::math::cdf(chi, t), 0.0, 1.0);
-    }
-    boost::math::non_central_chi_squared_distribution<Real> nc(d, lambda);
-    return std::clamp<Real>(boost::math::cdf(nc, t), 0.0, 1.0);
+  // P(|x - c| <= r) at a squared distance known to lie in [dist2_lo, dist2_hi], on the side
+  // `low` asks for: the square root rounded outward keeps the bound (decreasing in distance).
+  Real covering_bound(Real dist2, Index k, bool low) const {
+    const Real root = std::sqrt(std::max<Real>(0, dist2));
+    const Real dist = low ? std::nextafter(root, std::numeric_limits<Real>::infinity())
+                          : std::nextafter(root, Real{0});
+    return detail::ball_probability(static_cast<Index>(axes_.size()), dist, radius_, sigma(k));
   }
   // Exact extremes over the box: at its farthest point from the mean (minimum) and its nearest
   // (maximum), the CDF's own error covered by kRandomBallSlack. A sampled covering function has
@@ -325,8 +317,8 @@ class RandomBall final : public StateSet {
     }
     constexpr Real kRandomBallSlack = 1e-13;
     return std::pair<Real, Real>{
-        std::max<Real>(0, covering_at_distance2(far.upper(), k) - kRandomBallSlack),
-        std::min<Real>(1, covering_at_distance2(near.lower(), k) + kRandomBallSlack)};
+        std::max<Real>(0, covering_bound(far.upper(), k, true) - kRandomBallSlack),
+        std::min<Real>(1, covering_bound(near.lower(), k, false) + kRandomBallSlack)};
   }
   bool contains(const Real* x, Index, Index, const SetDraw& draw) const override {
     const auto& c = draw[static_cast<std::size_t>(id_)];

@@ -43,6 +43,10 @@ struct IntervalFactor {
   Real upper_mass() const;
 };
 
+/// Half-width of `noise`'s support on `axis`, for the tables' bands: separable_support, and for
+/// discrete noise (which separable_support does not take) the largest |point| on that axis.
+Real interval_support(const Noise& noise, Index axis);
+
 /// Why `noise` on `axis` has no interval factor ("" if it has): correlated Gaussian noise,
 /// discrete noise on a grid of more than one axis, a ProductNoise without
 /// interval_probability_bounds.

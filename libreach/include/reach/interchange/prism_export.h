@@ -46,21 +46,26 @@ struct PrismEncoded {
 /// `action_labels[a]` names action a (made into an identifier); `initial_states` become the
 /// "init" label (state 0 if empty). Throws UnsupportedError if the encoding cannot express the
 /// problem (labels with random sets; time_expanded for an unbounded horizon). An unbounded
-/// problem gets an unbounded property (F "goal", G !"fail", "safe" U "target").
+/// problem gets an unbounded property (F "goal", G !"fail", "safe" U "target"). `row_names`, if
+/// given (one per row of the kernel), names each choice instead: an imported model's own action
+/// names, which differ between states for one choice index ("" leaves a choice unnamed).
 PrismEncoded encode_for_prism(const ReachAvoidProblem& problem,
                               const std::vector<std::string>& action_labels,
                               const std::vector<Index>& initial_states,
-                              PrismEncoding encoding = PrismEncoding::Auto);
+                              PrismEncoding encoding = PrismEncoding::Auto,
+                              const std::vector<std::string>* row_names = nullptr);
 
 /// encode_for_prism, then PREFIX.tra/.lab/.sta and PREFIX.props (the property). Returns the
-/// encoding; `written` receives the paths.
+/// encoding; `written` receives the paths. Every target is checked before any file is written
+/// and all are written before any is named: a failure leaves all the old files.
 PrismEncoded export_prism(const ReachAvoidProblem& problem,
                           const std::vector<std::string>& action_labels,
                           const std::vector<Index>& initial_states,
                           const std::filesystem::path& prefix,
                           PrismEncoding encoding = PrismEncoding::Auto,
                           ExplicitFormat format = ExplicitFormat::Prism,
-                          std::vector<std::filesystem::path>* written = nullptr);
+                          std::vector<std::filesystem::path>* written = nullptr,
+                          const std::vector<std::string>* row_names = nullptr);
 
 /// encode_for_prism, then the encoded model as Matrix Market: PREFIX.mtx and PREFIX.groups.mtx
 /// (io/matrix_market.h), PREFIX.lab (PRISM's labels, "init" among them) and PREFIX.props. Rows
@@ -72,7 +77,8 @@ PrismEncoded export_matrix_market(const ReachAvoidProblem& problem,
                                   const std::vector<Index>& initial_states,
                                   const std::filesystem::path& prefix,
                                   PrismEncoding encoding = PrismEncoding::Auto,
-                                  std::vector<std::filesystem::path>* written = nullptr);
+                                  std::vector<std::filesystem::path>* written = nullptr,
+                                  const std::vector<std::string>* row_names = nullptr);
 
 /// Writes a model's labels alone, as PRISM's or Storm's .lab (whole or not at all).
 void write_explicit_labels(const LabelledModel& m, const std::filesystem::path& file,

@@ -86,6 +86,17 @@ class JsonNode {
   std::shared_ptr<const nlohmann::json> document_;
 };
 
+/// An open regular file: its descriptor (the caller closes it) and size at open.
+struct RegularFile {
+  int fd = -1;
+  std::uint64_t size = 0;
+};
+/// Opens `path` for reading if it is a regular file; a directory, FIFO, device or socket is
+/// refused with IoError before it is opened (open() of a FIFO waits for a writer), and the
+/// descriptor is checked again (a path replaced in between). `what` names what the file is
+/// for in the directory message, e.g. "a spec file".
+RegularFile open_regular_file(const std::filesystem::path& path, std::string_view what);
+
 /// A parsed document that owns its JSON value; root() is valid while it lives.
 class JsonDocument {
  public:
@@ -103,6 +114,10 @@ class JsonDocument {
   static void set_max_load_bytes(std::uint64_t bytes);
   /// Parses text (for tests and embedded specs), `name` standing for the file in messages.
   static JsonDocument parse(std::string_view text, std::string name);
+  /// A document built in memory (the CLI's --prism spec), without a text round trip: its
+  /// strings may hold bytes that are not UTF-8 (file names), which JSON text cannot. text() is
+  /// its dump, such bytes replaced by U+FFFD.
+  static JsonDocument from_value(nlohmann::json value, std::string name);
 
   JsonNode root() const { return JsonNode(*value_, file_, "", value_); }
   /// The whole text, for provenance hashes.

@@ -49,13 +49,16 @@ class AtomicDirectory {
 
 /// Throws IoError naming `destination` and the entries reach did not write, unless it does not
 /// exist, is an empty directory, or is a directory whose marker names every entry in it.
+/// "res/." is res. Also refused: the current directory or one that contains it (a rename
+/// cannot replace it), and a name longer than NAME_MAX or a path longer than PATH_MAX.
 void check_output_directory(const std::filesystem::path& destination);
 
 /// True if `path` lies strictly inside `base` once both are resolved (symlinks, "..").
 bool is_inside(const std::filesystem::path& path, const std::filesystem::path& base);
 
 /// The directory a spec's "output": {"directory": ...} names. Throws SpecError at
-/// /output/directory if it is outside the current directory and `allow_outside` is false.
+/// /output/directory if its name is too long, or if it is outside the current directory and
+/// `allow_outside` is false.
 void check_spec_output_directory(const std::filesystem::path& directory,
                                  const std::string& spec_file, bool allow_outside);
 
